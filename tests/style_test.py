@@ -1,0 +1,40 @@
+"""Project hygiene: lint, public API docs, exports."""
+
+import inspect
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import tsfuzzy
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.skipif(shutil.which("ruff") is None, reason="ruff not installed")
+def test_ruff_clean():
+    out = subprocess.run(["ruff", "check", str(ROOT)], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("name", tsfuzzy.__all__)
+def test_public_name_documented(name):
+    obj = getattr(tsfuzzy, name)
+    doc = inspect.getdoc(obj)
+    assert doc and len(doc.splitlines()[0]) > 10, f"{name} needs a numpydoc summary line"
+    if inspect.isfunction(obj) and obj.__module__.startswith("tsfuzzy"):
+        sig = inspect.signature(obj)
+        params = [p for p in sig.parameters if p not in ("self", "kwargs", "args")]
+        if params and "Parameters" not in doc and "short for" not in doc:
+            pytest.fail(f"{name} documents no Parameters section")
+        assert sig.return_annotation is not inspect.Signature.empty, \
+            f"{name} has no return type hint"
+
+
+def test_every_module_export_is_reexported():
+    import pkgutil
+    for mod in pkgutil.iter_modules(tsfuzzy.__path__):
+        module = __import__(f"tsfuzzy.{mod.name}", fromlist=["__all__"])
+        for name in getattr(module, "__all__", []):
+            assert name in tsfuzzy.__all__, f"tsfuzzy.{mod.name}.{name} not re-exported"

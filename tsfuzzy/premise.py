@@ -1,0 +1,503 @@
+# premise.py - bounded scalar nonlinearities and their sector memberships
+"""Premise variables of Takagi-Sugeno models.
+
+A premise is one scalar nonlinearity ``z(x, s)`` of a model, written in
+sympy, together with the interval ``[lo, hi]`` it ranges over on the
+validity domain.  Sector nonlinearity writes it exactly as the convex
+combination ``z = w_lo * lo + w_hi * hi`` with the membership functions
+``w_lo = (hi - z) / (hi - lo)`` and ``w_hi = 1 - w_lo``.
+
+This module also computes the range of an expression over a box domain
+(:func:`expression_range`), which is how premise bounds are found
+automatically.
+
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+import scipy.optimize
+import sympy as sp
+from scipy.stats import qmc
+
+__all__ = ['Premise', 'premise', 'expression_range', 'as_domain', 'numeric_function']
+
+#: Relative padding added to computed bounds so that they enclose the range
+#: even after rounding in the optimiser (far below the 1e-6 tightness goal).
+_BOUND_PAD = 1e-10
+
+
+class Premise:
+    """A bounded scalar nonlinearity with its sector membership functions.
+
+    Parameters
+    ----------
+    expr : sympy expression or str
+        The premise variable ``z`` as a function of state and scheduling
+        symbols.
+    bounds : (float, float), optional
+        The interval ``(lo, hi)`` that `z` ranges over.  If omitted, use
+        :meth:`bounded` to compute it over a domain.
+    name : str, optional
+        Name used in messages and plots (default: ``str(expr)``).
+
+    Attributes
+    ----------
+    expr : sympy.Expr
+        The expression.
+    symbols : tuple of sympy.Symbol
+        The free symbols of `expr`, sorted by name; the order of the
+        positional arguments of :meth:`__call__`.
+    bounds : (float, float) or None
+        The interval of the premise.
+    name : str
+        The premise name.
+
+    Notes
+    -----
+    Numeric evaluation is vectorised with :func:`sympy.lambdify` and exact at
+    removable singularities: where a denominator factor linear in one symbol
+    vanishes, the expression is replaced by its symbolic limit there, so
+    ``sin(a)/a`` gives 1 and ``(1 - cos(a))/a`` gives 0 at ``a = 0``.
+
+    Outside ``[lo, hi]`` the memberships are saturated to ``[0, 1]`` so that
+    rule weights stay convex; the TS model is then no longer exact.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol('a')
+    >>> z = Premise(sp.sin(a) / a, bounds=(0.5, 1.0))
+    >>> float(z(0.0))
+    1.0
+    >>> w_lo, w_hi = z.membership(0.75)
+    >>> float(w_lo), float(w_hi)
+    (0.5, 0.5)
+
+    """
+
+    def __init__(self, expr: sp.Expr | str, bounds: tuple[float, float] | None = None,
+                 name: str | None = None) -> None:
+        self.expr = sp.sympify(expr)
+        if not self.expr.free_symbols:
+            raise ValueError(
+                f"premise {self.expr} is constant: a premise must depend on at "
+                "least one state or scheduling symbol")
+        self.symbols = tuple(sorted(self.expr.free_symbols, key=str))
+        self.name = str(self.expr) if name is None else name
+        self.bounds = None if bounds is None else _widen(_check_bounds(bounds, self.name))
+        self._fun = numeric_function(self.expr, self.symbols)
+
+    def __call__(self, *args: np.ndarray | float) -> np.ndarray:
+        """Evaluate the premise at values of :attr:`symbols` (broadcast)."""
+        if len(args) != len(self.symbols):
+            raise ValueError(
+                f"premise {self.name} takes {len(self.symbols)} arguments "
+                f"{[str(s) for s in self.symbols]}, got {len(args)}")
+        return self._fun(*args)
+
+    def evaluate(self, values: Mapping[sp.Symbol | str, np.ndarray | float]) -> np.ndarray:
+        """Evaluate the premise from a mapping of symbols (or names) to values."""
+        by_name = {str(k): v for k, v in values.items()}
+        missing = [str(s) for s in self.symbols if str(s) not in by_name]
+        if missing:
+            raise ValueError(f"premise {self.name} needs a value for {missing}")
+        return self(*(by_name[str(s)] for s in self.symbols))
+
+    @property
+    def centre(self) -> float:
+        """Midpoint of the bounds."""
+        lo, hi = self._require_bounds()
+        return 0.5 * (lo + hi)
+
+    @property
+    def half_width(self) -> float:
+        """Half the width of the bounds."""
+        lo, hi = self._require_bounds()
+        return 0.5 * (hi - lo)
+
+    def membership(self, z: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Sector memberships ``(w_lo, w_hi)`` of premise values `z`.
+
+        ``w_lo = (hi - z)/(hi - lo)``, saturated to ``[0, 1]``, and
+        ``w_hi = 1 - w_lo``.
+        """
+        lo, hi = self._require_bounds()
+        w_lo = np.clip((hi - np.asarray(z, dtype=float)) / (hi - lo), 0.0, 1.0)
+        return w_lo, 1.0 - w_lo
+
+    def bounded(self, domain: Mapping, **kwargs) -> Premise:
+        """Return a copy with bounds computed over `domain`.
+
+        Explicit bounds already set are kept.  Keywords are passed to
+        :func:`expression_range`.
+        """
+        if self.bounds is not None:
+            return self
+        return Premise(self.expr, expression_range(self.expr, domain, name=self.name, **kwargs),
+                       name=self.name)
+
+    def _require_bounds(self) -> tuple[float, float]:
+        if self.bounds is None:
+            raise ValueError(f"premise {self.name} has no bounds; give bounds= or use "
+                             ".bounded(domain)")
+        return self.bounds
+
+    def __repr__(self) -> str:
+        bounds = "unbounded" if self.bounds is None else \
+            f"in [{self.bounds[0]:.6g}, {self.bounds[1]:.6g}]"
+        label = "" if self.name == str(self.expr) else f"{self.name} = "
+        return f"Premise({label}{self.expr} {bounds})"
+
+
+def premise(expr: sp.Expr | str, domain: Mapping | None = None,
+            bounds: tuple[float, float] | None = None, name: str | None = None) -> Premise:
+    """Create a premise, computing its bounds over `domain` if given.
+
+    Parameters
+    ----------
+    expr : sympy expression or str
+        The premise variable.
+    domain : dict, optional
+        Box domain ``{symbol: (lo, hi)}`` used to compute the bounds.
+    bounds : (float, float), optional
+        Explicit bounds; they override the domain.
+    name : str, optional
+        Premise name.
+
+    Returns
+    -------
+    Premise
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x = sp.Symbol('x')
+    >>> z = premise(x**2 - x, {x: (-1, 2)})
+    >>> [round(b, 6) for b in z.bounds]
+    [-0.25, 2.0]
+
+    """
+    z = Premise(expr, bounds=bounds, name=name)
+    return z if domain is None else z.bounded(domain)
+
+
+def as_domain(domain: Mapping, symbols: Iterable[sp.Symbol] = (),
+              what: str = "the model") -> dict[sp.Symbol, tuple[float, float]]:
+    """Validate a box domain and key it by symbol.
+
+    Parameters
+    ----------
+    domain : dict
+        ``{symbol or name: (lo, hi)}`` with finite ``lo <= hi``.
+    symbols : iterable of sympy.Symbol
+        Symbols that must be present in the domain.
+    what : str
+        What needs the symbols, for the error message.
+
+    Returns
+    -------
+    dict
+        ``{symbol: (lo, hi)}`` for every entry of `domain`, with string keys
+        turned into symbols.
+
+    Raises
+    ------
+    ValueError
+        If an interval is malformed or a required symbol is missing.
+
+    Examples
+    --------
+    >>> as_domain({'x': (-1, 1)})
+    {x: (-1.0, 1.0)}
+
+    """
+    if not isinstance(domain, Mapping):
+        raise TypeError(f"domain must be a mapping {{symbol: (lo, hi)}}, got {type(domain)}")
+    out = {}
+    for key, interval in domain.items():
+        sym = sp.Symbol(key) if isinstance(key, str) else key
+        if not isinstance(sym, sp.Symbol):
+            raise TypeError(f"domain key {key!r} is not a sympy Symbol or a name")
+        out[sym] = _check_bounds(interval, f"domain of {sym}")
+    by_name = {str(s): s for s in out}
+    result = dict(out)
+    for sym in symbols:
+        if sym not in out:
+            if str(sym) in by_name:
+                result[sym] = out[by_name[str(sym)]]
+            else:
+                raise ValueError(
+                    f"symbol '{sym}' used in {what} is missing from the domain; "
+                    f"give it an interval, e.g. domain[{sym}] = (lo, hi)")
+    return result
+
+
+def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = None,
+                     npoints: int = 4096, seed: int = 0) -> tuple[float, float]:
+    """Range of a scalar expression over a box domain.
+
+    Candidate extrema come from a grid of the box that includes its corners
+    and centre (plus quasi-random points in high dimension); the best
+    candidates are refined by bounded local optimisation (L-BFGS-B, which
+    also explores the faces of the box), and the result is checked against
+    an independent random sample.  The returned interval is padded by a
+    relative 1e-10 so that it encloses the true range.
+
+    Parameters
+    ----------
+    expr : sympy expression or str
+        The expression.
+    domain : dict
+        ``{symbol: (lo, hi)}`` for every free symbol of `expr`.
+    name : str, optional
+        Name of the expression for error messages.
+    npoints : int
+        Approximate number of grid points.
+    seed : int
+        Seed of the random enclosure check.
+
+    Returns
+    -------
+    (float, float)
+        The bounds ``(lo, hi)``.
+
+    Raises
+    ------
+    ValueError
+        If a symbol is missing from the domain, or the expression is
+        unbounded or undefined somewhere in the box (the message names the
+        point).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> a = sp.Symbol('a')
+    >>> lo, hi = expression_range(sp.sin(a) / a, {a: (-sp.pi / 2, sp.pi / 2)})
+    >>> round(lo, 9), round(hi, 9)
+    (0.636619772, 1.0)
+
+    """
+    expr = sp.sympify(expr)
+    name = str(expr) if name is None else name
+    syms = tuple(sorted(expr.free_symbols, key=str))
+    box = as_domain(domain, syms, what=f"premise {name}")
+    if not syms:
+        value = float(expr)
+        return value, value
+    lo_b = np.array([box[s][0] for s in syms])
+    hi_b = np.array([box[s][1] for s in syms])
+    fun = numeric_function(expr, syms)
+
+    def f(points: np.ndarray) -> np.ndarray:
+        return np.broadcast_to(fun(*points.T), points.shape[:1])
+
+    _check_poles(expr, syms, box, name)
+    cand = _candidates(lo_b, hi_b, npoints)
+    values = f(cand)
+    _check_finite(values, cand, syms, name)
+    sample = lo_b + (hi_b - lo_b) * np.random.default_rng(seed).random((2000, len(syms)))
+    sample_values = f(sample)
+    _check_finite(sample_values, sample, syms, name)
+    cand = np.vstack([cand, sample])
+    values = np.concatenate([values, sample_values])
+    lo = _refine(f, cand, values, lo_b, hi_b, sign=1.0)
+    hi = _refine(f, cand, values, lo_b, hi_b, sign=-1.0)
+    pad = _BOUND_PAD * max(1.0, abs(lo), abs(hi))
+    return float(lo - pad), float(hi + pad)
+
+
+def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
+    """Vectorised numpy function of `expr`, exact at removable singularities.
+
+    Parameters
+    ----------
+    expr : sympy expression
+        The expression.
+    symbols : sequence of sympy.Symbol
+        Positional arguments of the returned function.
+
+    Returns
+    -------
+    callable
+        ``f(*arrays) -> ndarray`` broadcasting its arguments; floating-point
+        warnings from the unused branch at a singular point are silenced.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> a = sp.Symbol('a')
+    >>> f = numeric_function((1 - sp.cos(a)) / a, [a])
+    >>> f(np.array([0.0, np.pi])).tolist()
+    [0.0, 0.6366197723675814]
+
+    """
+    raw = sp.lambdify(list(symbols), _regularize(sp.sympify(expr)), modules='numpy')
+
+    def fun(*args):
+        arrays = [np.asarray(a, dtype=float) for a in args]
+        shape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
+        with np.errstate(all='ignore'):
+            value = raw(*arrays)
+        return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
+
+    return fun
+
+
+#
+# Private helpers
+#
+
+def _check_bounds(bounds, what: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(b) for b in bounds)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: bounds must be two numbers (lo, hi), got {bounds!r}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValueError(f"{what}: bounds must be finite, got ({lo}, {hi})")
+    if lo > hi:
+        raise ValueError(f"{what}: bounds ({lo}, {hi}) have the lower bound above the upper")
+    return lo, hi
+
+
+def _widen(bounds: tuple[float, float]) -> tuple[float, float]:
+    """Give a degenerate interval a tiny width so that memberships are defined."""
+    lo, hi = bounds
+    eps = _BOUND_PAD * max(1.0, abs(lo), abs(hi))
+    return (lo - eps, hi + eps) if hi - lo < eps else (lo, hi)
+
+
+def _singular_factors(expr: sp.Expr) -> list[sp.Expr]:
+    """Denominator factors of `expr` that depend on symbols."""
+    _, den = sp.fraction(sp.together(expr))
+    try:
+        factors = [f for f, _ in sp.factor_list(den)[1]]
+    except sp.PolificationFailed:
+        factors = [den]
+    return [f for f in factors if f.free_symbols]
+
+
+def _linear_root(factor: sp.Expr) -> tuple[sp.Symbol, sp.Expr] | None:
+    """(symbol, root) if `factor` is linear in one of its symbols."""
+    for sym in sorted(factor.free_symbols, key=str):
+        try:
+            poly = sp.Poly(factor, sym)
+        except sp.PolynomialError:
+            continue
+        if poly.degree() == 1:
+            c1, c0 = poly.all_coeffs()
+            if not c1.free_symbols:
+                return sym, -c0 / c1
+    return None
+
+
+def _finite_limit(expr: sp.Expr, sym: sp.Symbol, root: sp.Expr) -> sp.Expr | None:
+    try:
+        lim = sp.limit(expr, sym, root, '+-')
+    except (NotImplementedError, ValueError):
+        return None
+    bad = (sp.oo, -sp.oo, sp.zoo, sp.nan)
+    if lim.has(*bad) or lim.has(sp.AccumBounds) or lim.has(sp.Limit):
+        return None
+    return lim
+
+
+def _regularize(expr: sp.Expr, depth: int = 0) -> sp.Expr:
+    """Replace removable singularities of `expr` by their limits (Piecewise)."""
+    if depth > 3:
+        return expr
+    result = expr
+    for factor in _singular_factors(expr):
+        found = _linear_root(factor)
+        if found is None:
+            continue
+        sym, root = found
+        lim = _finite_limit(expr, sym, root)
+        if lim is not None:
+            result = sp.Piecewise((_regularize(lim, depth + 1), sp.Eq(sym, root)),
+                                  (result, True))
+    return result
+
+
+def _poles(expr: sp.Expr) -> list[sp.Expr]:
+    """Denominator factors whose zeros are not removable."""
+    poles = []
+    for factor in _singular_factors(expr):
+        found = _linear_root(factor)
+        if found is None or _finite_limit(expr, *found) is None:
+            poles.append(factor)
+    return poles
+
+
+def _check_poles(expr, syms, box, name) -> None:
+    """Raise if a non-removable denominator vanishes inside the box."""
+    for factor in _poles(expr):
+        fsyms = tuple(sorted(factor.free_symbols, key=str))
+        g = numeric_function(factor, fsyms)
+        lo_b = np.array([box[s][0] for s in fsyms])
+        hi_b = np.array([box[s][1] for s in fsyms])
+        pts = _candidates(lo_b, hi_b, 2048)
+        vals = np.broadcast_to(g(*pts.T), pts.shape[:1])
+        zero = None
+        if np.any(vals == 0):
+            zero = pts[np.argmax(vals == 0)]
+        elif vals.min() < 0 < vals.max():
+            a, b = pts[np.argmin(vals)], pts[np.argmax(vals)]
+            t = scipy.optimize.brentq(lambda t, a=a, b=b, g=g: float(g(*(a + t * (b - a)))),
+                                      0.0, 1.0)
+            zero = a + t * (b - a)
+        if zero is not None:
+            where = ", ".join(f"{s}={v:.6g}" for s, v in zip(fsyms, zero, strict=True))
+            raise ValueError(
+                f"premise {name} is unbounded on the domain: its denominator {factor} "
+                f"vanishes at {where}; shrink the domain so that it excludes this point")
+
+
+def _check_finite(values, points, syms, name) -> None:
+    bad = ~np.isfinite(values)
+    if np.any(bad):
+        p = points[np.argmax(bad)]
+        where = ", ".join(f"{s}={v:.6g}" for s, v in zip(syms, p, strict=True))
+        raise ValueError(f"premise {name} is undefined or unbounded on the domain: "
+                         f"it evaluates to {values[np.argmax(bad)]} at {where}")
+
+
+def _candidates(lo: np.ndarray, hi: np.ndarray, npoints: int) -> np.ndarray:
+    """Grid over the box including corners and centre; Sobol points if high-dim."""
+    d = lo.size
+    k = int(np.floor(npoints ** (1.0 / d)))
+    k = max(3, k if k % 2 else k - 1)   # odd, so that the centre is a grid point
+    if k ** d <= 4 * npoints:
+        axes = [np.linspace(a, b, k) for a, b in zip(lo, hi, strict=True)]
+        return np.array(list(itertools.product(*axes)))
+    corners = np.array(list(itertools.product(*zip(lo, hi, strict=True)))) \
+        if d <= 12 else np.empty((0, d))
+    sobol = qmc.Sobol(d, seed=0).random(npoints)
+    return np.vstack([corners, lo + (hi - lo) * sobol, 0.5 * (lo + hi)[None]])
+
+
+def _refine(f, cand, values, lo_b, hi_b, sign: float, nstarts: int = 6) -> float:
+    """Minimise ``sign * f`` over the box, starting from the best candidates."""
+    order = np.argsort(sign * values)
+    best = sign * values[order[0]]
+    free = hi_b > lo_b
+    starts = cand[order[:nstarts]]
+
+    def obj(y, base):
+        p = base.copy()
+        p[free] = y
+        return float(sign * f(p[None])[0])
+
+    for x0 in starts:
+        if not np.any(free):
+            break
+        res = scipy.optimize.minimize(
+            obj, x0[free], args=(x0,), method='L-BFGS-B',
+            bounds=list(zip(lo_b[free], hi_b[free], strict=True)),
+            options={'ftol': 1e-15, 'gtol': 1e-12, 'maxiter': 500})
+        if np.isfinite(res.fun):
+            best = min(best, float(res.fun))
+    return sign * best

@@ -1,0 +1,593 @@
+# tsmodel.py - Takagi-Sugeno systems built by sector nonlinearity
+"""Takagi-Sugeno (TS) fuzzy models as python-control systems.
+
+A model ``xdot = A(x, s) x + B(x, s) u`` whose matrices are affine in
+bounded premises ``z_1..z_q`` is written exactly, inside its validity box, as
+the convex blend ``xdot = sum_k w_k(z) (A_k x + B_k u)`` of ``r = 2**q``
+vertex models (sector nonlinearity).  :class:`TSSystem` holds the vertex
+matrices and the premises, evaluates the rule weights, checks exactness
+against the symbolic model, and is a :class:`control.NonlinearIOSystem`
+whose dynamics are the blended model.
+
+Rule order: rule ``k`` takes, for premise ``i`` (0-based), the upper bound
+if bit ``q - 1 - i`` of ``k`` is set and the lower bound otherwise; premise 0
+is the most significant bit, so rule 0 takes every lower bound and rule
+``r - 1`` every upper bound.
+
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
+
+import control
+import numpy as np
+import sympy as sp
+
+from .premise import Premise, as_domain, numeric_function
+
+__all__ = ['TSSystem', 'tssys', 'ExactnessCheck', 'rule_ends']
+
+
+class ExactnessCheck(NamedTuple):
+    """Largest entrywise errors of the blended TS matrices over samples."""
+
+    A: float
+    B: float
+    samples: int
+
+
+def rule_ends(nprem: int) -> np.ndarray:
+    """Which end of each premise every rule takes.
+
+    Parameters
+    ----------
+    nprem : int
+        Number of premises ``q``.
+
+    Returns
+    -------
+    ndarray of int, shape (2**q, q)
+        ``ends[k, i]`` is 1 if rule `k` takes the upper bound of premise `i`
+        and 0 if it takes the lower bound.
+
+    Examples
+    --------
+    >>> rule_ends(2).tolist()
+    [[0, 0], [0, 1], [1, 0], [1, 1]]
+
+    """
+    k = np.arange(2 ** nprem)[:, None]
+    return (k >> (nprem - 1 - np.arange(nprem))[None, :]) & 1
+
+
+class TSSystem(control.NonlinearIOSystem):
+    """Takagi-Sugeno fuzzy system ``xdot = sum_k w_k(z) (A_k x + B_k u)``.
+
+    Usually created with :meth:`from_sympy` (or :func:`tssys`) from a
+    symbolic model, or with :meth:`from_vertices` from vertex matrices.
+
+    Parameters
+    ----------
+    A : array_like, shape (r, n, n)
+        Vertex state matrices.
+    B : array_like, shape (r, n, m) or (n, m)
+        Vertex input matrices (a single matrix means a common B).
+    premises : list of Premise
+        The ``q`` bounded premises, ``r = 2**q``.
+    states : sequence of sympy.Symbol or str
+        State symbols, in state order.
+    inputs : sequence of sympy.Symbol or str
+        Control input names.
+    scheduling : sequence of sympy.Symbol or str, optional
+        Scheduling symbols: signals known at run time (not states) that
+        premises depend on.  They are inputs of the I/O system, after the
+        control inputs.
+    name : str, optional
+        System name.
+    overlap : array_like of bool, shape (r, r), optional
+        ``overlap[k, m]`` is False if rules k and m can never fire together
+        (used by pairwise relaxations).  Default: all pairs overlap, as for
+        every sector-nonlinearity model.
+
+    Attributes
+    ----------
+    A, B : ndarray
+        Vertex matrices, shapes ``(r, n, n)`` and ``(r, n, m)``.
+    premises : list of Premise
+    nrules : int
+        Number of rules ``r``.
+    states, inputs, scheduling : tuple of sympy.Symbol
+    common_B : bool
+        True if all ``B_k`` are equal.
+
+    Notes
+    -----
+    The I/O system has inputs ``inputs + scheduling`` and outputs equal to
+    the states.  Outside the validity box the memberships are saturated (see
+    :class:`Premise`), so the dynamics are defined everywhere but exact only
+    inside it.
+
+    """
+
+    def __init__(self, A, B, premises: Sequence[Premise], states, inputs,
+                 scheduling=(), name: str | None = None, overlap=None, *,
+                 model: tuple[sp.Matrix, sp.Matrix] | None = None,
+                 domain: Mapping | None = None) -> None:
+        self.states = _symbols(states, "states")
+        self.inputs = _symbols(inputs, "inputs")
+        self.scheduling = _symbols(scheduling, "scheduling")
+        n, m, q = len(self.states), len(self.inputs), len(premises)
+        r = 2 ** q
+        A = np.asarray(A, dtype=float)
+        B = np.asarray(B, dtype=float)
+        if B.ndim == 2:
+            B = np.broadcast_to(B, (r,) + B.shape).copy()
+        if A.shape != (r, n, n):
+            raise ValueError(f"A must have shape (r, n, n) = ({r}, {n}, {n}) for {q} premises "
+                             f"and {n} states, got {A.shape}")
+        if B.shape != (r, n, m):
+            raise ValueError(f"B must have shape (r, n, m) = ({r}, {n}, {m}) or (n, m), "
+                             f"got {B.shape}")
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
+            raise ValueError("vertex matrices A and B must be finite")
+        known = set(self.states) | set(self.scheduling)
+        args = self.states + self.scheduling
+        self._premise_index = []
+        for z in premises:
+            if not isinstance(z, Premise):
+                raise TypeError(f"premises must be Premise objects, got {type(z)}")
+            if z.bounds is None:
+                raise ValueError(f"premise {z.name} has no bounds")
+            extra = [str(s) for s in z.symbols if s not in known]
+            if extra:
+                raise ValueError(f"premise {z.name} uses {extra}, which are neither states "
+                                 "nor scheduling symbols")
+            self._premise_index.append([args.index(s) for s in z.symbols])
+        self.premises = list(premises)
+        self.A, self.B = A, B
+        self.nrules = r
+        self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
+        self.overlap = np.ones((r, r), bool) if overlap is None else \
+            np.asarray(overlap, bool)
+        if self.overlap.shape != (r, r):
+            raise ValueError(f"overlap must have shape ({r}, {r}), got {self.overlap.shape}")
+        self._model = model
+        self._domain = None if domain is None else as_domain(domain)
+        state_names = [str(s) for s in self.states]
+        super().__init__(
+            self._ts_update, self._ts_output, name=name, states=state_names,
+            inputs=[str(s) for s in self.inputs + self.scheduling], outputs=state_names)
+
+    # --- construction -------------------------------------------------
+
+    @classmethod
+    def from_sympy(cls, A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
+                   premises: Sequence | None = None, scheduling=(),
+                   name: str | None = None) -> TSSystem:
+        """Exact TS model of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity.
+
+        Parameters
+        ----------
+        A : sympy.Matrix, shape (n, n)
+            State matrix as a function of states and scheduling symbols.
+        B : sympy.Matrix, shape (n, m)
+            Input matrix.
+        states : sequence of sympy.Symbol
+            The ``n`` state symbols.
+        inputs : sequence of sympy.Symbol or str
+            The ``m`` control inputs (names only; they do not appear in A, B).
+        domain : dict
+            Validity box ``{symbol: (lo, hi)}``; must cover every symbol
+            that appears in `A` or `B`.
+        premises : list of sympy expressions or Premise, optional
+            Premise variables.  If omitted, every distinct non-constant
+            entry of ``[A B]`` becomes one premise, entries equal up to a
+            constant factor (or an added constant) sharing one.  If given,
+            every entry must be an affine function of them.  Premises
+            without bounds get bounds computed over `domain`; explicit
+            bounds are kept.
+        scheduling : sequence of sympy.Symbol, optional
+            Scheduling symbols (known at run time, bounded by `domain`).
+        name : str, optional
+            System name.
+
+        Returns
+        -------
+        TSSystem
+
+        Raises
+        ------
+        ValueError
+            On wrong shapes, symbols that are neither states nor scheduling
+            symbols or missing from the domain, unbounded premises, or an
+            entry that is not affine in the given premises.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x1, x2 = sp.symbols('x1 x2')
+        >>> A = sp.Matrix([[0, 1], [sp.sin(x1) / x1, -1]])
+        >>> B = sp.Matrix([[0], [1]])
+        >>> sys = TSSystem.from_sympy(A, B, [x1, x2], ['u'], {x1: (-2, 2)})
+        >>> sys.nrules, sys.premises[0].name
+        (2, 'sin(x1)/x1')
+        >>> sys.check_exact().A < 1e-12
+        True
+
+        """
+        A = _sympy_matrix(A, "A")
+        B = _sympy_matrix(B, "B")
+        states = _symbols(states, "states")
+        inputs = _symbols(inputs, "inputs")
+        scheduling = _symbols(scheduling, "scheduling")
+        n, m = len(states), len(inputs)
+        if A.shape != (n, n):
+            raise ValueError(f"A must be {n} x {n} for {n} states, got {A.shape[0]} x "
+                             f"{A.shape[1]}")
+        if B.shape != (n, m):
+            raise ValueError(f"B must be {n} x {m} for {n} states and {m} inputs, got "
+                             f"{B.shape[0]} x {B.shape[1]}")
+        clash = set(states) & set(scheduling)
+        if clash:
+            raise ValueError(f"symbols {sorted(map(str, clash))} are both states and "
+                             "scheduling symbols")
+        AB = A.row_join(B)
+        known = set(states) | set(scheduling)
+        for (i, j), entry in np.ndenumerate(np.array(AB, dtype=object)):
+            extra = sorted(str(s) for s in sp.sympify(entry).free_symbols - known)
+            if extra:
+                raise ValueError(
+                    f"{_entry_name(i, j, n)} = {entry} uses {extra}, which are neither "
+                    "states nor scheduling symbols; substitute their values or declare "
+                    "them in scheduling=")
+        used = sorted(AB.free_symbols, key=str)
+        box = as_domain(domain, used, what="the model")
+        if premises is None:
+            exprs, const, coef = _detect_premises(AB)
+        else:
+            exprs = [z.expr if isinstance(z, Premise) else sp.sympify(z) for z in premises]
+            const, coef = _fit_affine(AB, exprs, box, n)
+        given = {i: z for i, z in enumerate(premises or []) if isinstance(z, Premise)}
+        prem = [given[i].bounded(box) if i in given else Premise(e).bounded(box)
+                for i, e in enumerate(exprs)]
+        ends = rule_ends(len(prem))
+        values = np.array([[z.bounds[e] for z, e in zip(prem, row, strict=True)]
+                           for row in ends]).reshape(len(ends), len(prem))
+        vertices = const[None] + np.einsum('ki,iab->kab', values, coef)
+        return cls(vertices[:, :, :n], vertices[:, :, n:], prem, states, inputs,
+                   scheduling, name=name, model=(A, B), domain=box)
+
+    @classmethod
+    def from_vertices(cls, A, B, premises: Sequence[Premise], states=None, inputs=None,
+                      scheduling=(), name: str | None = None, overlap=None) -> TSSystem:
+        """TS system from vertex matrices and bounded premises.
+
+        Parameters
+        ----------
+        A : array_like, shape (r, n, n)
+            Vertex state matrices, in the rule order of this module.
+        B : array_like, shape (r, n, m) or (n, m)
+            Vertex input matrices.
+        premises : list of Premise
+            ``q = log2(r)`` premises with bounds.
+        states : sequence of sympy.Symbol or str, optional
+            State symbols (default ``x0, x1, ...``); premises must be written
+            in them and the scheduling symbols.
+        inputs : sequence of str, optional
+            Control input names (default ``u0, u1, ...``).
+        scheduling : sequence of sympy.Symbol or str, optional
+            Scheduling symbols.
+        name : str, optional
+            System name.
+        overlap : array_like of bool, shape (r, r), optional
+            Which rule pairs can fire together (default: all).
+
+        Returns
+        -------
+        TSSystem
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> z = Premise('x0', bounds=(-1, 1))
+        >>> A = np.array([[[-1.0, 0], [1, -2]], [[-1.0, 1], [0, -2]]])
+        >>> sys = TSSystem.from_vertices(A, np.array([[0.0], [1]]), [z])
+        >>> sys.weights([0.5, 0.0]).tolist()
+        [0.25, 0.75]
+
+        """
+        A = np.asarray(A, dtype=float)
+        B = np.asarray(B, dtype=float)
+        if A.ndim != 3:
+            raise ValueError(f"A must have shape (r, n, n), got {A.shape}")
+        n = A.shape[1]
+        m = B.shape[-1] if B.ndim >= 2 else 0
+        states = [f"x{i}" for i in range(n)] if states is None else states
+        inputs = [f"u{i}" for i in range(m)] if inputs is None else inputs
+        return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap)
+
+    # --- evaluation ---------------------------------------------------
+
+    def premise_values(self, x, s=None) -> np.ndarray:
+        """Premise values ``z`` at states `x` and scheduling signals `s`.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (N, n)
+            States.
+        s : array_like, shape (ns,) or (N, ns), optional
+            Scheduling signals (required if the system has any).
+
+        Returns
+        -------
+        ndarray, shape (q,) or (N, q)
+
+        """
+        args, single = self._arguments(x, s)
+        z = np.column_stack([p(*args[:, idx].T) for p, idx in
+                             zip(self.premises, self._premise_index, strict=True)]) \
+            if self.premises else np.zeros((args.shape[0], 0))
+        return z[0] if single else z
+
+    def weights(self, x, s=None) -> np.ndarray:
+        """Rule weights ``w_k`` (non-negative, summing to one).
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (N, n)
+            States.
+        s : array_like, shape (ns,) or (N, ns), optional
+            Scheduling signals (required if the system has any).
+
+        Returns
+        -------
+        ndarray, shape (r,) or (N, r)
+            Products of the premise memberships, in rule order.
+
+        """
+        z = np.atleast_2d(self.premise_values(x, s))
+        w = self.weights_from_premises(z)
+        return w[0] if np.ndim(x) == 1 else w
+
+    def weights_from_premises(self, z) -> np.ndarray:
+        """Rule weights from premise values `z` of shape (N, q)."""
+        z = np.atleast_2d(np.asarray(z, dtype=float))
+        w = np.ones((z.shape[0], 1))
+        for i, p in enumerate(self.premises):
+            w_lo, w_hi = p.membership(z[:, i])
+            w = (w[:, :, None] * np.stack([w_lo, w_hi], axis=1)[:, None, :]).reshape(
+                z.shape[0], -1)
+        return w
+
+    def blended(self, x, s=None) -> tuple[np.ndarray, np.ndarray]:
+        """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s`."""
+        w = self.weights(x, s)
+        return np.tensordot(w, self.A, axes=1), np.tensordot(w, self.B, axes=1)
+
+    def check_exact(self, samples: int = 1000, seed: int = 0) -> ExactnessCheck:
+        """Largest error of the blended TS matrices against the symbolic model.
+
+        Draws `samples` uniform random points of the validity domain (states
+        without bounds do not enter ``A``, ``B`` and are set to 0) and
+        returns ``max |sum_k w_k A_k - A(x, s)|`` and the same for B.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x = sp.Symbol('x')
+        >>> sys = tssys(sp.Matrix([[-2 - x**2]]), sp.Matrix([[1]]), [x], ['u'],
+        ...             {x: (-1, 1)})
+        >>> sys.check_exact(samples=200).A < 1e-12
+        True
+
+        """
+        if self._model is None:
+            raise ValueError("this TSSystem was built from vertices and has no symbolic model "
+                             "to check against")
+        rng = np.random.default_rng(seed)
+        args = self.states + self.scheduling
+        pts = np.zeros((samples, len(args)))
+        for j, sym in enumerate(args):
+            if sym in self._domain:
+                lo, hi = self._domain[sym]
+                pts[:, j] = rng.uniform(lo, hi, samples)
+            elif sym in self.scheduling:
+                raise ValueError(f"scheduling symbol {sym} has no bounds in the domain")
+        n = len(self.states)
+        Ats, Bts = self.blended(pts[:, :n], pts[:, n:])
+        errs = []
+        for mat, ts in zip(self._model, (Ats, Bts), strict=True):
+            exact = _evaluate_matrix(mat, args, pts)
+            errs.append(float(np.max(np.abs(ts - exact))) if exact.size else 0.0)
+        return ExactnessCheck(errs[0], errs[1], samples)
+
+    def local_models(self) -> list[control.StateSpace]:
+        """The r vertex models ``(A_k, B_k, I, 0)`` as :class:`control.StateSpace`."""
+        n, m = len(self.states), len(self.inputs)
+        names = dict(states=[str(s) for s in self.states],
+                     inputs=[str(s) for s in self.inputs],
+                     outputs=[str(s) for s in self.states])
+        return [control.ss(self.A[k], self.B[k], np.eye(n), np.zeros((n, m)),
+                           name=f"{self.name}_rule{k}", **names)
+                for k in range(self.nrules)]
+
+    def __str__(self) -> str:
+        lines = [super().__str__().split("\n\nUpdate")[0],
+                 f"Rules: {self.nrules} ({len(self.premises)} premises"
+                 f"{', common B' if self.common_B else ''})"]
+        lines += [f"  z{i + 1} = {p.expr} in [{p.bounds[0]:.6g}, {p.bounds[1]:.6g}]"
+                  for i, p in enumerate(self.premises)]
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        prem = ", ".join(f"{p.name} in [{p.bounds[0]:.4g}, {p.bounds[1]:.4g}]"
+                         for p in self.premises)
+        return (f"<TSSystem {self.name}: {self.nrules} rules, premises [{prem}]; "
+                f"{list(self.input_labels)} -> {list(self.output_labels)}>")
+
+    # --- private ------------------------------------------------------
+
+    def _arguments(self, x, s) -> tuple[np.ndarray, bool]:
+        x = np.asarray(x, dtype=float)
+        single = x.ndim == 1
+        x = np.atleast_2d(x)
+        n, ns = len(self.states), len(self.scheduling)
+        if x.shape[1] != n:
+            raise ValueError(f"x must have {n} entries per point {[str(v) for v in self.states]}"
+                             f", got shape {x.shape}")
+        if ns == 0:
+            return x, single
+        if s is None:
+            raise ValueError(f"scheduling signals {[str(v) for v in self.scheduling]} "
+                             "are required (argument s)")
+        s = np.atleast_2d(np.asarray(s, dtype=float))
+        if s.shape[1] != ns:
+            raise ValueError(f"s must have {ns} entries per point, got shape {s.shape}")
+        s = np.broadcast_to(s, (x.shape[0], ns)) if s.shape[0] == 1 else s
+        if s.shape[0] != x.shape[0]:
+            raise ValueError(f"x has {x.shape[0]} points but s has {s.shape[0]}")
+        return np.hstack([x, s]), single
+
+    def _ts_update(self, t, x, u, params):
+        m = len(self.inputs)
+        A, B = self.blended(x, u[m:])
+        return A @ x + B @ u[:m]
+
+    def _ts_output(self, t, x, u, params):
+        return x
+
+
+def tssys(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
+          premises: Sequence | None = None, scheduling=(), name: str | None = None) -> TSSystem:
+    """Create a TS system from a symbolic model (short for :meth:`TSSystem.from_sympy`).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2, s = sp.symbols('x1 x2 s')
+    >>> A = sp.Matrix([[0, 1], [-1 - x1**2, s]])
+    >>> sys = tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1), s: (-1, 0)},
+    ...             scheduling=[s])
+    >>> sys.nrules, sys.ninputs
+    (4, 2)
+
+    """
+    return TSSystem.from_sympy(A, B, states, inputs, domain, premises=premises,
+                               scheduling=scheduling, name=name)
+
+
+#
+# Private helpers
+#
+
+def _symbols(seq, what: str) -> tuple[sp.Symbol, ...]:
+    if isinstance(seq, (str, sp.Symbol)):
+        seq = [seq]
+    out = []
+    for s in seq:
+        sym = sp.Symbol(s) if isinstance(s, str) else s
+        if not isinstance(sym, sp.Symbol):
+            raise TypeError(f"{what} must be sympy Symbols or names, got {s!r}")
+        out.append(sym)
+    if len(set(out)) != len(out):
+        raise ValueError(f"{what} contain duplicates: {[str(s) for s in out]}")
+    return tuple(out)
+
+
+def _sympy_matrix(M, what: str) -> sp.Matrix:
+    try:
+        M = sp.Matrix(M)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{what} must be a sympy Matrix (or nested list): {err}") from None
+    return M
+
+
+def _entry_name(i: int, j: int, n: int) -> str:
+    return f"A[{i},{j}]" if j < n else f"B[{i},{j - n}]"
+
+
+def _split(entry: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """entry = const + coef * core, core with a canonical sign and unit factor."""
+    const, rest = sp.sympify(entry).as_coeff_Add()
+    coef, core = sp.factor_terms(rest).as_coeff_Mul()
+    if core.could_extract_minus_sign():
+        coef, core = -coef, -core
+    return const, coef, core
+
+
+def _detect_premises(AB: sp.Matrix):
+    """One premise per distinct non-constant entry (up to factor and offset)."""
+    nrow, ncol = AB.shape
+    const = np.zeros((nrow, ncol))
+    cores: list[sp.Expr] = []
+    terms = []
+    for i in range(nrow):
+        for j in range(ncol):
+            entry = sp.sympify(AB[i, j])
+            if not entry.free_symbols:
+                const[i, j] = float(entry)
+                continue
+            c0, c, core = _split(entry)
+            const[i, j] = float(c0)
+            idx = next((k for k, e in enumerate(cores) if _same(e, core)), None)
+            if idx is None:
+                cores.append(core)
+                idx = len(cores) - 1
+            terms.append((idx, i, j, float(c)))
+    coef = np.zeros((len(cores), nrow, ncol))
+    for idx, i, j, c in terms:
+        coef[idx, i, j] = c
+    return cores, const, coef
+
+
+def _same(a: sp.Expr, b: sp.Expr) -> bool:
+    if a.free_symbols != b.free_symbols:
+        return False
+    diff = sp.expand(a - b)
+    return diff == 0 or sp.simplify(diff) == 0
+
+
+def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int = 1):
+    """Write every entry as const + sum_i c_i z_i by least squares, checked."""
+    syms = sorted(set().union(AB.free_symbols, *(e.free_symbols for e in exprs)), key=str)
+    missing = [str(s) for s in syms if s not in box]
+    if missing:
+        raise ValueError(f"symbols {missing} used in the premises are missing from the domain")
+    rng = np.random.default_rng(seed)
+    pts = np.column_stack([rng.uniform(*box[s], nsamples) for s in syms]) \
+        if syms else np.zeros((nsamples, 0))
+    cols = [np.ones(nsamples)]
+    for e in exprs:
+        values = numeric_function(e, syms)(*pts.T)
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"premise {e} is not finite on the domain")
+        cols.append(values)
+    basis = np.column_stack(cols)
+    nrow, ncol = AB.shape
+    const = np.zeros((nrow, ncol))
+    coef = np.zeros((len(exprs), nrow, ncol))
+    for i in range(nrow):
+        for j in range(ncol):
+            entry = sp.sympify(AB[i, j])
+            target = numeric_function(entry, syms)(*pts.T)
+            sol, *_ = np.linalg.lstsq(basis, target, rcond=None)
+            resid = np.max(np.abs(basis @ sol - target))
+            if resid > 1e-9 * max(1.0, np.max(np.abs(target))):
+                raise ValueError(
+                    f"{_entry_name(i, j, n)} = {entry} is not an affine function of the "
+                    f"given premises {[str(e) for e in exprs]} (residual {resid:.3g}); add a "
+                    "premise for it")
+            sol[np.abs(sol) < 1e-12 * max(1.0, np.max(np.abs(sol)))] = 0.0
+            const[i, j] = sol[0]
+            coef[:, i, j] = sol[1:]
+    return const, coef
+
+
+def _evaluate_matrix(M: sp.Matrix, args, pts: np.ndarray) -> np.ndarray:
+    """Evaluate a symbolic matrix at N points: array (N, rows, cols)."""
+    out = np.zeros((pts.shape[0],) + M.shape)
+    for (i, j), entry in np.ndenumerate(np.array(M, dtype=object)):
+        out[:, i, j] = numeric_function(sp.sympify(entry), args)(*pts.T)
+    return out
