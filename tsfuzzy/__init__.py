@@ -5,13 +5,32 @@ The pipeline, one module each:
 
 * :mod:`tsfuzzy.premise` -- bounded premises, sector memberships, automatic bounds;
 * :mod:`tsfuzzy.tsmodel` -- exact TS models from sympy (:class:`TSSystem`);
+* :mod:`tsfuzzy.lmi` -- affine matrix expressions and the LMI solver layer;
+* :mod:`tsfuzzy.criteria` -- design criteria contributing LMI blocks;
+* :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
+* :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
+* :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
+* :mod:`tsfuzzy.exceptions` -- :class:`InfeasibleError`, :class:`CertificateError`.
 
 """
 
+from . import controller as _controller
+from . import criteria as _criteria
+from . import exceptions as _exceptions
+from . import lmi as _lmi
+from . import premise as _premise
+from . import relaxations as _relaxations
+from . import synthesis as _synthesis
+from . import tsmodel as _tsmodel
+from .controller import *  # noqa: F401,F403
+from .criteria import *  # noqa: F401,F403
+from .exceptions import *  # noqa: F401,F403
+from .lmi import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
-from .premise import __all__ as _premise_all
+from .relaxations import *  # noqa: F401,F403
+from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
-from .tsmodel import __all__ as _tsmodel_all
 
 __version__ = "0.1.0"
-__all__ = [*_premise_all, *_tsmodel_all]
+__all__ = [name for mod in (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis,
+                            _controller, _exceptions) for name in mod.__all__]

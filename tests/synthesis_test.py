@@ -1,0 +1,276 @@
+"""Tests of PDC synthesis: criteria, relaxations, certificates, python-control."""
+
+import control
+import numpy as np
+import pytest
+import scipy.integrate
+import sympy as sp
+from conftest import tanaka_wang
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import tsfuzzy
+from tsfuzzy import (
+    DecayRate,
+    GuaranteedCost,
+    InfeasibleError,
+    InputBound,
+    Stability,
+    certify,
+    create_pdc_iosystem,
+    pdc,
+)
+from tsfuzzy.relaxations import RELAXATIONS
+
+
+def _feasible(ts, relaxation, *crit):
+    try:
+        pdc(ts, *(crit or (Stability(),)), relaxation=relaxation)
+        return True
+    except InfeasibleError:
+        return False
+
+
+def _closed_loop_rhs(ts, ctrl):
+    def rhs(t, x):
+        A, B = ts.blended(x)
+        return A @ x + B @ ctrl.control(x)
+    return rhs
+
+
+def _pform_max_eig(ts, ctrl, alpha, pairs):
+    """Independent P-form check of the decay condition: largest eigenvalue over rules/pairs."""
+    P, F = ctrl.P, ctrl.gains
+    G = [[(ts.A[k] - ts.B[k] @ F[m]).T @ P + P @ (ts.A[k] - ts.B[k] @ F[m]) + 2 * alpha * P
+          for m in range(ts.nrules)] for k in range(ts.nrules)]
+    eigs = [np.linalg.eigvalsh(G[k][k])[-1] for k in range(ts.nrules)]
+    if pairs:
+        eigs += [np.linalg.eigvalsh(G[k][m] + G[m][k])[-1] / 2
+                 for k in range(ts.nrules) for m in range(k + 1, ts.nrules)]
+    return max(eigs)
+
+
+GRID = [(a, b) for a in np.linspace(-20, 20, 5) for b in np.linspace(-2, 2, 5)]
+
+
+def test_tuan_never_more_conservative_than_pairwise():
+    """On the Tanaka-Wang family, every pairwise-feasible point is tuan2001-feasible."""
+    n_pair = n_tuan = 0
+    for a, b in GRID:
+        ts = tanaka_wang(a, b)
+        fp = _feasible(ts, 'pairwise', DecayRate(0.5))
+        ft = _feasible(ts, 'tuan2001', DecayRate(0.5))
+        n_pair += fp
+        n_tuan += ft
+        assert ft or not fp, f"pairwise feasible but tuan2001 not at a={a}, b={b}"
+    assert n_pair > 0 and n_tuan < len(GRID)   # the grid is informative on both sides
+
+
+@pytest.mark.parametrize("relaxation", sorted(RELAXATIONS))
+def test_certificate_matches_independent_pform_check(relaxation):
+    ts = tanaka_wang(-5.0, 2.0)
+    if relaxation == 'single':
+        with pytest.raises(ValueError, match="only sufficient when all B_k are equal"):
+            pdc(ts, DecayRate(0.3), relaxation=relaxation)
+        return
+    ctrl = pdc(ts, DecayRate(0.3), relaxation=relaxation)
+    assert ctrl.certificate.passed and ctrl.relaxation == relaxation
+    if relaxation == 'pairwise':
+        assert _pform_max_eig(ts, ctrl, 0.3, pairs=True) < 0
+
+
+def test_decay_rate_holds_on_simulated_trajectories():
+    ts = tanaka_wang(-5.0, 2.0)
+    alpha = 0.4
+    ctrl = pdc(ts, DecayRate(alpha))
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        x0 = rng.uniform(-1, 1, 2) * 0.5
+        sol = scipy.integrate.solve_ivp(_closed_loop_rhs(ts, ctrl), (0, 5), x0,
+                                        dense_output=True, rtol=1e-10, atol=1e-12)
+        t = np.linspace(0, 5, 200)
+        V = ctrl.lyapunov(sol.sol(t).T)
+        assert np.all(V <= V[0] * np.exp(-2 * alpha * t) * (1 + 1e-6) + 1e-12)
+
+
+def test_cost_bound_holds_on_simulated_trajectory():
+    ts = tanaka_wang(-5.0, 2.0)
+    Q, R = np.diag([1.0, 2.0]), np.array([[0.5]])
+    x0 = np.array([0.6, -0.3])
+    ctrl = pdc(ts, GuaranteedCost(Q, R, x0), relaxation='tuan2001')
+    rhs = _closed_loop_rhs(ts, ctrl)
+
+    def aug(t, y):
+        x = y[:2]
+        u = ctrl.control(x)
+        return np.concatenate([rhs(t, x), [x @ Q @ x + u @ R @ u]])
+
+    sol = scipy.integrate.solve_ivp(aug, (0, 60), np.concatenate([x0, [0.0]]),
+                                    rtol=1e-10, atol=1e-12, method='LSODA')
+    J = sol.y[2, -1]
+    assert np.linalg.norm(sol.y[:2, -1]) < 1e-6
+    assert 0 < J <= ctrl.eta
+    assert ctrl.eta == pytest.approx(x0 @ ctrl.P @ x0)
+
+
+def test_unit_ball_cost_bounds_worst_case():
+    ts = tanaka_wang(-5.0, 2.0)
+    ctrl = pdc(ts, GuaranteedCost(np.eye(2), np.eye(1)))
+    assert ctrl.eta == pytest.approx(np.trace(ctrl.P))
+    assert np.linalg.eigvalsh(ctrl.P)[-1] <= ctrl.eta
+
+
+def test_input_bound_holds_along_trajectories():
+    ts = tanaka_wang(-5.0, 2.0)
+    x0 = np.array([0.8, 0.2])
+    mu = 4.0
+    ctrl = pdc(ts, DecayRate(0.1), InputBound(mu, x0))
+    sol = scipy.integrate.solve_ivp(_closed_loop_rhs(ts, ctrl), (0, 20), x0, max_step=0.01,
+                                    rtol=1e-9, atol=1e-12)
+    u = ctrl.control(sol.y.T)
+    assert np.max(np.abs(u)) <= mu * (1 + 1e-6)
+    assert x0 @ ctrl.P @ x0 <= 1 + 1e-6
+
+
+def test_vector_input_bound_per_channel():
+    x1, x2 = sp.symbols('x1 x2')
+    A = sp.Matrix([[x1 ** 2 / 4 - 1, 1], [1, 0.5]])
+    ts = tsfuzzy.tssys(A, sp.eye(2), [x1, x2], ['u1', 'u2'], {x1: (-1, 1)})
+    x0 = np.array([0.5, 0.5])
+    mu = np.array([3.0, 1.5])
+    ctrl = pdc(ts, DecayRate(0.2), InputBound(mu, x0))
+    sol = scipy.integrate.solve_ivp(_closed_loop_rhs(ts, ctrl), (0, 10), x0, max_step=0.01)
+    u = ctrl.control(sol.y.T)
+    assert np.all(np.max(np.abs(u), axis=0) <= mu * (1 + 1e-6))
+
+
+def test_unstabilisable_model_raises_infeasible():
+    x1, x2 = sp.symbols('x1 x2')
+    A = sp.Matrix([[1 + x1 ** 2, 0], [0, -1]])       # unstable mode not reachable from u
+    ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    with pytest.raises(InfeasibleError, match=r"criteria DecayRate.*relaxation 'single'.*status"):
+        pdc(ts, DecayRate(0.1))
+    assert issubclass(InfeasibleError, ValueError)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(Q=np.eye(3), R=np.eye(1)), r"Q must have shape \(2, 2\)"),
+    (dict(Q=np.eye(2), R=np.eye(2)), r"R must have shape \(1, 1\)"),
+    (dict(Q=np.eye(2), R=np.eye(1), x0=np.zeros(3)), "x0 must have 2 entries"),
+    (dict(Q=np.diag([1.0, -1.0]), R=np.eye(1)), "Q must be positive definite"),
+    (dict(Q=np.eye(2), R=np.zeros((1, 1))), "R must be positive definite"),
+    (dict(Q=np.array([[1.0, 2.0], [0.0, 1.0]]), R=np.eye(1)), "Q must be symmetric"),
+])
+def test_bad_cost_weights(kwargs, match):
+    ts = tanaka_wang(-5.0, 2.0)
+    with pytest.raises(ValueError, match=match):
+        pdc(ts, GuaranteedCost(**kwargs))
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: DecayRate(-1), "alpha must be a finite positive"),
+    (lambda: InputBound(0.0, [1, 0]), "mu must be a positive"),
+    (lambda: InputBound([1.0, 2.0], [1, 0]), "mu has 2 entries but the system has 1"),
+    (lambda: InputBound(1.0, [1, 0, 0]), "x0 must have 2 entries"),
+])
+def test_bad_criteria(make, match):
+    ts = tanaka_wang(-5.0, 2.0)
+    with pytest.raises(ValueError, match=match):
+        pdc(ts, make())
+
+
+def test_bad_arguments():
+    ts = tanaka_wang(-5.0, 2.0)
+    with pytest.raises(ValueError, match="unknown relaxation 'foo'"):
+        pdc(ts, relaxation='foo')
+    with pytest.raises(TypeError, match="criteria must be tsfuzzy criteria"):
+        pdc(ts, 0.5)
+    with pytest.raises(ValueError, match="at most one GuaranteedCost"):
+        pdc(ts, GuaranteedCost(np.eye(2), np.eye(1)), GuaranteedCost(np.eye(2), np.eye(1)))
+
+
+def test_certify_rejects_wrong_gains():
+    ts = tanaka_wang(-5.0, 2.0)
+    ctrl = pdc(ts, DecayRate(0.3))
+    relax = RELAXATIONS['pairwise']
+    good = certify(ts, ctrl.criteria, relax, ctrl.P, ctrl.gains, {})
+    bad = certify(ts, ctrl.criteria, relax, ctrl.P, -ctrl.gains, {})
+    assert good.passed and not bad.passed and bad.min_margin < 0
+
+
+@settings(max_examples=8, deadline=None)
+@given(a=st.floats(-15, 5), b=st.floats(0.5, 3))
+def test_compact_cost_block_matches_paper_eq24(baseline_eq24, a, b):
+    """Compact (2n+m) pair blocks: same optimum as the paper's form with a common B,
+    never worse with different B_k."""
+    Q, R, x0 = np.eye(2), np.array([[0.3]]), np.array([0.5, 0.2])
+    ts_common = tanaka_wang(a, 1.0)
+    ref = baseline_eq24(ts_common.A, ts_common.B, Q, R, x0, alpha=0.1)
+    ours = pdc(ts_common, DecayRate(0.1), GuaranteedCost(Q, R, x0), relaxation='pairwise')
+    assert ours.eta == pytest.approx(ref['eta'], rel=1e-4)
+    ts = tanaka_wang(a, b)
+    ref = baseline_eq24(ts.A, ts.B, Q, R, x0, alpha=0.1)
+    if ref['status'] != 'optimal':
+        return
+    ours = pdc(ts, DecayRate(0.1), GuaranteedCost(Q, R, x0), relaxation='pairwise')
+    assert ours.eta <= ref['eta'] * (1 + 1e-4)
+
+
+def test_eliminated_formulation_same_optimum_as_general():
+    x1, x2, x3 = sp.symbols('x1 x2 x3')
+    A = sp.Matrix([[0, 1, 0], [sp.sin(x1) / x1, -1, x2], [0, 0, -2 + x1 ** 2]])
+    B = sp.Matrix([[0, 0], [1, 0], [0, 1]])
+    ts = tsfuzzy.tssys(A, B, [x1, x2, x3], ['u1', 'u2'], {x1: (-1, 1), x2: (-1, 1)})
+    cost = GuaranteedCost(np.eye(3), 0.1 * np.eye(2), [0.5, 0.0, 0.5])
+    gen = pdc(ts, DecayRate(0.2), cost, formulation='general')
+    eli = pdc(ts, DecayRate(0.2), cost)
+    assert eli.solver_stats['formulation'] == 'eliminated'
+    assert gen.solver_stats['formulation'] == 'general'
+    assert eli.eta == pytest.approx(gen.eta, rel=1e-5)
+    assert eli.solver_stats['n_variables'] < gen.solver_stats['n_variables']
+    with pytest.raises(ValueError, match="eliminated' is exact only"):
+        pdc(ts, cost, InputBound(10.0, [0.5, 0, 0.5]), formulation='eliminated')
+
+
+def test_cvxpy_backend_agrees_with_direct_clarabel():
+    ts = tanaka_wang(-5.0, 2.0)
+    crit = (DecayRate(0.1), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.5]))
+    direct = pdc(ts, *crit)
+    via = pdc(ts, *crit, solver='CLARABEL')
+    assert via.solver_stats['backend'] == 'cvxpy'
+    assert via.eta == pytest.approx(direct.eta, rel=1e-5)
+
+
+def test_closed_loop_iosystem_simulates(pendulum):
+    p = pendulum
+    ts = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'], p['domain'])
+    ctrl = pdc(ts, DecayRate(0.5), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.0]))
+    ctrl_sys, clsys = create_pdc_iosystem(ts, ctrl)
+    assert isinstance(ctrl_sys, control.NonlinearIOSystem)
+    assert clsys.output_labels == ['x1', 'x2', 'u']
+    timepts = np.linspace(0, 8, 161)
+    resp = control.input_output_response(clsys, timepts, 0, [0.5, 0.0],
+                                         solve_ivp_kwargs=dict(rtol=1e-9, atol=1e-12))
+    ref = scipy.integrate.solve_ivp(_closed_loop_rhs(ts, ctrl), (0, 8), [0.5, 0.0],
+                                    t_eval=timepts, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(resp.states, ref.y, atol=1e-4)
+    np.testing.assert_allclose(resp.outputs[2], ctrl.control(ref.y.T)[:, 0], atol=1e-3)
+    V = ctrl.lyapunov(resp.states.T)
+    assert np.all(np.diff(V) < 0)
+
+
+def test_control_vectorised_and_scheduled():
+    from auv_example.tracking import error_tssystem
+    ts = error_tssystem(error_box={'re': (-0.5, 0.5), 'ue': (-0.5, 0.5),
+                                   'psie': (-np.pi / 8, np.pi / 8)})
+    ctrl = pdc(ts, DecayRate(0.05))
+    assert ctrl.certificate.passed
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-0.1, 0.1, (7, 6))
+    s = np.column_stack([rng.uniform(5, 5.13, 7), rng.uniform(-0.26, 0.26, 7),
+                         rng.uniform(-0.27, 0.28, 7)])
+    u = ctrl.control(x, s)
+    assert u.shape == (7, 2)
+    np.testing.assert_allclose(u[3], ctrl.control(x[3], s[3]))
+    w = ts.weights(x[3], s[3])
+    np.testing.assert_allclose(u[3], -sum(w[k] * ctrl.gains[k] @ x[3] for k in range(32)))

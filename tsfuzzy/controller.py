@@ -1,0 +1,161 @@
+# controller.py - parallel distributed compensation controllers
+"""PDC state-feedback controllers ``u = -sum_k w_k(z) F_k x`` and their I/O systems."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+__all__ = ['PDCController', 'create_pdc_iosystem']
+
+
+@dataclass
+class PDCController:
+    """A certified PDC controller, as returned by :func:`tsfuzzy.pdc`.
+
+    Attributes
+    ----------
+    ts : TSSystem
+        The model it was designed for (its weights schedule the gains).
+    gains : ndarray, shape (r, m, n)
+        Rule gains ``F_k``; the control law is ``u = -sum_k w_k F_k x``.
+    P : ndarray, shape (n, n)
+        Lyapunov matrix, ``V(x) = x' P x``.
+    X : ndarray, shape (n, n)
+        ``P^-1`` as returned by the solver.
+    eta : float or None
+        Certified cost bound (``max x0' P x0`` over the cost's initial
+        states, or ``trace(P)`` for the unit-ball form); None without a
+        cost criterion.
+    alpha : float
+        Certified decay rate of ``V`` (0 without a DecayRate criterion).
+    relaxation : str
+        The relaxation used.
+    spectral_radius : float
+        Largest ``|eig(A_k - B_k F_k)|``: large values warn of a stiff,
+        high-gain design.
+    solver_stats : dict
+        Setup and solve times, iterations, solver name, problem size.
+    certificate : Certificate or None
+        Independent numeric re-check of every LMI (None if ``verify=False``).
+    criteria : tuple
+        The criteria of the design.
+
+    Notes
+    -----
+    The guarantee (stability, decay rate, cost bound) holds for trajectories
+    that stay inside the validity box of the TS model, where the model is
+    exact; see :meth:`TSSystem.check_exact`.
+
+    """
+
+    ts: object
+    gains: np.ndarray
+    P: np.ndarray
+    X: np.ndarray
+    eta: float | None
+    alpha: float
+    relaxation: str
+    spectral_radius: float
+    solver_stats: dict
+    certificate: object
+    criteria: tuple = field(default_factory=tuple)
+
+    def control(self, x, s=None) -> np.ndarray:
+        """Control ``u = -sum_k w_k(z) F_k x`` at one point or N points.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,) or (N, n)
+            States.
+        s : array_like, shape (ns,) or (N, ns), optional
+            Scheduling signals (if the model has any).
+
+        Returns
+        -------
+        ndarray, shape (m,) or (N, m)
+
+        """
+        x = np.asarray(x, dtype=float)
+        w = np.atleast_2d(self.ts.weights(x, s))
+        u = -np.einsum('nk,kij,nj->ni', w, self.gains, np.atleast_2d(x))
+        return u[0] if x.ndim == 1 else u
+
+    def lyapunov(self, x) -> np.ndarray:
+        """``V(x) = x' P x`` at one point or N points."""
+        x = np.asarray(x, dtype=float)
+        return np.einsum('...i,ij,...j->...', x, self.P, x)
+
+    def iosys(self, name: str | None = None) -> control.NonlinearIOSystem:
+        """The controller as a static :class:`control.NonlinearIOSystem`.
+
+        Inputs are the states then the scheduling signals; outputs are the
+        control inputs of the model.
+        """
+        ts = self.ts
+        n = len(ts.states)
+
+        def output(t, x, u, params):
+            return self.control(u[:n], u[n:] if len(ts.scheduling) else None)
+
+        return control.nlsys(
+            None, output, name=name or f"{ts.name}_pdc",
+            inputs=[str(s) for s in ts.states + ts.scheduling],
+            outputs=[str(s) for s in ts.inputs])
+
+    def __repr__(self) -> str:
+        eta = "" if self.eta is None else f", eta={self.eta:.6g}"
+        cert = "uncertified" if self.certificate is None else \
+            ("certified" if self.certificate.passed else "CERTIFICATE FAILED")
+        return (f"<PDCController {self.ts.name}: {self.gains.shape[0]} rules, "
+                f"relaxation={self.relaxation}, alpha={self.alpha:g}{eta}, "
+                f"spectral_radius={self.spectral_radius:.4g}, {cert}>")
+
+
+def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None
+                        ) -> tuple[control.NonlinearIOSystem, control.InterconnectedSystem]:
+    """Controller and closed loop of a TS system under PDC feedback.
+
+    Like :func:`control.create_statefbk_iosystem`: returns the controller as
+    an I/O system and the closed loop, whose inputs are the scheduling
+    signals (if any) and whose outputs are the states then the controls.
+
+    Parameters
+    ----------
+    ts : TSSystem
+        The plant (usually the model the controller was designed for).
+    ctrl : PDCController
+        The controller.
+    name : str, optional
+        Name of the closed loop.
+
+    Returns
+    -------
+    (control.NonlinearIOSystem, control.InterconnectedSystem)
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp, control, tsfuzzy
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    >>> ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> _, clsys = tsfuzzy.create_pdc_iosystem(ts, ctrl)
+    >>> resp = control.input_output_response(clsys, np.linspace(0, 10, 101), 0, [0.5, 0])
+    >>> bool(abs(resp.states[0, -1]) < 1e-2)
+    True
+
+    """
+    if ctrl.gains.shape[1:] != ts.B.shape[:0:-1]:
+        raise ValueError(f"controller gains have shape {ctrl.gains.shape[1:]} but the system "
+                         f"needs (m, n) = {ts.B.shape[:0:-1]}")
+    ctrl_sys = ctrl.iosys()
+    sched = [str(s) for s in ts.scheduling]
+    clsys = control.interconnect(
+        [ts, ctrl_sys], inplist=sched, inputs=sched,
+        outlist=[str(s) for s in ts.states + ts.inputs],
+        outputs=[str(s) for s in ts.states + ts.inputs],
+        name=name or f"{ts.name}_closed_loop")
+    return ctrl_sys, clsys

@@ -1,0 +1,329 @@
+# criteria.py - LMI design criteria for PDC synthesis
+"""Design criteria: small objects that contribute LMI blocks.
+
+PDC synthesis works in the variables ``X = P^-1`` and ``Y_k = F_k X``.  For
+every rule pair ``(k, m)`` the core block is
+
+    Ups_km = A_k X + X A_k' - B_k Y_m - Y_m' B_k'
+
+and each criterion may add to it (:meth:`Criterion.pair_terms`), append
+Schur-complement columns with their negative-definite diagonal
+(:meth:`Criterion.pair_columns`), add constraints of its own
+(:meth:`Criterion.constraints`) and an objective (:meth:`Criterion.objective`).
+The pair block is then
+
+    T_km = [[Ups_km + sum(terms), C_1, C_2, ...],
+            [C_1',               -D_1,  0,  ...],
+            [C_2',                0,  -D_2, ...]]
+
+and a relaxation (:mod:`tsfuzzy.relaxations`) turns the ``T_km`` into
+constraints.  Criteria are written with plain operators, so the same code
+builds the LMIs (on :class:`~tsfuzzy.lmi.Affine` variables) and evaluates them
+numerically for the certificate (on numpy arrays).
+
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .lmi import LMIProblem, bmat
+
+__all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'InputBound',
+           'SynthesisVariables']
+
+
+@dataclass
+class SynthesisVariables:
+    """The LMI variables (symbolic :class:`~tsfuzzy.lmi.Affine` or numeric arrays).
+
+    Attributes
+    ----------
+    X : Affine or ndarray, shape (n, n)
+        ``P^-1``.
+    Y : list of Affine or ndarray, shape (m, n) each
+        ``Y_k = F_k X``.
+    extra : dict
+        Variables of the criteria, keyed by ``(id(criterion), name)``.
+    """
+
+    X: object
+    Y: list
+    extra: dict = field(default_factory=dict)
+
+
+class Criterion:
+    """Base class of LMI design criteria.
+
+    Subclasses override the hooks they need; each hook receives the TS
+    system and the :class:`SynthesisVariables`.
+
+    Attributes
+    ----------
+    homogeneous : bool
+        True if the criterion's conditions are invariant under scaling of
+        ``(X, Y)`` (pure stability conditions); problems made only of such
+        criteria are normalised with ``X >= I``.
+    """
+
+    homogeneous = False
+    #: True if, for a common B and the single relaxation, the criterion stays
+    #: exact when every Y_k is replaced by one optimal common gain (see pdc).
+    eliminable = True
+
+    def check(self, ts) -> None:
+        """Validate the criterion against a TS system (shapes); raise ValueError."""
+
+    def setup(self, lmi, ts, v: SynthesisVariables) -> None:
+        """Create extra variables with ``lmi`` and store them in ``v.extra``."""
+
+    def pair_terms(self, ts, v: SynthesisVariables, k: int, m: int) -> list:
+        """n x n terms added to ``Ups_km``."""
+        return []
+
+    def pair_columns(self, ts, v: SynthesisVariables, k: int, m: int) -> list:
+        """Schur columns ``(C, D)``: ``C`` is n x p, ``D`` a constant p x p matrix > 0."""
+        return []
+
+    def constraints(self, ts, v: SynthesisVariables) -> list:
+        """Own constraints ``(name, M)`` meaning ``M >= 0``."""
+        return []
+
+    def objective(self, v: SynthesisVariables):
+        """A 1 x 1 expression to minimise, or None."""
+        return None
+
+    def _var(self, v: SynthesisVariables, name: str):
+        return v.extra[(id(self), name)]
+
+
+class Stability(Criterion):
+    """Quadratic stabilisation: ``Ups_km`` blocks only (``V' < 0``).
+
+    Examples
+    --------
+    >>> Stability()
+    Stability()
+
+    """
+
+    homogeneous = True
+
+    def __repr__(self) -> str:
+        return "Stability()"
+
+
+class DecayRate(Criterion):
+    """Decay rate: ``V' <= -2 alpha V``, adding ``2 alpha X`` to every block.
+
+    Parameters
+    ----------
+    alpha : float
+        Decay rate (> 0); trajectories satisfy
+        ``V(t) <= V(0) exp(-2 alpha t)``.
+
+    Examples
+    --------
+    >>> DecayRate(0.05)
+    DecayRate(alpha=0.05)
+
+    """
+
+    homogeneous = True
+
+    def __init__(self, alpha: float) -> None:
+        alpha = float(alpha)
+        if not np.isfinite(alpha) or alpha <= 0:
+            raise ValueError(f"DecayRate: alpha must be a finite positive number, got {alpha}")
+        self.alpha = alpha
+
+    def pair_terms(self, ts, v, k, m):
+        return [2.0 * self.alpha * v.X]
+
+    def __repr__(self) -> str:
+        return f"DecayRate(alpha={self.alpha:g})"
+
+
+class GuaranteedCost(Criterion):
+    """Guaranteed cost: minimise ``eta >= J = int(x'Qx + u'Ru) dt``.
+
+    Adds the Schur columns ``[X Q^1/2, -Y_m' R^1/2]`` (diagonal ``-I``) to every
+    pair block, i.e. ``Ups_km + X Q X + Y_m' R Y_m < 0`` in the double sum,
+    so that ``J <= x0' P x0``.
+
+    Parameters
+    ----------
+    Q : array_like, shape (n, n)
+        State weight, symmetric positive definite.
+    R : array_like, shape (m, m)
+        Input weight, symmetric positive definite.
+    x0 : array_like, shape (n,) or (N, n), optional
+        Initial state(s): minimise ``eta`` with ``[[eta, x0'], [x0, X]] >= 0``
+        for each.  If omitted, minimise ``trace(M)`` with
+        ``[[M, I], [I, X]] >= 0``, a bound on the worst cost over the unit
+        ball (``J <= x0' P x0 <= trace(P) <= eta`` for ``|x0| <= 1``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> GuaranteedCost(0.1 * np.eye(2), [[0.03]], x0=[1.0, 0.0])
+    GuaranteedCost(n=2, m=1, x0: 1 point)
+
+    """
+
+    def __init__(self, Q, R, x0=None) -> None:
+        self.Q = _spd(Q, "GuaranteedCost: Q")
+        self.R = _spd(R, "GuaranteedCost: R")
+        self.x0 = None if x0 is None else _points(x0, "GuaranteedCost: x0")
+        self._Qh = _sqrtm(self.Q)
+        self._Rh = _sqrtm(self.R)
+
+    def check(self, ts) -> None:
+        n, m = ts.A.shape[1], ts.B.shape[2]
+        _check_shape(self.Q, (n, n), "GuaranteedCost: Q")
+        _check_shape(self.R, (m, m), "GuaranteedCost: R")
+        if self.x0 is not None and self.x0.shape[1] != n:
+            raise ValueError(f"GuaranteedCost: x0 must have {n} entries per point, got "
+                             f"shape {self.x0.shape}")
+
+    def setup(self, lmi, ts, v):
+        n = ts.A.shape[1]
+        v.extra[(id(self), 'eta')] = lmi.scalar() if self.x0 is not None else lmi.symmetric(n)
+
+    def pair_columns(self, ts, v, k, m):
+        n, mm = self.Q.shape[0], self.R.shape[0]
+        return [(v.X @ self._Qh, np.eye(n)), (-(v.Y[m].T @ self._Rh), np.eye(mm))]
+
+    def constraints(self, ts, v):
+        eta = self._var(v, 'eta')
+        if self.x0 is None:
+            n = self.Q.shape[0]
+            return [("[[M, I], [I, X]] >= 0", bmat([[eta, np.eye(n)], [np.eye(n), v.X]]))]
+        return [(f"[[eta, x0'], [x0, X]] >= 0 (x0 #{j})",
+                 bmat([[eta, x[None, :]], [x[:, None], v.X]])) for j, x in enumerate(self.x0)]
+
+    def objective(self, v):
+        eta = self._var(v, 'eta')
+        return LMIProblem.trace(eta) if self.x0 is None else eta
+
+    def optimal_gain(self, B: np.ndarray) -> np.ndarray:
+        """``Y = R^-1 B'``: the Y minimising ``-BY - Y'B' + Y'RY`` (common B)."""
+        return np.linalg.solve(self.R, B.T)
+
+    def bound(self, P: np.ndarray) -> float:
+        """The certified cost bound at a Lyapunov matrix P."""
+        if self.x0 is None:
+            return float(np.trace(P))
+        return float(np.max(np.einsum('ni,ij,nj->n', self.x0, P, self.x0)))
+
+    def __repr__(self) -> str:
+        pts = "unit ball" if self.x0 is None else \
+            f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
+        return f"GuaranteedCost(n={self.Q.shape[0]}, m={self.R.shape[0]}, x0: {pts})"
+
+
+class InputBound(Criterion):
+    """Input bound ``|u(t)| <= mu`` along trajectories from the given x0.
+
+    Tanaka & Wang's conditions ``[[1, x0'], [x0, X]] >= 0`` (so that
+    ``x0' P x0 <= 1``) and ``[[X, Y_k'], [Y_k, mu^2 I]] >= 0`` for every rule:
+    while ``V = x'Px <= 1`` (which the decreasing Lyapunov function keeps),
+    every ``|F_k x| <= mu`` and so is the blended PDC input.
+
+    Parameters
+    ----------
+    mu : float or array_like, shape (m,)
+        A bound on the Euclidean norm of ``u`` (scalar), or one bound per
+        input channel (one LMI per row of ``Y_k``).
+    x0 : array_like, shape (n,) or (N, n)
+        Initial state(s) the bound is guaranteed for.
+
+    Examples
+    --------
+    >>> InputBound([10.0, 2.0], x0=[1.0, 0.0])
+    InputBound(mu=[10, 2], x0: 1 point)
+
+    """
+
+    eliminable = False
+
+    def __init__(self, mu, x0) -> None:
+        mu = np.atleast_1d(np.asarray(mu, dtype=float))
+        if mu.ndim != 1 or not np.all(np.isfinite(mu)) or np.any(mu <= 0):
+            raise ValueError(f"InputBound: mu must be a positive number or a vector of "
+                             f"positive numbers, got {mu}")
+        self.mu = mu
+        self.per_channel = mu.size > 1
+        self.x0 = _points(x0, "InputBound: x0")
+
+    def check(self, ts) -> None:
+        n, m = ts.A.shape[1], ts.B.shape[2]
+        if self.per_channel and self.mu.size != m:
+            raise ValueError(f"InputBound: mu has {self.mu.size} entries but the system has "
+                             f"{m} inputs")
+        if self.x0.shape[1] != n:
+            raise ValueError(f"InputBound: x0 must have {n} entries per point, got shape "
+                             f"{self.x0.shape}")
+
+    def constraints(self, ts, v):
+        out = [(f"[[1, x0'], [x0, X]] >= 0 (x0 #{j})",
+                bmat([[np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
+               for j, x in enumerate(self.x0)]
+        m = ts.B.shape[2]
+        for k, Y in enumerate(v.Y):
+            if self.per_channel:
+                sel = np.eye(m)
+                out += [(f"[[X, Y{k}[{j}]'], [Y{k}[{j}], mu{j}^2]] >= 0",
+                         bmat([[v.X, (sel[j:j + 1] @ Y).T],
+                               [sel[j:j + 1] @ Y, self.mu[j] ** 2 * np.ones((1, 1))]]))
+                        for j in range(m)]
+            else:
+                out.append((f"[[X, Y{k}'], [Y{k}, mu^2 I]] >= 0",
+                            bmat([[v.X, Y.T], [Y, self.mu[0] ** 2 * np.eye(m)]])))
+        return out
+
+    def __repr__(self) -> str:
+        mu = f"{self.mu[0]:g}" if not self.per_channel else \
+            "[" + ", ".join(f"{v:g}" for v in self.mu) + "]"
+        return f"InputBound(mu={mu}, x0: {len(self.x0)} point{'s' if len(self.x0) > 1 else ''})"
+
+
+#
+# Private helpers
+#
+
+def _check_shape(M: np.ndarray, shape, what: str) -> None:
+    if M.shape != shape:
+        raise ValueError(f"{what} must have shape {shape}, got {M.shape}")
+
+
+def _spd(M, what: str) -> np.ndarray:
+    M = np.atleast_2d(np.asarray(M, dtype=float))
+    if M.ndim != 2 or M.shape[0] != M.shape[1]:
+        raise ValueError(f"{what} must be a square matrix, got shape {M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError(f"{what} must be finite")
+    if not np.allclose(M, M.T, rtol=1e-10, atol=1e-12):
+        raise ValueError(f"{what} must be symmetric")
+    eig = np.linalg.eigvalsh(M)
+    if eig[0] <= 0:
+        raise ValueError(f"{what} must be positive definite (smallest eigenvalue {eig[0]:.3g})")
+    return 0.5 * (M + M.T)
+
+
+def _sqrtm(M: np.ndarray) -> np.ndarray:
+    w, V = np.linalg.eigh(M)
+    return (V * np.sqrt(w)) @ V.T
+
+
+def _points(x0, what: str) -> np.ndarray:
+    x0 = np.asarray(x0, dtype=float)
+    if x0.ndim == 1:
+        x0 = x0[None, :]
+    if x0.ndim != 2 or x0.shape[0] == 0:
+        raise ValueError(f"{what} must be a vector or an array of shape (N, n), got {x0.shape}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"{what} must be finite")
+    return x0
