@@ -274,3 +274,19 @@ def test_control_vectorised_and_scheduled():
     np.testing.assert_allclose(u[3], ctrl.control(x[3], s[3]))
     w = ts.weights(x[3], s[3])
     np.testing.assert_allclose(u[3], -sum(w[k] * ctrl.gains[k] @ x[3] for k in range(32)))
+
+
+def test_pairwise_drops_only_implied_pairs(pendulum):
+    """Common B: T_km + T_mk = T_kk + T_mm, so pair LMIs are implied and dropped;
+    different B_k: they are kept."""
+    p = pendulum
+    ts = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'], p['domain'])
+    crit = (DecayRate(0.3), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.0]))
+    single = pdc(ts, *crit, formulation='general')
+    pair = pdc(ts, *crit, relaxation='pairwise')
+    assert pair.solver_stats['n_lmis'] == single.solver_stats['n_lmis']
+    assert pair.eta == pytest.approx(single.eta, rel=1e-6)
+    tw = tanaka_wang(-5.0, 2.0)
+    pair = pdc(tw, *crit, relaxation='pairwise')
+    assert pair.solver_stats['n_lmis'] == pdc(tw, *crit, relaxation='tuan2001').solver_stats[
+        'n_lmis'] - 1 == 2 + 1 + 2   # 2 diagonal + 1 pair (+X>0 +x0 LMI) vs 2 ordered pairs

@@ -20,6 +20,12 @@ relaxation       conditions                           LMIs (r rules)
 
 ``"auto"`` picks ``single`` when B is common and ``pairwise`` otherwise.
 
+Pair conditions implied by the diagonal ones are dropped: when
+``T_km + T_mk = T_kk + T_mm`` identically (as for every pair of rules with
+the same B, for the criteria of :mod:`tsfuzzy.criteria`), ``T_kk < 0`` and
+``T_mm < 0`` already imply the pair condition (checked exactly on the affine
+expressions, not assumed).
+
 References: Tanaka & Wang, *Fuzzy Control Systems Design and Analysis*
 (2001); Tuan, Apkarian, Narikiyo & Yamamoto, IEEE TFS 9(2), 2001.
 
@@ -88,13 +94,15 @@ def pairwise(T: Callable, r: int, overlap: np.ndarray) -> list:
     Examples
     --------
     >>> import numpy as np
-    >>> [c[0] for c in pairwise(lambda k, m: -np.eye(1), 2, np.ones((2, 2), bool))]
+    >>> T = lambda k, m: -np.eye(1) * (1 + k * m)
+    >>> [c[0] for c in pairwise(T, 2, np.ones((2, 2), bool))]
     ['T[0,0]', 'T[1,1]', 'T[0,1]+T[1,0]']
 
     """
     out = single(T, r, overlap)
-    out += [(f"T[{k},{m}]+T[{m},{k}]", T(k, m) + T(m, k), False)
-            for k in range(r) for m in range(k + 1, r) if overlap[k, m]]
+    out += [(f"T[{k},{m}]+T[{m},{k}]", S, False)
+            for k in range(r) for m in range(k + 1, r)
+            if overlap[k, m] and not _implied(S := T(k, m) + T(m, k), T(k, k) + T(m, m))]
     return out
 
 
@@ -120,7 +128,7 @@ def tuan2001(T: Callable, r: int, overlap: np.ndarray) -> list:
     Examples
     --------
     >>> import numpy as np
-    >>> len(tuan2001(lambda k, m: -np.eye(1), 3, np.ones((3, 3), bool)))
+    >>> len(tuan2001(lambda k, m: -np.eye(1) * (1 + k * m), 3, np.ones((3, 3), bool)))
     9
 
     """
@@ -128,9 +136,20 @@ def tuan2001(T: Callable, r: int, overlap: np.ndarray) -> list:
     if r < 2:
         return out
     c = 2.0 / (r - 1)
-    out += [(f"{c:.3g} T[{k},{k}]+T[{k},{m}]+T[{m},{k}]", c * T(k, k) + T(k, m) + T(m, k), True)
-            for k in range(r) for m in range(r) if m != k]
+    out += [(f"{c:.3g} T[{k},{k}]+T[{k},{m}]+T[{m},{k}]", c * T(k, k) + S, True)
+            for k in range(r) for m in range(r)
+            if m != k and not _implied(S := T(k, m) + T(m, k), T(k, k) + T(m, m))]
     return out
+
+
+def _implied(pair_sum, diag_sum, rtol: float = 1e-12) -> bool:
+    """True if ``T_km + T_mk`` equals ``T_kk + T_mm`` identically."""
+    diff = pair_sum - diag_sum
+    parts = [diff.const, *diff.terms.values()] if hasattr(diff, 'terms') else [diff]
+    ref = [diag_sum.const, *diag_sum.terms.values()] if hasattr(diag_sum, 'terms') \
+        else [diag_sum]
+    scale = max(float(np.max(np.abs(p))) if p.size else 0.0 for p in ref)
+    return all(float(np.max(np.abs(p), initial=0.0)) <= rtol * max(scale, 1.0) for p in parts)
 
 
 RELAXATIONS: dict[str, Callable] = {'single': single, 'pairwise': pairwise,
