@@ -17,11 +17,13 @@ import numpy as np
 import sympy as sp
 
 import tsfuzzy
+from tsfuzzy import DecayRate, GuaranteedCost, InputBound
 
 from .vehicle import AUVParameters
 
 __all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
-           'PAPER_ERROR_BOX', 'PAPER_ENVELOPE']
+           'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
+           'input_bounds', 'design_controller']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
@@ -104,3 +106,92 @@ def error_tssystem(params: AUVParameters | None = None,
               **(PAPER_ENVELOPE if envelope is None else envelope)}
     return tsfuzzy.tssys(F, B, ERROR_STATES, ['Fu_bar', 'Fr_bar'], domain,
                          premises=premises, scheduling=SCHEDULING, name='auv_error')
+
+
+def tracking_error(state: np.ndarray, ref: Mapping[str, np.ndarray]) -> np.ndarray:
+    """Tracking error ``e = (xe, ye, psie, ue, ve, re)`` of Eq. (8).
+
+    Parameters
+    ----------
+    state : array_like, shape (6,) or (6, N)
+        Vehicle state ``(x, y, psi, u, v, r)``.
+    ref : dict
+        Reference with keys ``x_d, y_d, psi_d, u_d, v_d, r_d``.
+
+    Returns
+    -------
+    ndarray, shape (6,) or (6, N)
+
+    Examples
+    --------
+    >>> ref = dict(x_d=0.0, y_d=0.0, psi_d=0.0, u_d=5.0, v_d=0.0, r_d=0.0)
+    >>> tracking_error(np.array([1.0, 2.0, 0.0, 5.0, 0.0, 0.0]), ref).tolist()
+    [1.0, 2.0, 0.0, 0.0, 0.0, 0.0]
+
+    """
+    x, y, psi, u, v, r = np.asarray(state, dtype=float)
+    dx, dy = x - ref['x_d'], y - ref['y_d']
+    c, s = np.cos(psi), np.sin(psi)
+    return np.array([c * dx + s * dy, -s * dx + c * dy, psi - ref['psi_d'],
+                     u - ref['u_d'], v - ref['v_d'], r - ref['r_d']])
+
+
+def feedforward(e: np.ndarray, ref: Mapping[str, np.ndarray], uc: np.ndarray,
+                params: AUVParameters) -> np.ndarray:
+    """Total thrusts ``(Fu, Fr)`` of Eq. (10) from the virtual inputs ``uc``.
+
+    ``Fu = m11 Fu_bar + Fu_d - m22 [ve (re + r_d) + v_d re]`` and
+    ``Fr = m33 Fr_bar + Fr_d - (m11 - m22) [ve (ue + u_d) + v_d ue]``.
+
+    Examples
+    --------
+    >>> ref = dict(u_d=5.0, v_d=0.0, r_d=0.0, Fu_d=350.0, Fr_d=0.0)
+    >>> feedforward(np.zeros(6), ref, np.array([1.0, 0.0]), AUVParameters()).tolist()
+    [565.0, 0.0]
+
+    """
+    p = params
+    xe, ye, psie, ue, ve, re = e
+    Fu = p.m11 * uc[0] + ref['Fu_d'] - p.m22 * (ve * (re + ref['r_d']) + ref['v_d'] * re)
+    Fr = p.m33 * uc[1] + ref['Fr_d'] - (p.m11 - p.m22) * (ve * (ue + ref['u_d'])
+                                                          + ref['v_d'] * ue)
+    return np.array([Fu, Fr])
+
+
+def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
+    """Bounds on the virtual inputs from a share of the actuator limits.
+
+    ``|Fu_bar| <= fraction Fu_max / m11`` and ``|Fr_bar| <= fraction
+    Fr_max / m33``: the feedback may use `fraction` of each actuator, the
+    rest is left to the feed-forward (checked on the simulation).
+
+    Examples
+    --------
+    >>> [round(v, 3) for v in input_bounds(AUVParameters())]
+    [4.651, 3.125]
+
+    """
+    if not 0 < fraction <= 1:
+        raise ValueError(f"fraction must be in (0, 1], got {fraction}")
+    return np.array([fraction * params.Fu_max / params.m11,
+                     fraction * params.Fr_max / params.m33])
+
+
+def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
+                      Q=None, R=None, input_fraction: float = 0.5,
+                      relaxation: str = "auto") -> tsfuzzy.PDCController:
+    """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
+
+    ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0), InputBound(mu, e0))``
+    with ``mu`` from :func:`input_bounds`; defaults ``Q = 0.1 I`` and
+    ``R = 0.03 I`` (the paper's weights).
+
+    Returns
+    -------
+    tsfuzzy.PDCController
+    """
+    Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
+    R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    mu = input_bounds(params, input_fraction)
+    return tsfuzzy.pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0), InputBound(mu, e0),
+                       relaxation=relaxation)

@@ -10,6 +10,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
+* :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
 * :mod:`tsfuzzy.exceptions` -- :class:`InfeasibleError`, :class:`CertificateError`.
 
 """
@@ -20,6 +21,7 @@ from . import exceptions as _exceptions
 from . import lmi as _lmi
 from . import premise as _premise
 from . import relaxations as _relaxations
+from . import simulation as _simulation
 from . import synthesis as _synthesis
 from . import tsmodel as _tsmodel
 from .controller import *  # noqa: F401,F403
@@ -28,9 +30,10 @@ from .exceptions import *  # noqa: F401,F403
 from .lmi import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
+from .simulation import *  # noqa: F401,F403
 from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
 __all__ = [name for mod in (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis,
-                            _controller, _exceptions) for name in mod.__all__]
+                            _controller, _simulation, _exceptions) for name in mod.__all__]

@@ -227,10 +227,11 @@ class GuaranteedCost(Criterion):
 class InputBound(Criterion):
     """Input bound ``|u(t)| <= mu`` along trajectories from the given x0.
 
-    Tanaka & Wang's conditions ``[[1, x0'], [x0, X]] >= 0`` (so that
-    ``x0' P x0 <= 1``) and ``[[X, Y_k'], [Y_k, mu^2 I]] >= 0`` for every rule:
-    while ``V = x'Px <= 1`` (which the decreasing Lyapunov function keeps),
-    every ``|F_k x| <= mu`` and so is the blended PDC input.
+    Tanaka & Wang's conditions, on the level set ``V = x'Px <= level``:
+    ``[[level, x0'], [x0, X]] >= 0`` (so that ``x0' P x0 <= level``) and
+    ``[[X, Y_k'], [Y_k, (mu^2 / level) I]] >= 0`` for every rule.  While ``V``
+    stays below ``level`` (a decreasing Lyapunov function keeps it there)
+    every ``|F_k x| <= mu``, and so is the blended PDC input.
 
     Parameters
     ----------
@@ -239,22 +240,31 @@ class InputBound(Criterion):
         input channel (one LMI per row of ``Y_k``).
     x0 : array_like, shape (n,) or (N, n)
         Initial state(s) the bound is guaranteed for.
+    level : float
+        The Lyapunov level the bound covers (default 1, Tanaka & Wang's
+        normalisation).  With a cost criterion, whose ``P`` is scaled by the
+        weights, ``x0' P x0`` is typically well above 1; choose ``level`` of
+        the order of the cost bound.
 
     Examples
     --------
     >>> InputBound([10.0, 2.0], x0=[1.0, 0.0])
-    InputBound(mu=[10, 2], x0: 1 point)
+    InputBound(mu=[10, 2], x0: 1 point, level=1)
 
     """
 
     eliminable = False
 
-    def __init__(self, mu, x0) -> None:
+    def __init__(self, mu, x0, level: float = 1.0) -> None:
         mu = np.atleast_1d(np.asarray(mu, dtype=float))
         if mu.ndim != 1 or not np.all(np.isfinite(mu)) or np.any(mu <= 0):
             raise ValueError(f"InputBound: mu must be a positive number or a vector of "
                              f"positive numbers, got {mu}")
+        level = float(level)
+        if not np.isfinite(level) or level <= 0:
+            raise ValueError(f"InputBound: level must be a finite positive number, got {level}")
         self.mu = mu
+        self.level = level
         self.per_channel = mu.size > 1
         self.x0 = _points(x0, "InputBound: x0")
 
@@ -268,26 +278,28 @@ class InputBound(Criterion):
                              f"{self.x0.shape}")
 
     def constraints(self, ts, v):
-        out = [(f"[[1, x0'], [x0, X]] >= 0 (x0 #{j})",
-                bmat([[np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
+        c = self.level
+        out = [(f"[[level, x0'], [x0, X]] >= 0 (x0 #{j})",
+                bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
                for j, x in enumerate(self.x0)]
         m = ts.B.shape[2]
+        sel = np.eye(m)
         for k, Y in enumerate(v.Y):
             if self.per_channel:
-                sel = np.eye(m)
-                out += [(f"[[X, Y{k}[{j}]'], [Y{k}[{j}], mu{j}^2]] >= 0",
+                out += [(f"[[X, Y{k}[{j}]'], [Y{k}[{j}], mu{j}^2/level]] >= 0",
                          bmat([[v.X, (sel[j:j + 1] @ Y).T],
-                               [sel[j:j + 1] @ Y, self.mu[j] ** 2 * np.ones((1, 1))]]))
+                               [sel[j:j + 1] @ Y, self.mu[j] ** 2 / c * np.ones((1, 1))]]))
                         for j in range(m)]
             else:
-                out.append((f"[[X, Y{k}'], [Y{k}, mu^2 I]] >= 0",
-                            bmat([[v.X, Y.T], [Y, self.mu[0] ** 2 * np.eye(m)]])))
+                out.append((f"[[X, Y{k}'], [Y{k}, mu^2/level I]] >= 0",
+                            bmat([[v.X, Y.T], [Y, self.mu[0] ** 2 / c * np.eye(m)]])))
         return out
 
     def __repr__(self) -> str:
         mu = f"{self.mu[0]:g}" if not self.per_channel else \
             "[" + ", ".join(f"{v:g}" for v in self.mu) + "]"
-        return f"InputBound(mu={mu}, x0: {len(self.x0)} point{'s' if len(self.x0) > 1 else ''})"
+        pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
+        return f"InputBound(mu={mu}, x0: {pts}, level={self.level:g})"
 
 
 #

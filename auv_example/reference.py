@@ -1,0 +1,232 @@
+# reference.py - reference states and thrusts along a Dubins path (Eqs. 3-7)
+"""Feasible reference trajectories for the AUV along a planned path.
+
+Along a path with curvature ``kappa`` followed at speed ``v_ref`` the steady
+reference of Sec. 2.3 is
+
+    r_d   = kappa v_ref
+    u_d   = v_ref d22 / sqrt(d22^2 + (m11 r_d)^2)            (Eq. 5)
+    v_d   = -(m11 / d22) u_d r_d                              (sway steady state)
+    psi_d = theta_d - atan2(v_d, u_d)                         (Eq. 3)
+    Fu_d  = -m22 v_d r_d + d11 u_d                            (Eq. 6)
+    Fr_d  = -(m11 - m22) u_d v_d + d33 r_d
+
+With a time-varying speed (Remark 1, Eq. 7) ``m11 vdot_ref`` and
+``m33 rdot_d`` are added to the thrusts.  Within a segment everything is
+smooth; at arc/line junctions r_d, v_d and psi_d jump (Remark 2), and
+:attr:`Reference.breakpoints` lists those times.
+
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .vehicle import AUVParameters
+
+__all__ = ['Reference', 'reference', 'steady_reference']
+
+REFERENCE_STATES = ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')
+
+
+def steady_reference(kappa, v, params: AUVParameters, vdot=0.0, eq7: bool = False):
+    """Steady reference velocities, heading offset and thrusts (Eqs. 5-7).
+
+    Parameters
+    ----------
+    kappa : array_like
+        Path curvature (+ left).
+    v : array_like
+        Path speed ``v_ref``.
+    params : AUVParameters
+    vdot : array_like
+        Derivative of the speed (Eq. 7 only).
+    eq7 : bool
+        Add ``m11 vdot`` and ``m33 kappa vdot`` to the thrusts (Remark 1).
+
+    Returns
+    -------
+    dict of ndarray
+        ``u_d, v_d, r_d, offset`` (``psi_d = theta_d - offset``) and
+        ``Fu_d, Fr_d``.
+
+    Examples
+    --------
+    >>> ref = steady_reference(0.0, 5.0, AUVParameters())
+    >>> float(ref['u_d']), float(ref['Fu_d'])
+    (5.0, 350.0)
+
+    """
+    p = params
+    kappa, v, vdot = (np.asarray(a, dtype=float) for a in (kappa, v, vdot))
+    r_d = kappa * v
+    u_d = v * p.d22 / np.sqrt(p.d22 ** 2 + (p.m11 * r_d) ** 2)
+    v_d = -(p.m11 / p.d22) * u_d * r_d
+    Fu_d = -p.m22 * v_d * r_d + p.d11 * u_d
+    Fr_d = -(p.m11 - p.m22) * u_d * v_d + p.d33 * r_d
+    if eq7:
+        Fu_d = Fu_d + p.m11 * vdot
+        Fr_d = Fr_d + p.m33 * kappa * vdot
+    return dict(u_d=u_d, v_d=v_d, r_d=r_d, offset=np.arctan2(v_d, u_d), Fu_d=Fu_d, Fr_d=Fr_d)
+
+
+@dataclass
+class Reference:
+    """Reference trajectory along a planned path.
+
+    Attributes
+    ----------
+    path : DubinsPlan or DubinsPath
+        The planned path.
+    params : AUVParameters
+    v_ref : float or callable
+        Path speed (constant, or a function of time).
+    duration : float
+        Time to travel the whole path.
+    breakpoints : ndarray
+        Start times of the segments and the end time: the reference is
+        smooth between consecutive breakpoints.
+    eq7 : bool
+        Whether the thrusts include the Eq. (7) terms.
+    """
+
+    path: object
+    params: AUVParameters
+    v_ref: float | Callable
+    duration: float
+    breakpoints: np.ndarray
+    eq7: bool = False
+    _s_of_t: Callable | None = None
+
+    def arclength(self, t) -> np.ndarray:
+        """Arc length travelled at times `t`."""
+        t = np.clip(np.asarray(t, dtype=float), 0.0, self.duration)
+        return self.v_ref * t if self._s_of_t is None else self._s_of_t(t)
+
+    def speed(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Path speed and its derivative at times `t`."""
+        t = np.asarray(t, dtype=float)
+        if self._s_of_t is None:
+            return np.full(t.shape, float(self.v_ref)), np.zeros(t.shape)
+        h = 1e-5 * max(self.duration, 1.0)
+        v = np.asarray(self.v_ref(t), dtype=float)
+        return v, (np.asarray(self.v_ref(t + h)) - np.asarray(self.v_ref(t - h))) / (2 * h)
+
+    def at(self, t, segment: int | None = None) -> dict[str, np.ndarray]:
+        """Reference at times `t` (vectorised).
+
+        Parameters
+        ----------
+        t : float or array_like
+            Times in ``[0, duration]``.
+        segment : int, optional
+            Evaluate with this segment (a junction time then belongs to the
+            given side); by default the segment containing each time.
+
+        Returns
+        -------
+        dict
+            ``x_d, y_d, psi_d, u_d, v_d, r_d, Fu_d, Fr_d, theta_d, kappa, s``.
+        """
+        t = np.asarray(t, dtype=float)
+        s = self.arclength(t)
+        segs = self.path.segments
+        starts = np.concatenate([[0.0], np.cumsum([g.length for g in segs])])
+        idx = np.full(t.shape, segment) if segment is not None else \
+            np.clip(np.searchsorted(starts, s, side='right') - 1, 0, len(segs) - 1)
+        pose = np.empty(t.shape + (3,))
+        kappa = np.empty(t.shape)
+        for j in np.unique(idx):
+            sel = idx == j
+            pose[sel] = segs[j].pose(s[sel] - starts[j])
+            kappa[sel] = segs[j].kappa
+        v, vdot = self.speed(t)
+        ref = steady_reference(kappa, v, self.params, vdot, self.eq7)
+        return dict(x_d=pose[..., 0], y_d=pose[..., 1], theta_d=pose[..., 2],
+                    psi_d=pose[..., 2] - ref['offset'], u_d=ref['u_d'], v_d=ref['v_d'],
+                    r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'], kappa=kappa, s=s)
+
+    def states(self, t) -> np.ndarray:
+        """Reference states ``(x_d, y_d, psi_d, u_d, v_d, r_d)``, shape (6, N)."""
+        ref = self.at(t)
+        return np.array([ref[k] for k in REFERENCE_STATES])
+
+    def thrusts(self, t) -> np.ndarray:
+        """Reference thrusts ``(Fu_d, Fr_d)``, shape (2, N)."""
+        ref = self.at(t)
+        return np.array([ref['Fu_d'], ref['Fr_d']])
+
+    def envelope(self, npoints: int = 2001) -> dict[str, tuple[float, float]]:
+        """Min and max of ``u_d, v_d, r_d`` over the mission (scheduling bounds).
+
+        Every segment is evaluated on both sides of its junctions, so the
+        extremes of piecewise-constant profiles are exact.
+        """
+        values = {k: [] for k in ('u_d', 'v_d', 'r_d')}
+        for j in range(len(self.path.segments)):
+            t = np.linspace(self.breakpoints[j], self.breakpoints[j + 1],
+                            max(2, npoints // len(self.path.segments)))
+            ref = self.at(t, segment=j)
+            for k in values:
+                values[k].append(ref[k])
+        return {k: (float(np.min(np.concatenate(v))), float(np.max(np.concatenate(v))))
+                for k, v in values.items()}
+
+
+def reference(path, v_ref: float | Callable, params: AUVParameters | None = None,
+              eq7: bool = False) -> Reference:
+    """Reference trajectory at speed `v_ref` along `path` (Eqs. 3-7).
+
+    Parameters
+    ----------
+    path : DubinsPlan or DubinsPath
+        Planned path.
+    v_ref : float or callable
+        Constant path speed [m/s], or a function ``v_ref(t)`` (> 0).
+    params : AUVParameters, optional
+    eq7 : bool
+        Include the Eq. (7) acceleration terms in the thrusts (only matters
+        for a time-varying speed).
+
+    Returns
+    -------
+    Reference
+
+    Examples
+    --------
+    >>> from auv_example.dubins import shortest_path
+    >>> ref = reference(shortest_path((0, 0, 0), (100, 0, 0), 10.0), 5.0)
+    >>> ref.duration, float(ref.at(10.0)['x_d'])
+    (20.0, 50.0)
+
+    """
+    params = AUVParameters() if params is None else params
+    starts = np.concatenate([[0.0], np.cumsum([g.length for g in path.segments])])
+    if callable(v_ref):
+        # arc length by adaptive integration; invert for the junction times
+        total = starts[-1]
+        sol = solve_ivp(lambda t, s: [float(v_ref(t))], (0.0, 1e7), [0.0], dense_output=True,
+                        events=lambda t, s: s[0] - total, rtol=1e-10, atol=1e-10)
+        if sol.t_events[0].size == 0 or float(np.min(v_ref(sol.t))) <= 0:
+            raise ValueError("v_ref(t) must stay positive until the end of the path")
+        duration = float(sol.t_events[0][0])
+        grid = np.linspace(0.0, duration, 20001)
+        s_grid = sol.sol(grid)[0]
+        breakpoints = np.interp(starts, s_grid, grid)
+
+        def s_of_t(t, grid=grid, s_grid=s_grid):
+            return np.interp(t, grid, s_grid)
+    else:
+        v = float(v_ref)
+        if not np.isfinite(v) or v <= 0:
+            raise ValueError(f"v_ref must be a finite positive speed, got {v_ref!r}")
+        duration = float(starts[-1] / v)
+        breakpoints = starts / v
+        s_of_t = None
+    if duration <= 0:
+        raise ValueError("the path has zero length: nothing to track")
+    return Reference(path, params, v_ref, duration, breakpoints, eq7, s_of_t)
