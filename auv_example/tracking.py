@@ -167,7 +167,7 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
 
     Examples
     --------
-    >>> [round(v, 3) for v in input_bounds(AUVParameters())]
+    >>> [round(float(v), 3) for v in input_bounds(AUVParameters())]
     [4.651, 3.125]
 
     """
