@@ -167,7 +167,8 @@ def shortest_path(start, goal, radius: float) -> DubinsPath:
     best = None
     for word, lengths in candidates(start, goal, radius):
         path = DubinsPath(start, goal, radius, word, lengths)
-        if _matches(path.end, goal, radius) and (best is None or path.length < best.length):
+        reaches = _matches(path.end, goal, radius, scale_from=start)
+        if reaches and (best is None or path.length < best.length):
             best = path
     if best is None:      # cannot happen for valid input; kept as a clear failure
         raise RuntimeError(f"no Dubins word reaches {goal} from {start}")
@@ -197,21 +198,22 @@ def candidates(start, goal, radius: float) -> list[tuple[str, tuple[float, float
     a, b = _mod(start[2] - phi), _mod(goal[2] - phi)
     sa, sb, ca, cb = np.sin(a), np.sin(b), np.cos(a), np.cos(b)
     cab = np.cos(a - b)
+    h = 4 * np.sin((a - b) / 2) ** 2          # 2 - 2 cos(a - b), without cancellation
     out = []
-    p2 = 2 + d * d - 2 * cab + 2 * d * (sa - sb)
+    p2 = h + d * d + 2 * d * (sa - sb)
     if p2 >= -1e-12:
         tmp = np.arctan2(cb - ca, d + sa - sb)
         out.append(('LSL', (_mod(-a + tmp), np.sqrt(max(p2, 0.0)), _mod(b - tmp))))
-    p2 = 2 + d * d - 2 * cab + 2 * d * (sb - sa)
+    p2 = h + d * d + 2 * d * (sb - sa)
     if p2 >= -1e-12:
         tmp = np.arctan2(ca - cb, d - sa + sb)
         out.append(('RSR', (_mod(a - tmp), np.sqrt(max(p2, 0.0)), _mod(-b + tmp))))
-    p2 = -2 + d * d + 2 * cab + 2 * d * (sa + sb)
+    p2 = d * d - h + 2 * d * (sa + sb)
     if p2 >= -1e-12:
         p = np.sqrt(max(p2, 0.0))
         tmp = np.arctan2(-ca - cb, d + sa + sb) - np.arctan2(-2.0, p)
         out.append(('LSR', (_mod(-a + tmp), p, _mod(-b + tmp))))
-    p2 = -2 + d * d + 2 * cab - 2 * d * (sa + sb)
+    p2 = d * d - h - 2 * d * (sa + sb)
     if p2 >= -1e-12:
         p = np.sqrt(max(p2, 0.0))
         tmp = np.arctan2(ca + cb, d - sa - sb) - np.arctan2(2.0, p)
@@ -278,8 +280,9 @@ def _wrap(angle: float) -> float:
     return float(np.arctan2(np.sin(angle), np.cos(angle)))
 
 
-def _matches(end, goal, radius: float, tol: float = 1e-7) -> bool:
-    scale = max(radius, 1.0)
+def _matches(end, goal, radius: float, scale_from=(0.0, 0.0), tol: float = 1e-10) -> bool:
+    scale = max(radius, 1.0, abs(goal[0]), abs(goal[1]), abs(scale_from[0]),
+                abs(scale_from[1]))
     return (np.hypot(end[0] - goal[0], end[1] - goal[1]) <= tol * scale
             and abs(_wrap(end[2] - goal[2])) <= tol)
 

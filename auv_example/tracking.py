@@ -12,6 +12,7 @@ F and B once in sympy; :func:`error_tssystem` turns them into a
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 import sympy as sp
@@ -23,7 +24,7 @@ from .vehicle import AUVParameters
 
 __all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
-           'input_bounds', 'design_controller']
+           'input_bounds', 'design_controller', 'TrackingDesign']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
@@ -177,21 +178,68 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
                      fraction * params.Fr_max / params.m33])
 
 
+@dataclass
+class TrackingDesign:
+    """Result of :func:`design_controller`.
+
+    Attributes
+    ----------
+    controller : tsfuzzy.PDCController
+        The certified controller (decay rate, cost and input bound).
+    eta_unconstrained : float
+        Cost bound of the design without the input bound (a lower bound).
+    level : float
+        Lyapunov level on which the input bound is certified.
+    mu : ndarray
+        Bounds on the virtual inputs.
+    attempts : list of (float, str)
+        Levels tried and their outcome.
+    """
+
+    controller: tsfuzzy.PDCController
+    eta_unconstrained: float
+    level: float
+    mu: np.ndarray
+    attempts: list
+
+
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
-                      Q=None, R=None, input_fraction: float = 0.5,
-                      relaxation: str = "auto") -> tsfuzzy.PDCController:
+                      Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
+                      level_factors=(2.0, 4.0, 8.0, 1.5, 16.0)) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
-    ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0), InputBound(mu, e0))``
-    with ``mu`` from :func:`input_bounds`; defaults ``Q = 0.1 I`` and
-    ``R = 0.03 I`` (the paper's weights).
+    First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
+    cost bound ``eta0`` without input bound (its gains are typically huge);
+    then ``InputBound(mu, e0, level)`` with ``mu`` from :func:`input_bounds`
+    is added, for levels ``level = factor * eta0`` tried in order until one is
+    feasible.  Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
 
     Returns
     -------
-    tsfuzzy.PDCController
+    TrackingDesign
+
+    Raises
+    ------
+    tsfuzzy.InfeasibleError
+        If no level is feasible (the message lists what was tried).
     """
     Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
     R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    e0 = np.asarray(e0, dtype=float)
     mu = input_bounds(params, input_fraction)
-    return tsfuzzy.pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0), InputBound(mu, e0),
-                       relaxation=relaxation)
+    decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
+    base = tsfuzzy.pdc(ts, decay, cost, relaxation=relaxation)
+    attempts = []
+    for factor in level_factors:
+        level = factor * base.eta
+        try:
+            ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), relaxation=relaxation)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            attempts.append((level, type(err).__name__))
+            continue
+        attempts.append((level, 'certified'))
+        return TrackingDesign(ctrl, base.eta, level, mu, attempts)
+    raise tsfuzzy.InfeasibleError(
+        f"no input-bounded design found: levels tried {[round(a, 3) for a, _ in attempts]} "
+        f"(x eta0 = {base.eta:.4g}) for mu = {mu}; try a smaller error box, a smaller initial "
+        "error, a smaller decay rate or a larger input_fraction")

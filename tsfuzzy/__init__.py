@@ -11,6 +11,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
 * :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
+* :mod:`tsfuzzy.plotting` -- one function per figure;
 * :mod:`tsfuzzy.exceptions` -- :class:`InfeasibleError`, :class:`CertificateError`.
 
 """
@@ -19,6 +20,7 @@ from . import controller as _controller
 from . import criteria as _criteria
 from . import exceptions as _exceptions
 from . import lmi as _lmi
+from . import plotting as _plotting
 from . import premise as _premise
 from . import relaxations as _relaxations
 from . import simulation as _simulation
@@ -28,6 +30,7 @@ from .controller import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
 from .lmi import *  # noqa: F401,F403
+from .plotting import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
 from .simulation import *  # noqa: F401,F403
@@ -35,5 +38,6 @@ from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
-__all__ = [name for mod in (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis,
-                            _controller, _simulation, _exceptions) for name in mod.__all__]
+_MODULES = (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis, _controller,
+            _simulation, _plotting, _exceptions)
+__all__ = [name for mod in _MODULES for name in mod.__all__]

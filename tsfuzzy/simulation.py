@@ -43,7 +43,10 @@ def simulate(updfcn: Callable, timepts, x0, inputs: Callable | None = None,
     outfcn : callable, optional
         ``outfcn(t, x, u, params) -> y`` (default: the state).
     params : dict, optional
-        Passed to the callbacks.
+        Passed to the callbacks; ``updfcn`` receives a copy with the key
+        ``'segment'`` set to the index of the integration segment, so that
+        it can evaluate a piecewise signal on the side of a breakpoint that
+        the segment is on.
     breakpoints : sequence of float
         Times where the right-hand side may be discontinuous; integration
         restarts there from the state reached (time points on a breakpoint
@@ -84,17 +87,17 @@ def simulate(updfcn: Callable, timepts, x0, inputs: Callable | None = None,
     cuts = np.unique(np.concatenate([[t0], [b for b in breakpoints if t0 < b < tf], [tf]]))
     u_of = inputs if inputs is not None else (lambda t: np.zeros(0))
 
-    def rhs(t, xx):
-        return np.asarray(updfcn(t, xx, u_of(t), params), dtype=float).ravel()
+    def rhs(t, xx, seg_params):
+        return np.asarray(updfcn(t, xx, u_of(t), seg_params), dtype=float).ravel()
 
     X = np.empty((x.size, timepts.size))
     nfev, ok, message = 0, True, "success"
-    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+    for i, (a, b) in enumerate(zip(cuts[:-1], cuts[1:], strict=True)):
         last = b == tf
         sel = (timepts >= a) & ((timepts <= b) if last else (timepts < b))
         t_eval = np.concatenate([timepts[sel], [] if last else [b]])
         sol = solve_ivp(rhs, (a, b), x, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
-                        **solve_ivp_kwargs)
+                        args=(dict(params or {}, segment=i),), **solve_ivp_kwargs)
         nfev += sol.nfev
         if sol.status != 0:
             ok, message = False, f"integration failed at t={sol.t[-1]:.6g}: {sol.message}"

@@ -1,0 +1,140 @@
+# figures.py - the AUV mission's figures (the paper's Figs. 1-10)
+"""Figures of the AUV mission, one function per figure, each returning the figure.
+
+Figures 5 and 7-10 are tsfuzzy's generic plots; this module adds the
+vehicle-specific ones and :func:`mission_figures`, which makes all ten.
+
+"""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+
+import tsfuzzy
+
+__all__ = ['plot_reference_states', 'plot_reference_thrusts', 'plot_track', 'plot_controls',
+           'plot_tracking_error', 'mission_figures', 'FIGURE_NAMES']
+
+FIGURE_NAMES = ('fig01_reference_states', 'fig02_reference_thrusts', 'fig03_track',
+                'fig04_controls', 'fig05_eigenvalues', 'fig06_tracking_error',
+                'fig07_premises', 'fig08_weights', 'fig09_lyapunov', 'fig10_membership')
+
+
+def _marks(ax, breakpoints):
+    for t in breakpoints:
+        ax.axvline(t, color='0.85', lw=0.5, zorder=0)
+
+
+def plot_reference_states(timepts, ref_states, breakpoints=()) -> Figure:
+    """Fig. 1: reference states ``x_d, y_d, psi_d, u_d, v_d, r_d`` over time."""
+    labels = ['x_d [m]', 'y_d [m]', 'psi_d [rad]', 'u_d [m/s]', 'v_d [m/s]', 'r_d [rad/s]']
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    for ax, y, lab in zip(axes.T.ravel(), ref_states, labels, strict=True):
+        ax.plot(timepts, y, lw=1.2)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        _marks(ax, breakpoints)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Reference states along the Dubins mission")
+    fig.tight_layout()
+    return fig
+
+
+def plot_reference_thrusts(timepts, thrusts, breakpoints=()) -> Figure:
+    """Fig. 2: reference thrusts ``Fu_d``, ``Fr_d`` (Eq. 6)."""
+    fig, axes = plt.subplots(2, 1, figsize=(10, 5), sharex=True)
+    for ax, y, lab in zip(axes, thrusts, ['Fu_d [N]', 'Fr_d [N m]'], strict=True):
+        ax.plot(timepts, y, lw=1.2)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        _marks(ax, breakpoints)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Reference thrusts")
+    fig.tight_layout()
+    return fig
+
+
+def plot_track(path_samples, vehicle_xy, waypoints) -> Figure:
+    """Fig. 3: planned track versus the vehicle's track in the x-y plane."""
+    fig, ax = plt.subplots(figsize=(10, 6))
+    ax.plot(path_samples[:, 1], path_samples[:, 2], 'b-', lw=1.5, label="planned (Dubins)")
+    ax.plot(vehicle_xy[0], vehicle_xy[1], 'r--', lw=1.2, label="vehicle")
+    wp = np.asarray(waypoints)
+    ax.plot(wp[:, 0], wp[:, 1], 'ko', ms=5, label="waypoints")
+    L = 0.04 * max(np.ptp(path_samples[:, 1]), np.ptp(path_samples[:, 2]), 1.0)
+    for x, y, th in wp:
+        ax.arrow(x, y, L * np.cos(th), L * np.sin(th), head_width=0.4 * L, color='k')
+    ax.plot(*vehicle_xy[:, 0], 'r^', ms=7, label="vehicle start")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect('equal', adjustable='datalim')
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Planned track and vehicle track")
+    fig.tight_layout()
+    return fig
+
+
+def plot_controls(timepts, total, feedforward, limits, breakpoints=()) -> Figure:
+    """Fig. 4: total control ``(Fu, Fr)`` against the feed-forward and the limits."""
+    fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
+    for ax, y, yff, lim, lab in zip(axes, total, feedforward, limits,
+                                    ['Fu [N]', 'Fr [N m]'], strict=True):
+        ax.plot(timepts, y, 'r', lw=1.0, label="total")
+        ax.plot(timepts, yff, 'b--', lw=1.0, label="feed-forward (reference)")
+        ax.axhline(lim, color='k', ls=':', lw=0.8, label="actuator limit")
+        ax.axhline(-lim, color='k', ls=':', lw=0.8)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        _marks(ax, breakpoints)
+        span = max(np.max(np.abs(y)), np.max(np.abs(yff))) * 1.3
+        ax.set_ylim(-min(span, 1.1 * lim) if np.min(y) < 0 else -0.05 * span,
+                    min(span, 1.1 * lim))
+    axes[0].legend(fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle("Control effort")
+    fig.tight_layout()
+    return fig
+
+
+def plot_tracking_error(timepts, e, box, breakpoints=()) -> Figure:
+    """Fig. 6: tracking error ``e(t)`` with the bounds of the error box."""
+    labels = ['xe [m]', 'ye [m]', 'psie [rad]', 'ue [m/s]', 've [m/s]', 're [rad/s]']
+    names = ['xe', 'ye', 'psie', 'ue', 've', 're']
+    fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
+    for ax, y, lab, name in zip(axes.T.ravel(), e, labels, names, strict=True):
+        ax.plot(timepts, y, lw=1.0)
+        if name in box:
+            for b in box[name]:
+                ax.axhline(b, color='r', ls='--', lw=0.8)
+        ax.set_ylabel(lab)
+        ax.grid(alpha=0.3)
+        _marks(ax, breakpoints)
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Tracking error (dashed: validity box of the TS model)")
+    fig.tight_layout()
+    return fig
+
+
+def mission_figures(result) -> dict[str, Figure]:
+    """All ten figures of a :class:`~auv_example.mission.MissionResult`."""
+    r = result
+    bp = r.reference.breakpoints[1:-1]
+    figs = {
+        'fig01_reference_states': plot_reference_states(r.timepts, r.ref_states, bp),
+        'fig02_reference_thrusts': plot_reference_thrusts(r.timepts, r.ref_thrusts, bp),
+        'fig03_track': plot_track(r.path_samples, r.states[:2], r.waypoints),
+        'fig04_controls': plot_controls(r.timepts, r.thrusts, r.ref_thrusts,
+                                        [r.params.Fu_max, r.params.Fr_max], bp),
+        'fig05_eigenvalues': tsfuzzy.plot_eigenvalues(r.controller),
+        'fig06_tracking_error': plot_tracking_error(r.timepts, r.errors, r.error_box, bp),
+        'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp),
+        'fig08_weights': tsfuzzy.plot_weights(r.timepts, r.weights),
+        'fig09_lyapunov': tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp),
+        'fig10_membership': tsfuzzy.plot_memberships(r.ts),
+    }
+    return figs

@@ -1,0 +1,255 @@
+"""Tests of the AUV application: planner, reference, tracking, mission."""
+
+import json
+
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.optimize import least_squares
+
+from auv_example.dubins import WORDS, DubinsPath, Segment, candidates, plan, shortest_path
+from auv_example.figures import FIGURE_NAMES
+from auv_example.mission import load_config, run_mission, summary, write_outputs
+from auv_example.reference import reference, steady_reference
+from auv_example.tracking import (
+    ERROR_STATES,
+    SCHEDULING,
+    error_model,
+    feedforward,
+    tracking_error,
+)
+from auv_example.vehicle import AUVParameters, auv_dynamics
+
+coord = st.floats(-50, 50, allow_nan=False)
+angle = st.floats(-np.pi, np.pi, allow_nan=False)
+radius = st.floats(0.5, 20, allow_nan=False)
+
+
+def _wrap(a):
+    return np.arctan2(np.sin(a), np.cos(a))
+
+
+@settings(max_examples=200, deadline=None)
+@given(sx=coord, sy=coord, sth=angle, gx=coord, gy=coord, gth=angle, rho=radius)
+def test_dubins_geometry(sx, sy, sth, gx, gy, gth, rho):
+    p = shortest_path((sx, sy, sth), (gx, gy, gth), rho)
+    end = p.end
+    scale = max(1.0, rho)
+    assert np.hypot(end[0] - gx, end[1] - gy) <= 1e-9 * scale * 10
+    assert abs(_wrap(end[2] - gth)) <= 1e-9
+    assert p.length >= np.hypot(gx - sx, gy - sy) - 1e-9
+    # continuity of position and heading along the sampled path
+    rows = p.sample(rho / 10)
+    steps = np.hypot(np.diff(rows[:, 1]), np.diff(rows[:, 2]))
+    assert np.all(steps <= np.diff(rows[:, 0]) + 1e-9)
+    assert np.all(np.abs(np.diff(rows[:, 3])) <= np.diff(rows[:, 0]) / rho + 1e-9)
+    np.testing.assert_allclose(rows[-1, 1:3], [gx, gy], atol=1e-9 * scale * 10)
+    assert rows[-1, 0] == pytest.approx(p.length)
+    for seg in p.segments:        # each arc has the given radius
+        assert seg.kappa == 0 or abs(abs(1 / seg.kappa) - rho) < 1e-12
+    # no longer than any other word that reaches the goal
+    for word, lengths in candidates((sx, sy, sth), (gx, gy, gth), rho):
+        other = DubinsPath((sx, sy, sth), (gx, gy, gth), rho, word, lengths)
+        if np.hypot(other.end[0] - gx, other.end[1] - gy) < 1e-6 and \
+                abs(_wrap(other.end[2] - gth)) < 1e-6:
+            assert p.length <= other.length + 1e-9
+
+
+def _solve_word(word, start, goal, rho, rng):
+    """Independent solution of one word by least squares on the end pose."""
+    best = np.inf
+    for _ in range(12):
+        x0 = rng.uniform(0, 2 * np.pi * rho, 3)
+
+        def res(L):
+            pose = start
+            for letter, length in zip(word, L, strict=True):
+                k = {'L': 1 / rho, 'R': -1 / rho, 'S': 0.0}[letter]
+                pose = Segment(pose, k, length).end
+            return [pose[0] - goal[0], pose[1] - goal[1], np.sin(pose[2] - goal[2]),
+                    1 - np.cos(pose[2] - goal[2])]
+
+        bounds = ([0, 0, 0], [2 * np.pi * rho, np.inf, 2 * np.pi * rho])
+        if word[1] != 'S':
+            bounds = ([0, 0, 0], [2 * np.pi * rho] * 3)
+        sol = least_squares(res, x0, bounds=bounds, xtol=1e-14, ftol=1e-14, gtol=1e-14)
+        if np.max(np.abs(sol.fun)) < 1e-8:
+            best = min(best, sol.x.sum())
+    return best
+
+
+@settings(max_examples=25, deadline=None)
+@given(gx=coord, gy=coord, gth=angle, rho=radius)
+def test_dubins_is_shortest_against_independent_search(gx, gy, gth, rho):
+    start = (0.0, 0.0, 0.0)
+    p = shortest_path(start, (gx, gy, gth), rho)
+    rng = np.random.default_rng(0)
+    found = min(_solve_word(w, start, (gx, gy, gth), rho, rng) for w in WORDS)
+    assert p.length <= found + 1e-6
+
+
+@pytest.mark.parametrize("start, goal", [
+    ((0, 0, 0), (0, 0, 0)),                   # coincident
+    ((0, 0, 0), (1e-9, 0, 0)),                # very close
+    ((0, 0, 0), (0, 0, np.pi)),               # same point, reversed heading
+    ((0, 0, 0), (0, 2, np.pi)),               # goal on the turning circle
+    ((0, 0, 0), (1, 1, np.pi / 2)),           # quarter circle
+])
+def test_dubins_edge_cases(start, goal):
+    p = shortest_path(start, goal, 1.0)
+    assert np.hypot(p.end[0] - goal[0], p.end[1] - goal[1]) < 1e-9
+    assert abs(_wrap(p.end[2] - goal[2])) < 1e-9
+    assert p.sample(0.1)[-1, 0] == pytest.approx(p.length)
+
+
+def test_dubins_known_lengths():
+    assert shortest_path((0, 0, 0), (0, 2, np.pi), 1.0).length == pytest.approx(np.pi)
+    assert shortest_path((0, 0, 0), (1, 1, np.pi / 2), 1.0).length == pytest.approx(np.pi / 2)
+
+
+@pytest.mark.parametrize("rho", [0.0, -1.0, np.inf, np.nan, "x"])
+def test_dubins_bad_radius(rho):
+    with pytest.raises(ValueError, match="radius"):
+        shortest_path((0, 0, 0), (1, 0, 0), rho)
+
+
+def test_dubins_bad_poses_and_plan():
+    with pytest.raises(ValueError, match="goal"):
+        shortest_path((0, 0, 0), (1, np.nan, 0), 1.0)
+    with pytest.raises(ValueError, match="one value per leg"):
+        plan([(0, 0, 0), (10, 0, 0), (20, 0, 0)], [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="shape"):
+        plan([(0, 0, 0)], [1.0])
+    p = plan([(0, 0, 0), (100, 0, 0), (100, 100, np.pi)], [20, 30])
+    assert p.length == pytest.approx(sum(leg.length for leg in p.legs))
+    rows = p.sample(1.0)
+    assert np.all(np.diff(rows[:, 0]) >= 0)
+
+
+def test_reference_straight_and_circle_closed_form():
+    par = AUVParameters()
+    ref = reference(shortest_path((0, 0, 0), (100, 0, 0), 10.0), 5.0, par)
+    r = ref.at(np.array([2.0, 10.0]))
+    np.testing.assert_allclose(r['x_d'], [10, 50])
+    np.testing.assert_allclose(r['u_d'], 5.0)
+    np.testing.assert_allclose(r['v_d'], 0.0)
+    np.testing.assert_allclose(r['Fu_d'], par.d11 * 5.0)
+    # a circle of radius 50 to the left at 4 m/s
+    rho, v = 50.0, 4.0
+    circ = reference(shortest_path((0, 0, 0), (0, 2 * rho, np.pi), rho), v, par)
+    t = 3.0
+    r = circ.at(t)
+    rd = v / rho
+    ud = v * par.d22 / np.hypot(par.d22, par.m11 * rd)
+    vd = -par.m11 / par.d22 * ud * rd
+    assert float(r['r_d']) == pytest.approx(rd)
+    assert float(r['u_d']) == pytest.approx(ud)
+    assert float(r['v_d']) == pytest.approx(vd)
+    assert np.hypot(ud, vd) == pytest.approx(v)                      # |v_d| = sqrt(v^2-u^2)
+    assert float(r['psi_d']) == pytest.approx(rd * t - np.arctan2(vd, ud))
+    assert float(r['x_d']) == pytest.approx(rho * np.sin(rd * t))
+    assert float(r['Fu_d']) == pytest.approx(-par.m22 * vd * rd + par.d11 * ud)
+    assert float(r['Fr_d']) == pytest.approx(-(par.m11 - par.m22) * ud * vd + par.d33 * rd)
+    # the reference is a steady solution of Eq. (1): body velocities constant
+    q = np.array([r['x_d'], r['y_d'], r['psi_d'], r['u_d'], r['v_d'], r['r_d']], dtype=float)
+    qdot = auv_dynamics(t, q, [float(r['Fu_d']), float(r['Fr_d'])], par)
+    np.testing.assert_allclose(qdot[3:], 0.0, atol=1e-12)
+    h = 1e-6
+    dpos = (circ.states(t + h)[:2] - circ.states(t - h)[:2]) / (2 * h)
+    np.testing.assert_allclose(qdot[:2], dpos, atol=1e-6)
+
+
+def test_reference_eq7_option_and_envelope():
+    par = AUVParameters()
+    path = shortest_path((0, 0, 0), (0, 100, np.pi), 50.0)
+    ref7 = reference(path, lambda t: 3.0 + 0.01 * t, par, eq7=True)
+    ref6 = reference(path, lambda t: 3.0 + 0.01 * t, par)
+    dF = ref7.at(5.0)['Fu_d'] - ref6.at(5.0)['Fu_d']
+    assert float(dF) == pytest.approx(par.m11 * 0.01, rel=1e-4)
+    env = reference(path, 5.0, par).envelope()
+    st_ = steady_reference(1 / 50.0, 5.0, par)
+    assert env['r_d'] == pytest.approx((0.1, 0.1))
+    assert env['v_d'][0] == pytest.approx(float(st_['v_d']))
+    with pytest.raises(ValueError, match="v_ref"):
+        reference(path, -1.0, par)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_feedforward_gives_the_ts_error_dynamics(seed):
+    """de/dt of the nonlinear plant under Eq. (10) equals F(e, d) e + B uc (Eqs. 11-13)."""
+    par = AUVParameters()
+    rng = np.random.default_rng(seed)
+    path = shortest_path((0, 0, 0), (0, 120, np.pi), 60.0)
+    ref = reference(path, 5.0, par)
+    t = rng.uniform(1, 20)
+    rd = {k: float(v) for k, v in ref.at(t).items()}
+    e = rng.uniform(-1, 1, 6) * [3, 3, 0.5, 1, 0.5, 0.3]
+    uc = rng.uniform(-2, 2, 2)
+    psi = rd['psi_d'] + e[2]
+    c, s = np.cos(psi), np.sin(psi)
+    q = np.array([rd['x_d'] + c * e[0] - s * e[1], rd['y_d'] + s * e[0] + c * e[1], psi,
+                  rd['u_d'] + e[3], rd['v_d'] + e[4], rd['r_d'] + e[5]])
+    np.testing.assert_allclose(tracking_error(q, rd), e, atol=1e-12)
+    F = feedforward(e, rd, uc, par)
+    qdot = auv_dynamics(t, q, F, par)
+    h = 1e-6
+    e_next = tracking_error(q + h * qdot, {k: float(v) for k, v in ref.at(t + h).items()})
+    e_prev = tracking_error(q - h * qdot, {k: float(v) for k, v in ref.at(t - h).items()})
+    edot_num = (e_next - e_prev) / (2 * h)
+    Fm, Bm = error_model(par)
+    f = sp.lambdify(list(ERROR_STATES) + list(SCHEDULING), Fm, 'numpy')
+    edot_ts = np.array(f(*e, rd['u_d'], rd['v_d'], rd['r_d']), dtype=float) @ e + \
+        np.array(Bm, dtype=float) @ uc
+    np.testing.assert_allclose(edot_num, edot_ts, atol=1e-5)
+
+
+@pytest.mark.parametrize("text, match", [
+    ("[bogus]\nx = 1\n", r"unknown section \[bogus\]"),
+    ("[mission]\nspeed = 3\n", "unknown key 'speed' in \\[mission\\]"),
+    ("[mission]\nv_ref = -2\n", "mission.v_ref must be a positive"),
+    ("[mission]\nradii = [70, 50]\n", "4 positive radii"),
+    ("[vehicle]\nm11 = 0\n", r"\[vehicle\].*m11"),
+    ("[vehicle]\nmass = 3\n", "unknown key 'mass'"),
+    ("[error_box]\nre = [0.1, 0.5]\n", "error_box.re must be"),
+    ("[design]\nQ = [1, 2]\n", "design.Q must be 6"),
+    ("[initial]\nerror = [0, 0, 0, 5, 0, 0]\n", r"initial.error\[3\] = 5 lies outside"),
+    ("not toml = = \n", "not valid TOML"),
+])
+def test_mission_file_errors(tmp_path, text, match):
+    f = tmp_path / "m.toml"
+    f.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        load_config(f)
+
+
+def test_short_mission_end_to_end(tmp_path):
+    f = tmp_path / "short.toml"
+    f.write_text("""
+[mission]
+waypoints = [[0, 0, 0], [150, 60, 90], [120, 220, 180]]
+radii = [50, 60]
+v_ref = 4.0
+dt = 0.2
+[initial]
+error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
+""")
+    cfg = load_config(f)
+    result = run_mission(cfg, log=lambda *a: None)
+    summ = write_outputs(result, tmp_path / "out", log=lambda *a: None)
+    for name in FIGURE_NAMES:
+        assert (tmp_path / "out" / f"{name}.png").stat().st_size > 10_000
+    on_disk = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert on_disk['lmi']['certified'] and on_disk == json.loads(json.dumps(summ))
+    assert summ['tracking']['final_position_error_m'] < 0.5
+    assert summ['validity']['error_box_respected']
+    assert summ['validity']['max_premise_use'] <= 1 + 1e-9
+    assert summ['cost']['J'] <= summ['cost']['eta']
+    assert summ['actuators']['peak_Fu_N'] <= summ['actuators']['Fu_max_N']
+    assert summ['actuators']['peak_Fr_Nm'] <= summ['actuators']['Fr_max_Nm']
+    # independent recomputation of the rms position error from the stored arrays
+    pos = np.hypot(result.errors[0], result.errors[1])
+    assert summ['tracking']['rms_position_error_m'] == pytest.approx(np.sqrt(np.mean(pos**2)))
+    assert summary(result)['mission']['length_m'] == pytest.approx(result.plan.length)
