@@ -25,6 +25,7 @@ import json
 import sys
 import time
 import tomllib
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -269,13 +270,23 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     e0[2] = np.deg2rad(e0[2])
     log(f"[4/6] certified PDC synthesis: DecayRate({d['alpha']}) + GuaranteedCost + "
         "InputBound ...")
-    design = design_controller(ts, params, e0, alpha=float(d['alpha']), Q=Q, R=R,
-                               input_fraction=float(d['input_fraction']),
-                               relaxation=d['relaxation'])
+    with warnings.catch_warnings():
+        # whether e0 lies in the certified region is reported below and in summary.json
+        warnings.filterwarnings('ignore', message='.*outside the certified region')
+        design = design_controller(ts, params, e0, alpha=float(d['alpha']), Q=Q, R=R,
+                                   input_fraction=float(d['input_fraction']),
+                                   relaxation=d['relaxation'])
     ctrl = design.controller
     t = stage('synthesis', t)
     log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
         f"{design.eta_unconstrained:.4g}); spectral radius {ctrl.spectral_radius:.3g}")
+    region = tsfuzzy.certified_region(ctrl)
+    inside = region.contains(e0)
+    log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
+        f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
+        + ("inside: guaranteed a priori" if inside else
+           "outside: the guarantee holds while the trajectory stays in the box (checked "
+           "on the simulation)"))
 
     log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
     rd0 = ref.at(0.0)
@@ -326,6 +337,9 @@ def summary(result: MissionResult) -> dict:
         jumps.append(float(ctrl.lyapunov(r.errors[:, i]) - ctrl.lyapunov(before)))
     first = r.reference.breakpoints[1]
     J_first = float(np.interp(first, r.timepts, r.cost))
+    region = tsfuzzy.certified_region(ctrl)
+    report = tsfuzzy.validity_report(ctrl, r.timepts, r.errors.T, r.ref_states[3:].T,
+                                     breakpoints=r.reference.breakpoints[1:-1], region=region)
     return {
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
                 'relaxation': ctrl.relaxation, 'formulation': ctrl.solver_stats['formulation'],
@@ -341,6 +355,12 @@ def summary(result: MissionResult) -> dict:
                      'final_position_error_m': float(pos[-1]),
                      'final_heading_error_rad': float(r.errors[2, -1])},
         'validity': {'error_box_respected': bool(inside), 'max_premise_use': float(use),
+                     'certified_region_level': region.level,
+                     'certified_region_binding': region.binding,
+                     'initial_error_in_certified_region': bool(region.contains(r.errors[:, 0])),
+                     'left_box_at_s': report.left_box_at,
+                     'left_certified_region_at_s': report.left_region_at,
+                     'decay_bound_respected_between_junctions': report.decay_respected,
                      'error_box': {k: list(v) for k, v in box.items()},
                      'envelope': r.reference.envelope()},
         'cost': {'J': float(r.cost[-1]), 'eta': ctrl.eta,

@@ -136,8 +136,10 @@ class Reference:
         s = self.arclength(t)
         segs = self.path.segments
         starts = np.concatenate([[0.0], np.cumsum([g.length for g in segs])])
+        # the segment is found from the junction times, so that a time on a breakpoint
+        # belongs to the segment that starts there (arc length s = v t may round below)
         idx = np.full(t.shape, segment) if segment is not None else \
-            np.clip(np.searchsorted(starts, s, side='right') - 1, 0, len(segs) - 1)
+            np.clip(np.searchsorted(self.breakpoints, t, side='right') - 1, 0, len(segs) - 1)
         pose = np.empty(t.shape + (3,))
         kappa = np.empty(t.shape)
         for j in np.unique(idx):

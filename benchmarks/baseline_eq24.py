@@ -60,10 +60,14 @@ def solve_eq24(A, B, Q, R, x0, alpha=0.0, pairs=True, solver="CLARABEL", eps=1e-
                 cons.append(sym(M) << -eps * np.eye(3 * n + 2 * m))
     prob = cp.Problem(cp.Minimize(eta), cons)
     t1 = time.perf_counter()
-    prob.solve(solver=solver)
+    try:
+        prob.solve(solver=solver)
+        status = prob.status
+    except cp.error.SolverError:
+        status = "solver_error"
     t2 = time.perf_counter()
-    out = dict(status=prob.status, build=t1 - t0, solve=t2 - t1, n_lmis=len(cons))
-    if prob.status in ("optimal", "optimal_inaccurate"):
+    out = dict(status=status, build=t1 - t0, solve=t2 - t1, n_lmis=len(cons))
+    if status in ("optimal", "optimal_inaccurate"):
         P = np.linalg.inv(X.value)
         out.update(eta=float(eta.value), P=P, F=np.array([y.value @ P for y in Y]))
     return out

@@ -11,11 +11,13 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
 * :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
+* :mod:`tsfuzzy.analysis` -- certified region, feasibility envelope, validity monitor;
 * :mod:`tsfuzzy.plotting` -- one function per figure;
 * :mod:`tsfuzzy.exceptions` -- :class:`InfeasibleError`, :class:`CertificateError`.
 
 """
 
+from . import analysis as _analysis
 from . import controller as _controller
 from . import criteria as _criteria
 from . import exceptions as _exceptions
@@ -26,6 +28,7 @@ from . import relaxations as _relaxations
 from . import simulation as _simulation
 from . import synthesis as _synthesis
 from . import tsmodel as _tsmodel
+from .analysis import *  # noqa: F401,F403
 from .controller import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
@@ -39,5 +42,5 @@ from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
 _MODULES = (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis, _controller,
-            _simulation, _plotting, _exceptions)
+            _simulation, _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

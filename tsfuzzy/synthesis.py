@@ -255,10 +255,29 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     rho = float(max(np.max(np.abs(np.linalg.eigvals(Acl))) for Acl in closed))
     cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
     alpha = max([c.alpha for c in criteria if isinstance(c, DecayRate)], default=0.0)
-    return PDCController(
+    ctrl = PDCController(
         ts=ts, gains=gains, P=P, X=Xs, eta=None if cost is None else cost.bound(P),
         alpha=alpha, relaxation=name, spectral_radius=rho, solver_stats=stats,
         certificate=certificate, criteria=criteria)
+    _warn_outside_region(ctrl)
+    return ctrl
+
+
+def _warn_outside_region(ctrl) -> None:
+    """Warn when an initial state of a criterion lies outside the certified region."""
+    from .analysis import certified_region
+
+    points = [c.x0 for c in ctrl.criteria if getattr(c, 'x0', None) is not None]
+    if not points or ctrl.ts._domain is None:
+        return
+    region = certified_region(ctrl)
+    outside = [x for x in np.vstack(points) if not region.contains(x)]
+    if outside:
+        warnings.warn(
+            f"{len(outside)} initial state(s) of the criteria lie outside the certified region "
+            f"(x'Px <= {region.level:.4g}, limited by the bounds of {region.binding}): the "
+            "guarantee covers them only while the trajectory stays in the validity box; see "
+            "tsfuzzy.certified_region and tsfuzzy.validity_report", stacklevel=3)
 
 
 def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,

@@ -1,0 +1,302 @@
+# analysis.py - what a TS-PDC guarantee covers
+"""What the certificate of a PDC design actually covers.
+
+A TS model is exact only inside the box where its premises were bounded, so
+an LMI certificate proves stability only for trajectories that stay in that
+box.  This module computes
+
+* :func:`certified_region` -- the largest Lyapunov level set
+  ``{x : x'Px <= c}`` inside the validity box: trajectories starting there
+  stay there (V decreases) and get the guarantee;
+* :func:`feasibility_envelope` -- by bisection, the largest scaling of a
+  domain for which the LMIs are feasible;
+* :func:`validity_report` -- for a simulated trajectory, the premise use over
+  time, the first exit from the box or from the certified region, and V(t)
+  against its decay bound.
+
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .exceptions import CertificateError, InfeasibleError
+
+__all__ = ['CertifiedRegion', 'certified_region', 'feasibility_envelope', 'FeasibilityEnvelope',
+           'validity_report', 'ValidityReport']
+
+
+@dataclass(frozen=True)
+class CertifiedRegion:
+    """The level set ``{x : x'Px <= level}`` inside the validity box.
+
+    Attributes
+    ----------
+    P : ndarray
+        Lyapunov matrix.
+    level : float
+        ``c``; infinite when no state is bounded.
+    semi_axes : ndarray
+        Lengths of the ellipsoid's semi-axes (``sqrt(c / eig(P))``).
+    axes : ndarray
+        Their directions (columns).
+    binding : str or None
+        The state whose bound the ellipsoid touches first.
+    limits : dict
+        ``{state: largest level allowed by that state's bounds}``.
+    """
+
+    P: np.ndarray
+    level: float
+    semi_axes: np.ndarray
+    axes: np.ndarray
+    binding: str | None
+    limits: dict
+
+    def contains(self, x) -> np.ndarray | bool:
+        """True for points inside the region (vectorised over rows of `x`)."""
+        x = np.asarray(x, dtype=float)
+        inside = np.einsum('...i,ij,...j->...', x, self.P, x) <= self.level
+        return bool(inside) if x.ndim == 1 else inside
+
+    def __repr__(self) -> str:
+        return (f"CertifiedRegion(level={self.level:.6g}, binding={self.binding}, "
+                f"semi_axes={np.round(self.semi_axes, 6).tolist()})")
+
+
+def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
+    """Largest Lyapunov level set of a PDC design inside its validity box.
+
+    For a box ``lo_i <= x_i <= hi_i`` with ``lo_i < 0 < hi_i`` the ellipsoid
+    ``x'Px <= c`` (centred at the origin, so symmetric) touches the face
+    ``|x_i| = b_i``, ``b_i = min(-lo_i, hi_i)``, when ``c = b_i^2 / (P^-1)_ii``;
+    the region's level is the smallest of these (exact).  States without
+    bounds (those that no premise depends on) do not limit it.
+
+    Parameters
+    ----------
+    ctrl : PDCController
+        The design; ``ctrl.ts`` must come from :meth:`TSSystem.from_sympy`
+        (or give `box`).
+    box : dict, optional
+        ``{state name: (lo, hi)}``; default the model's domain.
+
+    Returns
+    -------
+    CertifiedRegion
+
+    Raises
+    ------
+    ValueError
+        If the origin is not strictly inside the box.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp, tsfuzzy
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    >>> ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    >>> region = certified_region(tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5)))
+    >>> region.binding, region.contains([0.0, 0.0])
+    ('x1', True)
+
+    """
+    ts = ctrl.ts
+    if box is None:
+        if ts._domain is None:
+            raise ValueError("this model has no domain; give box={state: (lo, hi)}")
+        box = {str(k): v for k, v in ts._domain.items()}
+    Xinv = np.linalg.inv(ctrl.P)
+    limits = {}
+    for i, sym in enumerate(ts.states):
+        name = str(sym)
+        if name not in box:
+            continue
+        lo, hi = box[name]
+        if not lo < 0 < hi:
+            raise ValueError(f"the origin must lie strictly inside the bounds of {name}, "
+                             f"got ({lo}, {hi})")
+        limits[name] = min(-lo, hi) ** 2 / Xinv[i, i]
+    binding = min(limits, key=limits.get) if limits else None
+    level = limits[binding] if limits else np.inf
+    w, V = np.linalg.eigh(ctrl.P)
+    return CertifiedRegion(ctrl.P, float(level), np.sqrt(level / w), V, binding, limits)
+
+
+@dataclass(frozen=True)
+class FeasibilityEnvelope:
+    """Result of :func:`feasibility_envelope`.
+
+    Attributes
+    ----------
+    scale : float
+        Largest scale found feasible (0 if none).
+    infeasible_above : float or None
+        Smallest scale found infeasible (None if the upper end is feasible).
+    history : list of (float, bool)
+        Every scale tried and whether it was feasible.
+    per_dimension : dict or None
+        ``{name: FeasibilityEnvelope}`` when asked.
+    """
+
+    scale: float
+    infeasible_above: float | None
+    history: list
+    per_dimension: dict | None = None
+
+
+def feasibility_envelope(build: Callable, criteria: Sequence, scales=(0.0, 1.0),
+                         tol: float = 1e-2, dimensions: Sequence[str] | None = None,
+                         **pdc_kwargs) -> FeasibilityEnvelope:
+    """Largest domain scale for which the PDC LMIs are feasible (bisection).
+
+    Parameters
+    ----------
+    build : callable
+        ``build(scale) -> TSSystem`` for a scalar scale, or, with
+        `dimensions`, ``build(scale, dimension) -> TSSystem`` scaling only
+        that dimension (the others at their nominal extent).
+    criteria : sequence of Criterion
+        The criteria of the design.
+    scales : (float, float)
+        Search interval ``(lo, hi)``; usually 0 (the nominal point) to 1
+        (the requested box).
+    tol : float
+        Width of the final bracket.
+    dimensions : sequence of str, optional
+        Also bisect every dimension separately (which bound limits the
+        design).
+    **pdc_kwargs
+        Passed to :func:`tsfuzzy.pdc`.
+
+    Returns
+    -------
+    FeasibilityEnvelope
+        A solver failure (CertificateError) counts as infeasible.
+
+    Examples
+    --------
+    >>> import sympy as sp, tsfuzzy
+    >>> x = sp.Symbol('x')
+    >>> # the input gain cos(x) vanishes at |x| = pi/2: scale 1 means |x| <= 3
+    >>> build = lambda c: tsfuzzy.tssys(sp.Matrix([[1 + x**2]]), sp.Matrix([[sp.cos(x)]]),
+    ...                                 [x], ['u'], {x: (-3 * c, 3 * c)})
+    >>> env = feasibility_envelope(build, [tsfuzzy.Stability()], tol=1e-3)
+    >>> env.scale < 3.1416 / 6 < env.infeasible_above + 1e-3
+    True
+
+    """
+    from .synthesis import pdc
+
+    def feasible(ts) -> bool:
+        try:
+            pdc(ts, *criteria, **pdc_kwargs)
+            return True
+        except (InfeasibleError, CertificateError):
+            return False
+
+    def bisect(fn) -> FeasibilityEnvelope:
+        lo, hi = float(scales[0]), float(scales[1])
+        history = []
+        ok_hi = feasible(fn(hi))
+        history.append((hi, ok_hi))
+        if ok_hi:
+            return FeasibilityEnvelope(hi, None, history)
+        ok_lo = feasible(fn(lo))
+        history.append((lo, ok_lo))
+        if not ok_lo:
+            return FeasibilityEnvelope(0.0, lo, history)
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            ok = feasible(fn(mid))
+            history.append((mid, ok))
+            lo, hi = (mid, hi) if ok else (lo, mid)
+        return FeasibilityEnvelope(lo, hi, history)
+
+    result = bisect(build)
+    if dimensions:
+        per = {d: bisect(lambda c, d=d: build(c, d)) for d in dimensions}
+        result = FeasibilityEnvelope(result.scale, result.infeasible_above, result.history, per)
+    return result
+
+
+@dataclass(frozen=True)
+class ValidityReport:
+    """Validity of a simulated trajectory (see :func:`validity_report`).
+
+    Attributes
+    ----------
+    premise_use : ndarray, shape (N, q)
+        ``|z - centre| / half_width``; at most 1 means the TS model is exact.
+    max_premise_use : float
+    left_box_at : float or None
+        First time a premise left its bounds.
+    left_region_at : float or None
+        First time the state left the certified region.
+    lyapunov : ndarray, shape (N,)
+        ``V(t) = x'Px``.
+    decay_bound : ndarray, shape (N,)
+        ``V(t0) exp(-2 alpha (t - t0))``, restarted at every breakpoint.
+    decay_respected : bool
+        V stays below the bound (relative tolerance 1e-6) on every segment.
+    """
+
+    premise_use: np.ndarray
+    max_premise_use: float
+    left_box_at: float | None
+    left_region_at: float | None
+    lyapunov: np.ndarray
+    decay_bound: np.ndarray
+    decay_respected: bool
+
+
+def validity_report(ctrl, timepts, x, s=None, breakpoints: Sequence[float] = (),
+                    region: CertifiedRegion | None = None) -> ValidityReport:
+    """Premise use, first exits and V(t) along a trajectory.
+
+    Parameters
+    ----------
+    ctrl : PDCController
+    timepts : array_like, shape (N,)
+    x : array_like, shape (N, n) or control.TimeResponseData
+        States (rows), or a response whose ``states`` are used.
+    s : array_like, shape (N, ns), optional
+        Scheduling signals.
+    breakpoints : sequence of float
+        Times where the state may jump (the decay bound restarts there).
+    region : CertifiedRegion, optional
+        Default :func:`certified_region` of `ctrl` (when the model has a
+        domain).
+
+    Returns
+    -------
+    ValidityReport
+    """
+    if hasattr(x, 'states'):
+        x = np.asarray(x.states).T
+    timepts, x = np.asarray(timepts, dtype=float), np.asarray(x, dtype=float)
+    ts = ctrl.ts
+    z = ts.premise_values(x, s)
+    centre = np.array([p.centre for p in ts.premises])
+    half = np.array([p.half_width for p in ts.premises])
+    use = np.abs(z - centre) / half
+    out_box = np.flatnonzero(np.any(use > 1 + 1e-9, axis=1))
+    if region is None and ts._domain is not None:
+        region = certified_region(ctrl)
+    out_region = np.flatnonzero(~region.contains(x)) if region is not None else []
+    V = ctrl.lyapunov(x)
+    bound = np.empty_like(V)
+    cuts = np.searchsorted(timepts, [b for b in breakpoints if timepts[0] < b < timepts[-1]])
+    ok = True
+    for a, b in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [V.size]]), strict=True):
+        if b <= a:
+            continue
+        bound[a:b] = V[a] * np.exp(-2 * ctrl.alpha * (timepts[a:b] - timepts[a]))
+        ok &= bool(np.all(V[a:b] <= bound[a:b] * (1 + 1e-6) + 1e-12 * V[a]))
+    return ValidityReport(
+        use, float(np.max(use)) if use.size else 0.0,
+        float(timepts[out_box[0]]) if len(out_box) else None,
+        float(timepts[out_region[0]]) if len(out_region) else None, V, bound, ok)
