@@ -64,6 +64,7 @@ DEFAULT_CONFIG = {
         'R': [0.03] * 2,                        # diagonal, or a 2 x 2 matrix
         'input_fraction': 0.5,                  # share of each actuator for feedback
         'relaxation': 'auto',
+        'contain_e0': False,                    # make the certified region contain e0
     },
     # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
     'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
@@ -143,6 +144,11 @@ def _validate(cfg: dict, where: str = "config") -> dict:
                              f"matrix, got {d[key]!r}")
     if not (_positive(d['input_fraction']) and d['input_fraction'] <= 1):
         raise ValueError(f"{where}: design.input_fraction must be in (0, 1]")
+    if not isinstance(d['contain_e0'], bool):
+        raise ValueError(f"{where}: design.contain_e0 must be true or false")
+    if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):
+        raise ValueError(f"{where}: design.relaxation must be auto, single, pairwise or "
+                         f"tuan2001, got {d['relaxation']!r}")
     e0 = cfg['initial']['error']
     if not (_numeric(e0) and np.shape(e0) == (6,)):
         raise ValueError(f"{where}: initial.error must be 6 numbers (xe, ye, psie_deg, ue, ve, "
@@ -275,7 +281,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         warnings.filterwarnings('ignore', message='.*outside the certified region')
         design = design_controller(ts, params, e0, alpha=float(d['alpha']), Q=Q, R=R,
                                    input_fraction=float(d['input_fraction']),
-                                   relaxation=d['relaxation'])
+                                   relaxation=d['relaxation'],
+                                   contain_e0=bool(d['contain_e0']))
     ctrl = design.controller
     t = stage('synthesis', t)
     log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "

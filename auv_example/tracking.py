@@ -205,7 +205,8 @@ class TrackingDesign:
 
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
-                      level_factors=(2.0, 4.0, 8.0, 1.5, 16.0)) -> TrackingDesign:
+                      level_factors=(2.0, 4.0, 8.0, 1.5, 16.0),
+                      contain_e0: bool = False) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
@@ -213,6 +214,9 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     then ``InputBound(mu, e0, level)`` with ``mu`` from :func:`input_bounds`
     is added, for levels ``level = factor * eta0`` tried in order until one is
     feasible.  Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
+    With `contain_e0`, ``RegionContains(e0, level)`` is added too, so that the
+    certified region contains ``e0`` (an a-priori guarantee, at a price in
+    cost and feasibility).
 
     Returns
     -------
@@ -232,8 +236,10 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     attempts = []
     for factor in level_factors:
         level = factor * base.eta
+        extra = (tsfuzzy.RegionContains(e0, level),) if contain_e0 else ()
         try:
-            ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), relaxation=relaxation)
+            ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), *extra,
+                               relaxation=relaxation)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             attempts.append((level, type(err).__name__))
             continue

@@ -144,3 +144,19 @@ def test_envelope_per_dimension():
     assert env.per_dimension['x'].scale == 1.0
     assert env.per_dimension['y'].scale == pytest.approx(0.5, abs=1.1e-2)
     assert env.scale <= env.per_dimension['y'].scale + 1e-2
+
+
+def test_region_contains_by_design(design):
+    ts = design[0]
+    x0 = np.array([0.6, 0.0, 0.0])            # outside the region of the plain design
+    crit = GuaranteedCost(np.eye(3), np.eye(2), x0)
+    with pytest.warns(UserWarning, match="outside the certified region"):
+        plain = pdc(ts, crit)
+    assert not certified_region(plain).contains(x0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        ctrl = pdc(ts, crit, tsfuzzy.RegionContains(x0, level=2 * plain.eta))
+    assert certified_region(ctrl).contains(x0)
+    assert ctrl.eta >= plain.eta * (1 - 1e-6)          # the price of the larger region
+    with pytest.raises(ValueError, match="x0 must have 3 entries"):
+        pdc(ts, tsfuzzy.RegionContains([1.0, 0.0]))

@@ -32,7 +32,7 @@ import numpy as np
 from .lmi import LMIProblem, bmat
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'InputBound',
-           'SynthesisVariables']
+           'RegionContains', 'SynthesisVariables']
 
 
 @dataclass
@@ -300,6 +300,76 @@ class InputBound(Criterion):
             "[" + ", ".join(f"{v:g}" for v in self.mu) + "]"
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
         return f"InputBound(mu={mu}, x0: {pts}, level={self.level:g})"
+
+
+class RegionContains(Criterion):
+    """Make the certified region contain given initial states (larger regions by design).
+
+    The level set ``{x : x'Px <= level}`` lies inside the validity box iff
+    ``level * X_ii <= b_i^2`` for every bounded state (``b_i`` the distance
+    from the origin to its nearer bound), and it contains ``x0`` iff
+    ``[[level, x0'], [x0, X]] >= 0``; both are linear in ``X``.  Trajectories
+    from these ``x0`` then provably stay in the box, so the guarantee holds
+    for them a priori.  The price: the Lyapunov matrix is constrained, so the
+    cost bound (or the decay rate) may get worse, or the LMIs infeasible.
+
+    Parameters
+    ----------
+    x0 : array_like, shape (n,) or (N, n)
+        States the region must contain.
+    level : float
+        The Lyapunov level of the region (default 1).  With a cost criterion
+        choose it of the order of the cost bound, as for :class:`InputBound`.
+    box : dict, optional
+        ``{state name: (lo, hi)}``; default the model's domain.
+
+    Examples
+    --------
+    >>> RegionContains([0.5, 0.0])
+    RegionContains(x0: 1 point, level=1)
+
+    """
+
+    def __init__(self, x0, level: float = 1.0, box: dict | None = None) -> None:
+        self.x0 = _points(x0, "RegionContains: x0")
+        self.level = float(level)
+        if not np.isfinite(self.level) or self.level <= 0:
+            raise ValueError(f"RegionContains: level must be a finite positive number, got "
+                             f"{level}")
+        self.box = box
+
+    def check(self, ts) -> None:
+        n = ts.A.shape[1]
+        if self.x0.shape[1] != n:
+            raise ValueError(f"RegionContains: x0 must have {n} entries per point, got "
+                             f"shape {self.x0.shape}")
+        if self.box is None and ts._domain is None:
+            raise ValueError("RegionContains: the model has no domain; give box=")
+        for name, (lo, hi) in self._bounds(ts):
+            if not lo < 0 < hi:
+                raise ValueError(f"RegionContains: the origin must lie strictly inside the "
+                                 f"bounds of {name}, got ({lo}, {hi})")
+
+    def _bounds(self, ts):
+        box = self.box if self.box is not None else {str(k): v for k, v in ts._domain.items()}
+        return [(str(s), box[str(s)]) for s in ts.states if str(s) in box]
+
+    def constraints(self, ts, v):
+        c = self.level
+        out = [(f"[[level, x0'], [x0, X]] >= 0 (region, x0 #{j})",
+                bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
+               for j, x in enumerate(self.x0)]
+        index = [str(s) for s in ts.states]
+        for name, (lo, hi) in self._bounds(ts):
+            e = np.zeros((1, len(index)))
+            e[0, index.index(name)] = 1.0
+            out.append((f"level X[{name},{name}] <= {min(-lo, hi):.4g}^2",
+                        min(-lo, hi) ** 2 * np.ones((1, 1)) - c * (e @ v.X @ e.T)))
+        return out
+
+    def __repr__(self) -> str:
+        pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
+        return f"RegionContains(x0: {pts}, level={self.level:g})"
 
 
 #
