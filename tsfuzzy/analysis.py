@@ -91,7 +91,7 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     Raises
     ------
     ValueError
-        If the origin is not strictly inside the box.
+        If the origin is not inside the box.
 
     Examples
     --------
@@ -116,8 +116,8 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
         if name not in box:
             continue
         lo, hi = box[name]
-        if not lo < 0 < hi:
-            raise ValueError(f"the origin must lie strictly inside the bounds of {name}, "
+        if not lo <= 0 <= hi:
+            raise ValueError(f"the origin must lie inside the bounds of {name}, "
                              f"got ({lo}, {hi})")
         limits[name] = min(-lo, hi) ** 2 / Xinv[i, i]
     binding = min(limits, key=limits.get) if limits else None

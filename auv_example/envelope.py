@@ -1,0 +1,81 @@
+# envelope.py - which error boxes make the AUV LMIs feasible
+"""Feasibility envelope of the AUV tracking design (``python -m auv_example.envelope``).
+
+Scales the paper's error box (re in [-1.5, 1.5] rad/s, ue in [-10, 10] m/s,
+psie in [-pi/4, pi/4]) by a factor c in [0, 1] and finds by bisection the
+largest feasible c, with the default vehicle and the default mission's
+reference envelope, for (a) quadratic stabilisation and (b) the paper's
+criteria DecayRate(0.05) + GuaranteedCost(0.1 I, 0.03 I, e0); then, for (b),
+each dimension alone (the others at the default mission box).
+
+"""
+
+from __future__ import annotations
+
+import json
+import time
+import warnings
+
+import numpy as np
+
+import tsfuzzy
+
+from .mission import load_config
+from .reference import reference
+from .tracking import PAPER_ERROR_BOX, error_tssystem
+from .vehicle import AUVParameters
+
+__all__ = ['mission_envelope', 'main']
+
+
+def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
+    """Feasibility envelopes as a dictionary (see the module docstring)."""
+    from .dubins import plan
+
+    cfg = load_config() if cfg is None else cfg
+    params = AUVParameters(**cfg['vehicle'])
+    wp = np.asarray(cfg['mission']['waypoints'], dtype=float)
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    env = reference(plan(wp, cfg['mission']['radii']), cfg['mission']['v_ref'],
+                    params).envelope()
+    default = {'re': tuple(cfg['error_box']['re']), 'ue': tuple(cfg['error_box']['ue']),
+               'psie': tuple(np.deg2rad(cfg['error_box']['psie_deg']))}
+    e0 = np.asarray(cfg['initial']['error'], dtype=float)
+    e0[2] = np.deg2rad(e0[2])
+
+    def build(c, dim=None):
+        box = {k: (c * lo, c * hi) for k, (lo, hi) in PAPER_ERROR_BOX.items()} \
+            if dim is None else dict(default, **{dim: tuple(c * v for v in PAPER_ERROR_BOX[dim])})
+        return error_tssystem(params, box, env)
+
+    d = cfg['design']
+    cost = (tsfuzzy.DecayRate(float(d['alpha'])),
+            tsfuzzy.GuaranteedCost(0.1 * np.eye(6), 0.03 * np.eye(2), e0))
+    out = {'paper_box': {k: list(v) for k, v in PAPER_ERROR_BOX.items()},
+           'default_box': {k: list(v) for k, v in default.items()}, 'envelope': env}
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore')
+        for name, crit, dims in (('stability', (tsfuzzy.Stability(),), None),
+                                 ('decay_and_cost', cost, ['re', 'ue', 'psie'])):
+            t0 = time.perf_counter()
+            res = tsfuzzy.feasibility_envelope(build, crit, (0.0, 1.0), tol=tol,
+                                               dimensions=dims)
+            out[name] = {'scale': res.scale, 'infeasible_above': res.infeasible_above,
+                         'largest_box': {k: [res.scale * lo, res.scale * hi]
+                                         for k, (lo, hi) in PAPER_ERROR_BOX.items()},
+                         'seconds': time.perf_counter() - t0}
+            if dims:
+                out[name]['per_dimension'] = {
+                    k: {'scale': r.scale, 'largest_bound': r.scale * PAPER_ERROR_BOX[k][1]}
+                    for k, r in res.per_dimension.items()}
+    return out
+
+
+def main() -> int:
+    """Print the envelopes of the default mission as JSON."""
+    print(json.dumps(mission_envelope(), indent=1, default=float))
+    return 0
+
+
+if __name__ == '__main__':
+    raise SystemExit(main())
