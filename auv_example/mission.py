@@ -212,7 +212,6 @@ def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParamete
     """
     def update(t, q, u, p):
         rd = ref.at(t, segment=p.get('segment'))
-        rd = {k: float(v) for k, v in rd.items()}
         e = tracking_error(q[:6], rd)
         s = np.array([rd['u_d'], rd['v_d'], rd['r_d']])
         uc = ctrl.control(e, s)

@@ -20,6 +20,8 @@ smooth; at arc/line junctions r_d, v_d and psi_d jump (Remark 2), and
 
 from __future__ import annotations
 
+import bisect
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -132,10 +134,12 @@ class Reference:
         dict
             ``x_d, y_d, psi_d, u_d, v_d, r_d, Fu_d, Fr_d, theta_d, kappa, s``.
         """
+        segs = self.path.segments
+        starts = self._starts
+        if np.ndim(t) == 0 and self._s_of_t is None:
+            return self._at_point(float(t), segment)
         t = np.asarray(t, dtype=float)
         s = self.arclength(t)
-        segs = self.path.segments
-        starts = np.concatenate([[0.0], np.cumsum([g.length for g in segs])])
         # the segment is found from the junction times, so that a time on a breakpoint
         # belongs to the segment that starts there (arc length s = v t may round below)
         idx = np.full(t.shape, segment) if segment is not None else \
@@ -151,6 +155,34 @@ class Reference:
         return dict(x_d=pose[..., 0], y_d=pose[..., 1], theta_d=pose[..., 2],
                     psi_d=pose[..., 2] - ref['offset'], u_d=ref['u_d'], v_d=ref['v_d'],
                     r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'], kappa=kappa, s=s)
+
+    def _at_point(self, t: float, segment: int | None) -> dict[str, float]:
+        """Scalar fast path of :meth:`at` (constant speed): plain floats."""
+        segs = self.path.segments
+        s = self.v_ref * min(max(t, 0.0), self.duration)
+        j = segment if segment is not None else \
+            min(max(bisect.bisect_right(self.breakpoints, t) - 1, 0), len(segs) - 1)
+        seg = segs[j]
+        x0, y0, th0 = seg.start
+        ds = s - self._starts[j]
+        k = seg.kappa
+        th = th0 + k * ds
+        if k == 0.0:
+            x, y = x0 + ds * math.cos(th0), y0 + ds * math.sin(th0)
+        else:
+            x = x0 + (math.sin(th) - math.sin(th0)) / k
+            y = y0 - (math.cos(th) - math.cos(th0)) / k
+        ref = self._steady[j]
+        return dict(x_d=x, y_d=y, theta_d=th, psi_d=th - ref['offset'], u_d=ref['u_d'],
+                    v_d=ref['v_d'], r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'],
+                    kappa=k, s=s)
+
+    def __post_init__(self) -> None:
+        segs = self.path.segments
+        self._starts = np.concatenate([[0.0], np.cumsum([g.length for g in segs])])
+        if self._s_of_t is None:
+            self._steady = [{k: float(v) for k, v in steady_reference(
+                g.kappa, self.v_ref, self.params).items()} for g in segs]
 
     def states(self, t) -> np.ndarray:
         """Reference states ``(x_d, y_d, psi_d, u_d, v_d, r_d)``, shape (6, N)."""

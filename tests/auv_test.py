@@ -253,3 +253,17 @@ error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
     pos = np.hypot(result.errors[0], result.errors[1])
     assert summ['tracking']['rms_position_error_m'] == pytest.approx(np.sqrt(np.mean(pos**2)))
     assert summary(result)['mission']['length_m'] == pytest.approx(result.plan.length)
+
+
+def test_reference_scalar_and_vector_paths_agree():
+    p = plan([(0, 0, 0), (300, 100, 1.0), (500, -100, -1.0)], [60, 40])
+    ref = reference(p, 4.0)
+    t = np.linspace(0, ref.duration, 97)
+    vec = ref.at(t)
+    for i in (0, 13, 50, 96):
+        one = ref.at(float(t[i]))
+        for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d', 'Fu_d', 'Fr_d'):
+            assert float(one[k]) == pytest.approx(float(vec[k][i]), abs=1e-9)
+    for j, tb in enumerate(ref.breakpoints[1:-1], start=1):   # junctions: new segment
+        assert ref.at(float(tb))['kappa'] == p.segments[j].kappa
+        assert float(ref.at(np.array([tb]))['kappa'][0]) == p.segments[j].kappa

@@ -79,9 +79,10 @@ class PDCController:
 
         """
         x = np.asarray(x, dtype=float)
-        w = np.atleast_2d(self.ts.weights(x, s))
-        u = -np.einsum('nk,kij,nj->ni', w, self.gains, np.atleast_2d(x))
-        return u[0] if x.ndim == 1 else u
+        w = self.ts.weights(x, s)
+        if x.ndim == 1:
+            return -np.tensordot(w, self.gains, axes=1) @ x
+        return -np.einsum('nk,kij,nj->ni', w, self.gains, x)
 
     def lyapunov(self, x) -> np.ndarray:
         """``V(x) = x' P x`` at one point or N points."""

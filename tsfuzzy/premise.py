@@ -335,9 +335,18 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
     [0.0, 0.6366197723675814]
 
     """
-    raw = sp.lambdify(list(symbols), _regularize(sp.sympify(expr)), modules='numpy')
+    regular = _regularize(sp.sympify(expr))
+    raw = sp.lambdify(list(symbols), regular, modules='numpy')
+    scalar = sp.lambdify(list(symbols), regular, modules='math')
 
     def fun(*args):
+        if all(isinstance(a, (float, int)) for a in args):
+            # fast path for one point (simulation right-hand sides): plain floats,
+            # branches of Piecewise evaluated lazily
+            try:
+                return np.array(float(scalar(*args)))
+            except (ZeroDivisionError, ValueError, OverflowError):
+                pass
         arrays = [np.asarray(a, dtype=float) for a in args]
         shape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
         with np.errstate(all='ignore'):

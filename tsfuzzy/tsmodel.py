@@ -146,6 +146,7 @@ class TSSystem(control.NonlinearIOSystem):
                                  "nor scheduling symbols")
             self._premise_index.append([args.index(s) for s in z.symbols])
         self.premises = list(premises)
+        self._ends = rule_ends(q)
         self.A, self.B = A, B
         self.nrules = r
         self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
@@ -325,11 +326,15 @@ class TSSystem(control.NonlinearIOSystem):
         ndarray, shape (q,) or (N, q)
 
         """
-        args, single = self._arguments(x, s)
+        if np.ndim(x) == 1 and (s is None or np.ndim(s) == 1):
+            point = self._point(x, s)
+            return np.array([float(p(*(point[i] for i in idx))) for p, idx in
+                             zip(self.premises, self._premise_index, strict=True)])
+        args, _ = self._arguments(x, s)
         z = np.column_stack([p(*args[:, idx].T) for p, idx in
                              zip(self.premises, self._premise_index, strict=True)]) \
             if self.premises else np.zeros((args.shape[0], 0))
-        return z[0] if single else z
+        return z
 
     def weights(self, x, s=None) -> np.ndarray:
         """Rule weights ``w_k`` (non-negative, summing to one).
@@ -354,12 +359,13 @@ class TSSystem(control.NonlinearIOSystem):
     def weights_from_premises(self, z) -> np.ndarray:
         """Rule weights from premise values `z` of shape (N, q)."""
         z = np.atleast_2d(np.asarray(z, dtype=float))
-        w = np.ones((z.shape[0], 1))
-        for i, p in enumerate(self.premises):
-            w_lo, w_hi = p.membership(z[:, i])
-            w = (w[:, :, None] * np.stack([w_lo, w_hi], axis=1)[:, None, :]).reshape(
-                z.shape[0], -1)
-        return w
+        if not self.premises:
+            return np.ones((z.shape[0], 1))
+        lo, hi = np.array([p.bounds for p in self.premises]).T
+        w_hi = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
+        M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
+        q = len(self.premises)
+        return np.prod(M[:, np.arange(q)[None, :], self._ends], axis=-1)
 
     def blended(self, x, s=None) -> tuple[np.ndarray, np.ndarray]:
         """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s`."""
@@ -428,6 +434,12 @@ class TSSystem(control.NonlinearIOSystem):
                 f"{list(self.input_labels)} -> {list(self.output_labels)}>")
 
     # --- private ------------------------------------------------------
+
+    def _point(self, x, s) -> list[float]:
+        """One point (states then scheduling signals) as a list of floats, checked."""
+        args, _ = self._arguments(np.asarray(x, dtype=float)[None, :],
+                                  None if s is None else np.asarray(s, dtype=float)[None, :])
+        return args[0].tolist()
 
     def _arguments(self, x, s) -> tuple[np.ndarray, bool]:
         x = np.asarray(x, dtype=float)
