@@ -49,12 +49,13 @@ def test_dubins_geometry(sx, sy, sth, gx, gy, gth, rho):
     assert rows[-1, 0] == pytest.approx(p.length)
     for seg in p.segments:        # each arc has the given radius
         assert seg.kappa == 0 or abs(abs(1 / seg.kappa) - rho) < 1e-12
-    # no longer than any other word that reaches the goal
+    # no longer than any other word that reaches the goal (up to the rounding of the
+    # closed forms: acos near +-1 loses half the digits)
     for word, lengths in candidates((sx, sy, sth), (gx, gy, gth), rho):
         other = DubinsPath((sx, sy, sth), (gx, gy, gth), rho, word, lengths)
         if np.hypot(other.end[0] - gx, other.end[1] - gy) < 1e-6 and \
                 abs(_wrap(other.end[2] - gth)) < 1e-6:
-            assert p.length <= other.length + 1e-9
+            assert p.length <= other.length + 1e-7 * scale
 
 
 def _solve_word(word, start, goal, rho, rng):

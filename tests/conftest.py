@@ -4,8 +4,12 @@ import matplotlib
 import numpy as np
 import pytest
 import sympy as sp
+from hypothesis import settings
 
 matplotlib.use("Agg")
+# reproducible property tests: the same pseudo-random examples on every run and in CI
+settings.register_profile("tsfuzzy", derandomize=True, print_blob=True)
+settings.load_profile("tsfuzzy")
 
 
 @pytest.fixture(scope="session")
