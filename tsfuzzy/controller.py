@@ -81,7 +81,8 @@ class PDCController:
         x = np.asarray(x, dtype=float)
         w = self.ts.weights(x, s)
         if x.ndim == 1:
-            return -np.tensordot(w, self.gains, axes=1) @ x
+            r, m, n = self.gains.shape
+            return -(w @ self.gains.reshape(r, m * n)).reshape(m, n) @ x
         return -np.einsum('nk,kij,nj->ni', w, self.gains, x)
 
     def lyapunov(self, x) -> np.ndarray:

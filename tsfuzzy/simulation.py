@@ -85,10 +85,15 @@ def simulate(updfcn: Callable, timepts, x0, inputs: Callable | None = None,
     x = np.asarray(x0, dtype=float).ravel()
     t0, tf = timepts[0], timepts[-1]
     cuts = np.unique(np.concatenate([[t0], [b for b in breakpoints if t0 < b < tf], [tf]]))
-    u_of = inputs if inputs is not None else (lambda t: np.zeros(0))
+    no_input = np.zeros(0)
+    u_of = inputs if inputs is not None else (lambda t: no_input)
 
-    def rhs(t, xx, seg_params):
-        return np.asarray(updfcn(t, xx, u_of(t), seg_params), dtype=float).ravel()
+    if inputs is None:
+        def rhs(t, xx, seg_params):
+            return np.asarray(updfcn(t, xx, no_input, seg_params), dtype=float).ravel()
+    else:
+        def rhs(t, xx, seg_params):
+            return np.asarray(updfcn(t, xx, inputs(t), seg_params), dtype=float).ravel()
 
     X = np.empty((x.size, timepts.size))
     nfev, ok, message = 0, True, "success"

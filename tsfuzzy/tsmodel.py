@@ -147,6 +147,9 @@ class TSSystem(control.NonlinearIOSystem):
             self._premise_index.append([args.index(s) for s in z.symbols])
         self.premises = list(premises)
         self._ends = rule_ends(q)
+        bounds = np.array([p.bounds for p in self.premises]).reshape(q, 2)
+        self._lo, self._width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
+        self._rows = np.arange(q)[None, :]
         self.A, self.B = A, B
         self.nrules = r
         self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
@@ -361,11 +364,10 @@ class TSSystem(control.NonlinearIOSystem):
         z = np.atleast_2d(np.asarray(z, dtype=float))
         if not self.premises:
             return np.ones((z.shape[0], 1))
-        lo, hi = np.array([p.bounds for p in self.premises]).T
-        w_hi = np.clip((z - lo) / (hi - lo), 0.0, 1.0)
+        lo, width = self._lo, self._width
+        w_hi = np.clip((z - lo) / width, 0.0, 1.0)
         M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
-        q = len(self.premises)
-        return np.prod(M[:, np.arange(q)[None, :], self._ends], axis=-1)
+        return np.prod(M[:, self._rows, self._ends], axis=-1)
 
     def blended(self, x, s=None) -> tuple[np.ndarray, np.ndarray]:
         """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s`."""
@@ -437,9 +439,13 @@ class TSSystem(control.NonlinearIOSystem):
 
     def _point(self, x, s) -> list[float]:
         """One point (states then scheduling signals) as a list of floats, checked."""
-        args, _ = self._arguments(np.asarray(x, dtype=float)[None, :],
-                                  None if s is None else np.asarray(s, dtype=float)[None, :])
-        return args[0].tolist()
+        point = np.asarray(x, dtype=float).tolist()
+        if s is not None:
+            point += np.asarray(s, dtype=float).tolist()
+        if len(point) != len(self.states) + len(self.scheduling) or \
+                (self.scheduling and s is None):
+            self._arguments(np.atleast_2d(x), None if s is None else np.atleast_2d(s))
+        return point
 
     def _arguments(self, x, s) -> tuple[np.ndarray, bool]:
         x = np.asarray(x, dtype=float)
