@@ -27,20 +27,29 @@ def _marks(ax, breakpoints):
         ax.axvline(t, color='0.85', lw=0.5, zorder=0)
 
 
-def plot_reference_states(timepts, ref_states, breakpoints=()) -> Figure:
-    """Fig. 1: reference states ``x_d, y_d, psi_d, u_d, v_d, r_d`` over time."""
-    labels = ['x_d [m]', 'y_d [m]', 'psi_d [rad]', 'u_d [m/s]', 'v_d [m/s]', 'r_d [rad/s]']
+def _six_panels(timepts, rows, labels, title, breakpoints=(), bounds=None) -> Figure:
+    """A 3 x 2 grid of time series (column-wise), with optional horizontal bounds."""
     fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
-    for ax, y, lab in zip(axes.T.ravel(), ref_states, labels, strict=True):
-        ax.plot(timepts, y, lw=1.2)
+    bounds = bounds or [None] * len(labels)
+    for ax, y, lab, bnd in zip(axes.T.ravel(), rows, labels, bounds, strict=True):
+        ax.plot(timepts, y, lw=1.1)
+        for b in bnd or ():
+            ax.axhline(b, color='r', ls='--', lw=0.8)
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
         _marks(ax, breakpoints)
     for ax in axes[-1]:
         ax.set_xlabel("time [s]")
-    fig.suptitle("Reference states along the Dubins mission")
+    fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def plot_reference_states(timepts, ref_states, breakpoints=()) -> Figure:
+    """Fig. 1: reference states ``x_d, y_d, psi_d, u_d, v_d, r_d`` over time."""
+    labels = ['x_d [m]', 'y_d [m]', 'psi_d [rad]', 'u_d [m/s]', 'v_d [m/s]', 'r_d [rad/s]']
+    return _six_panels(timepts, ref_states, labels, "Reference states along the Dubins mission",
+                       breakpoints)
 
 
 def plot_reference_thrusts(timepts, thrusts, breakpoints=()) -> Figure:
@@ -104,20 +113,8 @@ def plot_tracking_error(timepts, e, box, breakpoints=()) -> Figure:
     """Fig. 6: tracking error ``e(t)`` with the bounds of the error box."""
     labels = ['xe [m]', 'ye [m]', 'psie [rad]', 'ue [m/s]', 've [m/s]', 're [rad/s]']
     names = ['xe', 'ye', 'psie', 'ue', 've', 're']
-    fig, axes = plt.subplots(3, 2, figsize=(11, 7), sharex=True)
-    for ax, y, lab, name in zip(axes.T.ravel(), e, labels, names, strict=True):
-        ax.plot(timepts, y, lw=1.0)
-        if name in box:
-            for b in box[name]:
-                ax.axhline(b, color='r', ls='--', lw=0.8)
-        ax.set_ylabel(lab)
-        ax.grid(alpha=0.3)
-        _marks(ax, breakpoints)
-    for ax in axes[-1]:
-        ax.set_xlabel("time [s]")
-    fig.suptitle("Tracking error (dashed: validity box of the TS model)")
-    fig.tight_layout()
-    return fig
+    return _six_panels(timepts, e, labels, "Tracking error (dashed: validity box of the TS model)",
+                       breakpoints, [box.get(k) for k in names])
 
 
 def mission_figures(result) -> dict[str, Figure]:

@@ -40,14 +40,7 @@ import numpy as np
 __all__ = ['single', 'pairwise', 'tuan2001', 'RELAXATIONS', 'resolve_relaxation']
 
 
-def single(T: Callable, r: int, overlap: np.ndarray) -> list:
-    """Diagonal conditions ``T_kk < 0`` only.
-
-    Sufficient for the double sum only when ``B_k`` is common (then
-    ``T_km`` does not depend on k's input matrix and the closed loop is the
-    single sum ``sum_k w_k (A_k - B F_k)``).
-
-    Parameters
+_SIGNATURE_DOC = """    Parameters
     ----------
     T : callable
         ``T(k, m)`` returns the pair block of rules k and m.
@@ -60,6 +53,23 @@ def single(T: Callable, r: int, overlap: np.ndarray) -> list:
     -------
     list of (str, matrix, bool)
         Constraints ``(name, M, strict)`` meaning ``M < 0`` or ``M <= 0``.
+
+"""
+
+
+def _relaxation(fn: Callable) -> Callable:
+    """Insert the shared Parameters/Returns sections before the Examples."""
+    fn.__doc__ = fn.__doc__.replace("    Examples\n", _SIGNATURE_DOC + "    Examples\n", 1)
+    return fn
+
+
+@_relaxation
+def single(T: Callable, r: int, overlap: np.ndarray) -> list:
+    """Diagonal conditions ``T_kk < 0`` only.
+
+    Sufficient for the double sum only when ``B_k`` is common (then
+    ``T_km`` does not depend on k's input matrix and the closed loop is the
+    single sum ``sum_k w_k (A_k - B F_k)``).
 
     Examples
     --------
@@ -71,25 +81,12 @@ def single(T: Callable, r: int, overlap: np.ndarray) -> list:
     return [(f"T[{k},{k}]", T(k, k), True) for k in range(r)]
 
 
+@_relaxation
 def pairwise(T: Callable, r: int, overlap: np.ndarray) -> list:
     """Tanaka & Wang's relaxed conditions: ``T_kk < 0``, ``T_km + T_mk <= 0`` (k < m).
 
     Pairs whose rules never fire together (``overlap[k, m]`` False) are
     skipped.
-
-    Parameters
-    ----------
-    T : callable
-        ``T(k, m)`` returns the pair block of rules k and m.
-    r : int
-        Number of rules.
-    overlap : ndarray of bool, shape (r, r)
-        Which rule pairs can fire together.
-
-    Returns
-    -------
-    list of (str, matrix, bool)
-        Constraints ``(name, M, strict)`` meaning ``M < 0`` or ``M <= 0``.
 
     Examples
     --------
@@ -106,24 +103,11 @@ def pairwise(T: Callable, r: int, overlap: np.ndarray) -> list:
     return out
 
 
+@_relaxation
 def tuan2001(T: Callable, r: int, overlap: np.ndarray) -> list:
     """Tuan et al. (2001): ``T_kk < 0``, ``2/(r-1) T_kk + T_km + T_mk < 0`` (k != m).
 
     Never more conservative than :func:`pairwise` for ``r >= 2``.
-
-    Parameters
-    ----------
-    T : callable
-        ``T(k, m)`` returns the pair block of rules k and m.
-    r : int
-        Number of rules.
-    overlap : ndarray of bool, shape (r, r)
-        Which rule pairs can fire together.
-
-    Returns
-    -------
-    list of (str, matrix, bool)
-        Constraints ``(name, M, strict)`` meaning ``M < 0`` or ``M <= 0``.
 
     Examples
     --------
