@@ -1,0 +1,36 @@
+"""The documentation builds without warnings and lists every public name."""
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import tsfuzzy
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def test_reference_lists_every_public_name():
+    text = (DOCS / "reference.rst").read_text()
+    documented = set(re.findall(r"^\.\. auto(?:class|function|data):: tsfuzzy\.(\w+)", text,
+                                re.M))
+    assert set(tsfuzzy.__all__) <= documented, set(tsfuzzy.__all__) - documented
+
+
+def test_sphinx_builds_with_warnings_as_errors(tmp_path):
+    pytest.importorskip("sphinx")
+    pytest.importorskip("numpydoc")
+    out = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b",
+                          "html", str(DOCS), str(tmp_path / "html")],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr[-4000:]
+    html = (tmp_path / "html" / "examples.html").read_text()
+    for fig in ("pendulum_response.png", "relaxations.png", "fig03_track.png",
+                "fig10_membership.png"):
+        assert fig in html
+        assert (tmp_path / "html" / "_images" / fig).stat().st_size > 10_000
+    ref = (tmp_path / "html" / "reference.html").read_text()
+    for name in ("TSSystem", "pdc", "certified_region", "GuaranteedCost", "simulate"):
+        assert f'id="tsfuzzy.{name}"' in ref
