@@ -38,3 +38,11 @@ def test_every_module_export_is_reexported():
         module = __import__(f"tsfuzzy.{mod.name}", fromlist=["__all__"])
         for name in getattr(module, "__all__", []):
             assert name in tsfuzzy.__all__, f"tsfuzzy.{mod.name}.{name} not re-exported"
+
+
+@pytest.mark.parametrize("name", [n for n in tsfuzzy.__all__
+                                  if inspect.isclass(getattr(tsfuzzy, n))
+                                  or inspect.isfunction(getattr(tsfuzzy, n))])
+def test_public_name_has_examples(name):
+    doc = inspect.getdoc(getattr(tsfuzzy, name)) or ""
+    assert "Examples\n--------" in doc, f"{name} has no Examples section"

@@ -47,6 +47,12 @@ class CertifiedRegion:
         The state whose bound the ellipsoid touches first.
     limits : dict
         ``{state: largest level allowed by that state's bounds}``.
+
+    Examples
+    --------
+    >>> region = CertifiedRegion(np.eye(2), 1.0, np.ones(2), np.eye(2), 'x0', {'x0': 1.0})
+    >>> region.contains(np.array([[0.5, 0.5], [1.0, 1.0]])).tolist()
+    [True, False]
     """
 
     P: np.ndarray
@@ -140,6 +146,11 @@ class FeasibilityEnvelope:
         Every scale tried and whether it was feasible.
     per_dimension : dict or None
         ``{name: FeasibilityEnvelope}`` when asked.
+
+    Examples
+    --------
+    >>> FeasibilityEnvelope(0.5, 0.51, [(1.0, False), (0.0, True)]).scale
+    0.5
     """
 
     scale: float
@@ -242,6 +253,10 @@ class ValidityReport:
         ``V(t0) exp(-2 alpha (t - t0))``, restarted at every breakpoint.
     decay_respected : bool
         V stays below the bound (relative tolerance 1e-6) on every segment.
+
+    Examples
+    --------
+    See :func:`validity_report`.
     """
 
     premise_use: np.ndarray
@@ -274,6 +289,19 @@ def validity_report(ctrl, timepts, x, s=None, breakpoints: Sequence[float] = (),
     Returns
     -------
     ValidityReport
+
+    Examples
+    --------
+    >>> import sympy as sp, tsfuzzy
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    >>> ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.1, 0.0])
+    >>> rep = validity_report(ctrl, resp.time, resp)
+    >>> rep.left_box_at is None, rep.decay_respected
+    (True, True)
+
     """
     if hasattr(x, 'states'):
         x = np.asarray(x.states).T

@@ -49,6 +49,16 @@ class PDCController:
     that stay inside the validity box of the TS model, where the model is
     exact; see :meth:`TSSystem.check_exact`.
 
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
+    >>> ctrl.gains.shape, ctrl.control([0.1, 0.0]).shape
+    ((2, 1, 2), (1,))
+
     """
 
     ts: object

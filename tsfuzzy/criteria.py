@@ -47,6 +47,12 @@ class SynthesisVariables:
         ``Y_k = F_k X``.
     extra : dict
         Variables of the criteria, keyed by ``(id(criterion), name)``.
+
+    Examples
+    --------
+    >>> v = SynthesisVariables(np.eye(2), [np.zeros((1, 2))])
+    >>> v.X.shape, len(v.Y)
+    ((2, 2), 1)
     """
 
     X: object
@@ -66,6 +72,24 @@ class Criterion:
         True if the criterion's conditions are invariant under scaling of
         ``(X, Y)`` (pure stability conditions); problems made only of such
         criteria are normalised with ``X >= I``.
+
+    Examples
+    --------
+    A criterion of one's own: keep ``X = P^-1 <= kappa I``.
+
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> class MaxX(tsfuzzy.Criterion):
+    ...     def __init__(self, kappa):
+    ...         self.kappa = kappa
+    ...     def constraints(self, ts, v):
+    ...         return [("X <= kappa I", self.kappa * np.eye(v.X.shape[0]) - v.X)]
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2), MaxX(5.0))
+    >>> bool(np.linalg.eigvalsh(ctrl.X).max() <= 5.0)
+    True
+
     """
 
     homogeneous = False

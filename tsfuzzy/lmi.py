@@ -146,7 +146,18 @@ def bmat(rows: Sequence[Sequence]) -> Affine | np.ndarray:
 
 @dataclass
 class LMISolution:
-    """Result of :meth:`LMIProblem.solve`."""
+    """Result of :meth:`LMIProblem.solve`.
+
+    Examples
+    --------
+    >>> lmi = LMIProblem()
+    >>> t = lmi.scalar()
+    >>> lmi.psd(t - np.ones((1, 1)))
+    >>> lmi.minimize(t)
+    >>> sol = lmi.solve()
+    >>> sol.status, round(float(sol.value(t)[0, 0]), 6)
+    ('optimal', 1.0)
+    """
 
     status: str
     values: dict[int, np.ndarray] | None

@@ -83,6 +83,19 @@ def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
+    >>> fig = plot_premises(ts, resp.time, ts.premise_values(resp.states.T))
+    >>> len(fig.axes)
+    1
+
     """
     z = np.asarray(z)
     labels = labels or [f"z{i + 1}" for i in range(len(ts.premises))]
@@ -114,6 +127,19 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
+    >>> fig = plot_weights(resp.time, ts.weights(resp.states.T))
+    >>> len(fig.axes)                   # curves, heat map, colour bar
+    3
+
     """
     w = np.asarray(w)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
@@ -141,6 +167,18 @@ def plot_eigenvalues(ctrl) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
+    >>> len(plot_eigenvalues(ctrl).axes)
+    2
+
     """
     ts = ctrl.ts
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -181,6 +219,19 @@ def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
     Returns
     -------
     matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
+    >>> fig = plot_lyapunov(resp.time, ctrl.lyapunov(resp.states.T), ctrl.alpha)
+    >>> len(fig.axes)
+    1
+
     """
     timepts, V = np.asarray(timepts), np.asarray(V)
     fig, ax = plt.subplots(figsize=(10, 4))

@@ -36,6 +36,16 @@ class LMICheck:
 
     ``sense`` is '<0', '<=0' or '>=0'; ``margin`` is the distance to
     violation relative to the matrix norm (positive when satisfied).
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> check = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2)).certificate.checks[1]
+    >>> check.name, check.sense, check.extreme_eig < 0
+    ('T[0,0]', '<0', True)
     """
 
     name: str
@@ -65,6 +75,16 @@ class Certificate:
         Smallest relative margin over all LMIs.
     worst : str
         Name of the LMI with the smallest margin.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> cert = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2)).certificate
+    >>> cert.passed, len(cert.checks) == 1 + ts.nrules
+    (True, True)
     """
 
     checks: tuple
@@ -102,6 +122,19 @@ def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Af
     Returns
     -------
     Affine or ndarray
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> from tsfuzzy.criteria import SynthesisVariables
+    >>> v = SynthesisVariables(np.eye(2), [np.zeros((1, 2))] * 2)
+    >>> T = pair_block(ts, [tsfuzzy.DecayRate(0.5)], v, 0, 0)
+    >>> T.tolist()                      # A_0 + A_0' + 2 alpha I with X = I, Y = 0
+    [[5.0, -9.0], [-9.0, 1.0]]
+
     """
     X, Y = v.X, v.Y
     H = ts.A[k] @ X + X @ ts.A[k].T - ts.B[k] @ Y[m] - Y[m].T @ ts.B[k].T
@@ -303,6 +336,20 @@ def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
     Returns
     -------
     Certificate
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
+    >>> relax = tsfuzzy.RELAXATIONS[ctrl.relaxation]
+    >>> certify(ts, ctrl.criteria, relax, ctrl.P, ctrl.gains, {}).passed
+    True
+    >>> certify(ts, ctrl.criteria, relax, ctrl.P, -ctrl.gains, {}).passed
+    False
+
     """
     eig = np.linalg.eigvalsh(P)
     checks = [_check("P > 0", -P, '<0')]

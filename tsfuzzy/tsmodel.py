@@ -31,7 +31,13 @@ __all__ = ['TSSystem', 'tssys', 'ExactnessCheck', 'rule_ends']
 
 
 class ExactnessCheck(NamedTuple):
-    """Largest entrywise errors of the blended TS matrices over samples."""
+    """Largest entrywise errors of the blended TS matrices over samples.
+
+    Examples
+    --------
+    >>> ExactnessCheck(1e-15, 0.0, 100).A
+    1e-15
+    """
 
     A: float
     B: float
@@ -108,6 +114,15 @@ class TSSystem(control.NonlinearIOSystem):
     the states.  Outside the validity box the memberships are saturated (see
     :class:`Premise`), so the dynamics are defined everywhere but exact only
     inside it.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> A = sp.Matrix([[0, 1], [-1 - x1**2, -1]])
+    >>> sys = TSSystem.from_sympy(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    >>> sys.nrules, sys.A.shape, sys.input_labels
+    (2, (2, 2, 2), ['u'])
 
     """
 
