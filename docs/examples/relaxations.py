@@ -57,7 +57,7 @@ ax.scatter(A_[result['pairwise']], B_[result['pairwise']], s=25, color='tab:red'
 ax.set_xlabel("a")
 ax.set_ylabel("b")
 ax.set_title("Feasible PDC designs (decay rate 0.5) by relaxation")
-ax.legend(loc='upper left')
+ax.legend(loc='lower right', framealpha=0.9)
 ax.grid(alpha=0.3)
 fig.tight_layout()
 fig.savefig(os.path.join(out, "relaxations.png"), dpi=90)
