@@ -18,6 +18,10 @@ Cases
 * ``sweep``: synthetic models with q = 1..7 premises (r = 2..128 rules),
   n = 6, m = 2, common B, same criteria, tsfuzzy "single" (eliminated and
   general) against the diagonal blocks of Eq. (24) in plain cvxpy.
+* ``pairwise_sweep``: the same models with a different B per rule (scaled
+  by 1 +- 10 %), q = 1..4, where the pair conditions are genuinely needed:
+  tsfuzzy "pairwise" against Eq. (24) with all pairs in plain cvxpy (one
+  run each: these are slow).
 
 Usage: ``python benchmarks/synthesis.py [--repeat N] [--quick]``
 """
@@ -81,8 +85,8 @@ def run_baseline(ts, pairs):
     return fn
 
 
-def synthetic(q, seed=0):
-    """A stabilisable 6-state, 2-input TS model with q premises and a common B."""
+def synthetic(q, seed=0, distinct_B=False):
+    """A stabilisable 6-state, 2-input TS model with q premises (common B by default)."""
     rng = np.random.default_rng(seed)
     base = error_tssystem(error_box={'re': (-0.5, 0.5), 'ue': (-1, 1),
                                      'psie': (-np.pi / 8, np.pi / 8)})
@@ -91,8 +95,9 @@ def synthetic(q, seed=0):
     ends = tsfuzzy.rule_ends(q) * 2.0 - 1.0
     A = A0[None] + np.einsum('ki,iab->kab', ends, dirs)
     prem = [tsfuzzy.Premise(f"s{i}", bounds=(-1, 1)) for i in range(q)]
-    return tsfuzzy.TSSystem.from_vertices(A, base.B[0], prem,
-                                          scheduling=[f"s{i}" for i in range(q)])
+    B = base.B[0] if not distinct_B else \
+        base.B[0][None] * (1 + 0.1 * rng.uniform(-1, 1, (2 ** q, 1, 1)))
+    return tsfuzzy.TSSystem.from_vertices(A, B, prem, scheduling=[f"s{i}" for i in range(q)])
 
 
 def ratio(a, b):
@@ -144,6 +149,16 @@ def main():
                                        row['baseline_eq24_diagonal_cvxpy']['total_s'])
         sweep.append(row)
     report['sweep'] = sweep
+    pair_sweep = []
+    for q in range(1, 5):
+        sys_q = synthetic(q, distinct_B=True)
+        row = {'q': q, 'rules': sys_q.nrules,
+               'tsfuzzy_pairwise': median_runs(run_pdc(sys_q, relaxation='pairwise'), 1),
+               'baseline_eq24_all_pairs_cvxpy': median_runs(run_baseline(sys_q, True), 1)}
+        row['speedup'] = ratio(row['tsfuzzy_pairwise']['total_s'],
+                               row['baseline_eq24_all_pairs_cvxpy']['total_s'])
+        pair_sweep.append(row)
+    report['pairwise_sweep'] = pair_sweep
     print(json.dumps(report, indent=1, default=float))
 
 
