@@ -1,0 +1,16 @@
+"""AUV trajectory tracking with tsfuzzy (Kladis, Doitsidis & Tsourveloudis, 2025).
+
+Built only on the public tsfuzzy API:
+
+* :mod:`auv_example.vehicle` -- the underactuated AUV of Eq. (1), parameters and limits;
+* :mod:`auv_example.dubins` -- shortest Dubins paths (six words) and multi-leg plans;
+* :mod:`auv_example.reference` -- reference states and thrusts along a path (Eqs. 3-7);
+* :mod:`auv_example.tracking` -- tracking error, feed-forward, the error dynamics as a
+  TS model, and the input-bounded optimal PDC design;
+* :mod:`auv_example.mission` -- the pipeline and ``python -m auv_example``;
+* :mod:`auv_example.figures` -- the ten figures;
+* :mod:`auv_example.envelope` -- which error boxes make the LMIs feasible.
+
+``mission.toml`` beside this file documents every key of a mission file (it holds the
+embedded defaults).
+"""

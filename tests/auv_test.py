@@ -268,3 +268,11 @@ def test_reference_scalar_and_vector_paths_agree():
     for j, tb in enumerate(ref.breakpoints[1:-1], start=1):   # junctions: new segment
         assert ref.at(float(tb))['kappa'] == p.segments[j].kappa
         assert float(ref.at(np.array([tb]))['kappa'][0]) == p.segments[j].kappa
+
+
+def test_shipped_mission_file_documents_the_defaults():
+    from pathlib import Path
+
+    import auv_example
+    path = Path(auv_example.__file__).with_name("mission.toml")
+    assert load_config(path) == load_config()
