@@ -40,7 +40,7 @@ def solve_eq24(A, B, Q, R, x0, alpha=0.0, pairs=True, solver="CLARABEL", eps=1e-
     def sym(M):
         return 0.5 * (M + M.T)
 
-    cons = [X >> eps * np.eye(n), cp.bmat([[cp.reshape(eta, (1, 1)), x0[None, :]],
+    cons = [X >> eps * np.eye(n), cp.bmat([[cp.reshape(eta, (1, 1), order='C'), x0[None, :]],
                                            [x0[:, None], X]]) >> 0]
     for k in range(r):
         Pi1 = A[k] @ X + X @ A[k].T - B[k] @ Y[k] - Y[k].T @ B[k].T + 2 * alpha * X
