@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 import tsfuzzy
 from tsfuzzy import (
+    CertificateError,
     DecayRate,
     GuaranteedCost,
     InfeasibleError,
@@ -290,3 +291,15 @@ def test_pairwise_drops_only_implied_pairs(pendulum):
     pair = pdc(tw, *crit, relaxation='pairwise')
     assert pair.solver_stats['n_lmis'] == pdc(tw, *crit, relaxation='tuan2001').solver_stats[
         'n_lmis'] - 1 == 2 + 1 + 2   # 2 diagonal + 1 pair (+X>0 +x0 LMI) vs 2 ordered pairs
+
+
+def test_last_iterate_of_a_failed_solve_is_used_only_when_certified():
+    ts = tanaka_wang(-5.0, 2.0)
+    with pytest.warns(UserWarning, match="last iterate passed the certificate"):
+        ctrl = pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 4})
+    assert ctrl.solver_stats['status'] == 'certified_last_iterate'
+    assert ctrl.certificate.passed and _pform_max_eig(ts, ctrl, 0.3, pairs=True) < 0
+    with pytest.raises(CertificateError, match="the solver failed"):
+        pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 2})
+    with pytest.raises(CertificateError, match="the solver failed"):
+        pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 4}, verify=False)

@@ -342,11 +342,17 @@ class LMIProblem:
         sol = solver.solve()
         t2 = time.perf_counter()
         status = _CLARABEL_STATUS.get(str(sol.status), 'solver_error')
-        values = self._unpack(np.array(sol.x)) if status.startswith('optimal') else None
+        x = np.array(sol.x)
+        # after a numerical failure the last iterate is returned too (flagged): callers
+        # that verify it independently (tsfuzzy.pdc) may still use it
+        usable = status.startswith('optimal') or (status == 'solver_error'
+                                                  and x.size and np.all(np.isfinite(x)))
+        values = self._unpack(x) if usable else None
         stats = dict(solver='CLARABEL', backend='clarabel', setup_time=t1 - t0,
                      solve_time=t2 - t1, solver_time=float(sol.solve_time),
                      iterations=int(sol.iterations), raw_status=str(sol.status),
-                     n_variables=A.shape[1], n_rows=A.shape[0], n_lmis=len(self.constraints))
+                     n_variables=A.shape[1], n_rows=A.shape[0], n_lmis=len(self.constraints),
+                     last_iterate=status == 'solver_error' and values is not None)
         obj = self._objective_value(values) if values is not None else None
         return LMISolution(status, values, obj, stats)
 

@@ -259,16 +259,20 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     stats['total_time'] = stats['build_time'] + stats['solve_time']
     if sol.status in ('infeasible', 'infeasible_inaccurate'):
         raise InfeasibleError(_infeasible_message(criteria, name, sol.stats, sol.status))
-    if sol.values is None:
-        raise CertificateError(
-            f"the solver failed (status {sol.status!r}, raw {sol.stats.get('raw_status')!r}) on "
-            f"{_describe(criteria)} with relaxation '{name}'; try another solver "
-            "(solver='SCS' or 'CLARABEL' through cvxpy), a larger margin, or rescaling the "
-            "states")
+    failure = (f"the solver failed (status {sol.status!r}, raw {sol.stats.get('raw_status')!r}) "
+               f"on {_describe(criteria)} with relaxation '{name}'; try another solver "
+               "(solver='SCS' or 'CLARABEL' through cvxpy), a larger margin, or rescaling "
+               "the states")
+    last_iterate = sol.status == 'solver_error'
+    if sol.values is None or (last_iterate and not verify):
+        raise CertificateError(failure)
 
     Xs = sol.value(v.X)
     Xs = 0.5 * (Xs + Xs.T)
-    P = np.linalg.inv(Xs)
+    try:
+        P = np.linalg.inv(Xs)
+    except np.linalg.LinAlgError:
+        raise CertificateError(failure) from None
     P = 0.5 * (P + P.T)
     gains = np.array([np.linalg.solve(Xs, sol.value(Y).T).T for Y in v.Y])
     certificate = None
@@ -276,12 +280,20 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         certificate = certify(ts, criteria, relax, P, gains,
                               {key: sol.value(val) for key, val in v.extra.items()}, fold)
         if not certificate.passed:
+            if last_iterate:
+                raise CertificateError(failure)
             bad = next(c for c in certificate.checks if not c.passed)
             raise CertificateError(
                 f"the solver reported {sol.status!r} but the numeric re-check failed: "
                 f"{bad.name} has eigenvalue {bad.extreme_eig:.3g} (needs {bad.sense}); no "
                 "controller is returned. Try a larger margin, tighter solver tolerances, or "
                 "another relaxation")
+        if last_iterate:
+            stats['status'] = 'certified_last_iterate'
+            warnings.warn(
+                f"the solver stopped on a numerical error ({sol.stats.get('raw_status')}); "
+                "its last iterate passed the certificate and is returned: the controller is "
+                "certified, its cost bound may not be optimal", stacklevel=2)
     else:
         warnings.warn("pdc(verify=False): the controller is not certified", stacklevel=2)
     closed = ts.A - np.einsum('kij,kjl->kil', ts.B, gains)
