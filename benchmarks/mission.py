@@ -36,10 +36,13 @@ from auv_example.tracking import feedforward, tracking_error  # noqa: E402
 from auv_example.vehicle import auv_iosys  # noqa: E402
 
 
-def baseline_system(result):
+def baseline_system(result, calls=None):
+    """Vehicle and static controller joined by control.interconnect; `calls` counts."""
     ref, ctrl, params = result.reference, result.controller, result.params
+    calls = [0] if calls is None else calls
 
     def out(t, x, u, p):
+        calls[0] += 1
         rd = {k: float(v) for k, v in ref.at(min(t, ref.duration)).items()}
         e = tracking_error(u, rd)
         uc = ctrl.control(e, np.array([rd['u_d'], rd['v_d'], rd['r_d']]))
@@ -80,7 +83,8 @@ def main():
                                 method=sim['method'], rtol=sim['rtol'], atol=sim['atol'])
         return time.perf_counter() - t0, resp
 
-    clsys = baseline_system(result)
+    calls = [0]
+    clsys = baseline_system(result, calls)
 
     def theirs():
         t0 = time.perf_counter()
@@ -91,6 +95,7 @@ def main():
 
     a = [ours() for _ in range(args.repeat)]
     b = [theirs() for _ in range(args.repeat)]
+    baseline_calls = calls[0] // args.repeat
     ta = statistics.median(t for t, _ in a)
     tb = statistics.median(t for t, _ in b)
     diff = np.max(np.abs(a[0][1].states[:6] - b[0][1].states), axis=1)
@@ -99,7 +104,8 @@ def main():
                        'runs': [t for t, _ in runs], 'stages_first_run': result.timings},
         'simulation': {
             'tsfuzzy_s': ta, 'baseline_interconnect_s': tb, 'speedup': tb / ta,
-            'tsfuzzy_nfev': a[0][1].nfev, 'method': sim['method'], 'rtol': sim['rtol'],
+            'tsfuzzy_nfev': a[0][1].nfev, 'baseline_controller_calls': baseline_calls,
+            'method': sim['method'], 'rtol': sim['rtol'],
             'atol': sim['atol'], 'horizon_s': float(timepts[-1]), 'output_points': timepts.size,
             'max_state_difference': diff.tolist(), 'repeats': args.repeat},
     }

@@ -353,6 +353,7 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
             value = raw(*arrays)
         return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
 
+    fun.scalar = scalar          # plain-float evaluation, for one point
     return fun
 
 

@@ -345,9 +345,7 @@ class TSSystem(control.NonlinearIOSystem):
 
         """
         if np.ndim(x) == 1 and (s is None or np.ndim(s) == 1):
-            point = self._point(x, s)
-            return np.array([float(p(*(point[i] for i in idx))) for p, idx in
-                             zip(self.premises, self._premise_index, strict=True)])
+            return self._premises_at(self._point(x, s))
         args, _ = self._arguments(x, s)
         z = np.column_stack([p(*args[:, idx].T) for p, idx in
                              zip(self.premises, self._premise_index, strict=True)]) \
@@ -374,13 +372,28 @@ class TSSystem(control.NonlinearIOSystem):
         w = self.weights_from_premises(z)
         return w[0] if np.ndim(x) == 1 else w
 
+    def _premises_at(self, point: list[float]) -> np.ndarray:
+        """Premise values at one point given as a list of floats."""
+        z = []
+        for p, idx in zip(self.premises, self._premise_index, strict=True):
+            args = [point[i] for i in idx]
+            try:
+                z.append(float(p._fun.scalar(*args)))
+            except (ZeroDivisionError, ValueError, OverflowError):
+                z.append(float(p(*args)))
+        return np.array(z)
+
     def weights_from_premises(self, z) -> np.ndarray:
         """Rule weights from premise values `z` of shape (N, q)."""
         z = np.atleast_2d(np.asarray(z, dtype=float))
         if not self.premises:
             return np.ones((z.shape[0], 1))
-        lo, width = self._lo, self._width
-        w_hi = np.clip((z - lo) / width, 0.0, 1.0)
+        w_hi = np.clip((z - self._lo) / self._width, 0.0, 1.0)
+        if z.shape[0] == 1:                                  # one point: Kronecker products
+            w = [1.0]
+            for wh in w_hi[0].tolist():
+                w = [a * b for a in w for b in (1.0 - wh, wh)]
+            return np.array([w])
         M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
         return np.prod(M[:, self._rows, self._ends], axis=-1)
 
