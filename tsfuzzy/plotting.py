@@ -11,8 +11,21 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
+from ._doc import insert_at_examples
+
 __all__ = ['plot_memberships', 'plot_premises', 'plot_weights', 'plot_eigenvalues',
            'plot_lyapunov']
+
+
+#: Setup shared by the Examples sections below: a two-rule model, its controller and a
+#: simulated closed loop (inserted by the decorator).
+_EXAMPLE_SETUP = """    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
+    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
+"""
 
 
 def _grid(n: int, width: float = 10.0, height: float = 2.2):
@@ -67,6 +80,7 @@ def plot_memberships(ts, npoints: int = 201, labels=None) -> Figure:
     return fig
 
 
+@insert_at_examples(_EXAMPLE_SETUP, before=False)
 def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
     """Premise values over time with their bounds.
 
@@ -86,12 +100,6 @@ def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
-    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
-    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
     >>> fig = plot_premises(ts, resp.time, ts.premise_values(resp.states.T))
     >>> len(fig.axes)
     1
@@ -114,6 +122,7 @@ def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
     return fig
 
 
+@insert_at_examples(_EXAMPLE_SETUP, before=False)
 def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
     """Rule weights ``w_k(t)``: curves and a heat map.
 
@@ -130,12 +139,6 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
-    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
-    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
     >>> fig = plot_weights(resp.time, ts.weights(resp.states.T))
     >>> len(fig.axes)                   # curves, heat map, colour bar
     3
@@ -157,6 +160,7 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
     return fig
 
 
+@insert_at_examples(_EXAMPLE_SETUP, before=False)
 def plot_eigenvalues(ctrl) -> Figure:
     """Closed-loop eigenvalues of ``A_k - B_k F_k`` per rule, and eigenvalues of P.
 
@@ -170,12 +174,6 @@ def plot_eigenvalues(ctrl) -> Figure:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
-    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
-    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
     >>> len(plot_eigenvalues(ctrl).axes)
     2
 
@@ -202,6 +200,7 @@ def plot_eigenvalues(ctrl) -> Figure:
     return fig
 
 
+@insert_at_examples(_EXAMPLE_SETUP, before=False)
 def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
     """Lyapunov function ``V(t) = e'Pe`` with the decay bound ``V(t0) exp(-2 alpha t)``.
 
@@ -222,12 +221,6 @@ def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
-    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
-    >>> resp = tsfuzzy.simulate_pdc(ts, ctrl, np.linspace(0, 5, 51), [0.5, 0.0])
     >>> fig = plot_lyapunov(resp.time, ctrl.lyapunov(resp.states.T), ctrl.alpha)
     >>> len(fig.axes)
     1

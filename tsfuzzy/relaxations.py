@@ -37,6 +37,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ._doc import insert_at_examples
+
 __all__ = ['single', 'pairwise', 'tuan2001', 'RELAXATIONS', 'resolve_relaxation']
 
 
@@ -57,13 +59,7 @@ _SIGNATURE_DOC = """    Parameters
 """
 
 
-def _relaxation(fn: Callable) -> Callable:
-    """Insert the shared Parameters/Returns sections before the Examples."""
-    fn.__doc__ = fn.__doc__.replace("    Examples\n", _SIGNATURE_DOC + "    Examples\n", 1)
-    return fn
-
-
-@_relaxation
+@insert_at_examples(_SIGNATURE_DOC)
 def single(T: Callable, r: int, overlap: np.ndarray) -> list:
     """Diagonal conditions ``T_kk < 0`` only.
 
@@ -81,7 +77,7 @@ def single(T: Callable, r: int, overlap: np.ndarray) -> list:
     return [(f"T[{k},{k}]", T(k, k), True) for k in range(r)]
 
 
-@_relaxation
+@insert_at_examples(_SIGNATURE_DOC)
 def pairwise(T: Callable, r: int, overlap: np.ndarray) -> list:
     """Tanaka & Wang's relaxed conditions: ``T_kk < 0``, ``T_km + T_mk <= 0`` (k < m).
 
@@ -103,7 +99,7 @@ def pairwise(T: Callable, r: int, overlap: np.ndarray) -> list:
     return out
 
 
-@_relaxation
+@insert_at_examples(_SIGNATURE_DOC)
 def tuan2001(T: Callable, r: int, overlap: np.ndarray) -> list:
     """Tuan et al. (2001): ``T_kk < 0``, ``2/(r-1) T_kk + T_km + T_mk < 0`` (k != m).
 
