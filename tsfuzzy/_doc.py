@@ -5,6 +5,13 @@ from collections.abc import Callable
 
 _HEADER = "    Examples\n    --------\n"
 
+#: Opening lines shared by many Examples sections: Tanaka & Wang's two-rule model.
+TWO_RULE_EXAMPLE = """    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+"""
+
 
 def insert_at_examples(text: str, before: bool = True) -> Callable:
     """Decorator inserting `text` before the Examples section, or at its start.

@@ -8,10 +8,13 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
+from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
+
 __all__ = ['PDCController', 'create_pdc_iosystem']
 
 
 @dataclass
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 class PDCController:
     """A certified PDC controller, as returned by :func:`tsfuzzy.pdc`.
 
@@ -51,10 +54,6 @@ class PDCController:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
     >>> ctrl.gains.shape, ctrl.control([0.1, 0.0]).shape
     ((2, 1, 2), (1,))

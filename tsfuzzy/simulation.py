@@ -19,6 +19,8 @@ import control
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
+
 __all__ = ['simulate', 'simulate_pdc']
 
 
@@ -123,6 +125,7 @@ def simulate(updfcn: Callable, timepts, x0, inputs: Callable | None = None,
     return resp
 
 
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 def simulate_pdc(ts, ctrl, timepts, x0, scheduling: Callable | None = None,
                  **kwargs) -> control.TimeResponseData:
     """Simulate a TS model under its PDC controller.
@@ -149,10 +152,6 @@ def simulate_pdc(ts, ctrl, timepts, x0, scheduling: Callable | None = None,
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5))
     >>> resp = simulate_pdc(ts, ctrl, np.linspace(0, 10, 11), [0.5, 0.5])
     >>> bool(np.abs(resp.states[:, -1]).max() < 1e-2)

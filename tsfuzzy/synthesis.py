@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
 from .controller import PDCController
 from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability
 from .criteria import SynthesisVariables as _Vars
@@ -31,6 +32,7 @@ DEFAULT_MARGIN = 1e-7
 
 
 @dataclass(frozen=True)
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 class LMICheck:
     """Numeric re-check of one LMI.
 
@@ -39,10 +41,6 @@ class LMICheck:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> check = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2)).certificate.checks[1]
     >>> check.name, check.sense, check.extreme_eig < 0
     ('T[0,0]', '<0', True)
@@ -58,6 +56,7 @@ class LMICheck:
 
 
 @dataclass(frozen=True)
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 class Certificate:
     """Independent numpy re-check of a synthesis result.
 
@@ -78,10 +77,6 @@ class Certificate:
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> cert = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2)).certificate
     >>> cert.passed, len(cert.checks) == 1 + ts.nrules
     (True, True)
@@ -98,6 +93,7 @@ class Certificate:
                 f"{self.min_margin:.3g} at {self.worst}")
 
 
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Affine | np.ndarray:
     """The pair block ``T_km`` of the given criteria (Affine or ndarray).
 
@@ -125,10 +121,6 @@ def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Af
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> from tsfuzzy.criteria import SynthesisVariables
     >>> v = SynthesisVariables(np.eye(2), [np.zeros((1, 2))] * 2)
     >>> T = pair_block(ts, [tsfuzzy.DecayRate(0.5)], v, 0, 0)
@@ -325,6 +317,7 @@ def _warn_outside_region(ctrl) -> None:
             "tsfuzzy.certified_region and tsfuzzy.validity_report", stacklevel=3)
 
 
+@insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
             extra: dict, fold: bool = False) -> Certificate:
     """Re-evaluate every LMI with numpy at ``X = P^-1``, ``Y_k = F_k X``.
@@ -351,10 +344,6 @@ def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
 
     Examples
     --------
-    >>> import numpy as np, tsfuzzy
-    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
-    >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
-    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
     >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
     >>> relax = tsfuzzy.RELAXATIONS[ctrl.relaxation]
     >>> certify(ts, ctrl.criteria, relax, ctrl.P, ctrl.gains, {}).passed
