@@ -303,3 +303,31 @@ def test_last_iterate_of_a_failed_solve_is_used_only_when_certified():
         pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 2})
     with pytest.raises(CertificateError, match="the solver failed"):
         pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 4}, verify=False)
+
+
+@pytest.fixture(scope="module")
+def auv_small():
+    from auv_example.tracking import error_tssystem
+    return error_tssystem(error_box={'re': (-0.5, 0.5), 'ue': (-1.0, 1.0),
+                                     'psie': (-np.pi / 8, np.pi / 8)})
+
+
+@pytest.mark.parametrize("relaxation", sorted(RELAXATIONS))
+@pytest.mark.parametrize("which", ["stability", "decay", "cost", "all"])
+def test_every_criterion_and_relaxation_on_the_auv_model(auv_small, relaxation, which):
+    ts = auv_small
+    e0 = np.array([0.5, -0.5, 0.05, 0.1, 0.0, 0.0])
+    Q, R = 0.1 * np.eye(6), 0.03 * np.eye(2)
+    crit = {'stability': (Stability(),), 'decay': (DecayRate(0.05),),
+            'cost': (GuaranteedCost(Q, R, e0),),
+            'all': (DecayRate(0.05), GuaranteedCost(Q, R, e0),
+                    InputBound([4.65, 3.1], e0, level=0.85))}[which]
+    ctrl = pdc(ts, *crit, relaxation=relaxation)
+    assert ctrl.certificate.passed
+    alpha = 0.05 if which in ('decay', 'all') else 0.0
+    # independent P-form check of the single-sum condition (exact for a common B)
+    assert _pform_max_eig(ts, ctrl, alpha, pairs=False) < 0
+    if which in ('cost', 'all'):
+        assert ctrl.eta == pytest.approx(e0 @ ctrl.P @ e0)
+    if which == 'all':
+        assert ctrl.spectral_radius < 100          # the input bound keeps the gains moderate
