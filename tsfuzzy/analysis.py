@@ -110,18 +110,9 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     ('x1', True)
 
     """
-    ts = ctrl.ts
-    if box is None:
-        if ts._domain is None:
-            raise ValueError("this model has no domain; give box={state: (lo, hi)}")
-        box = {str(k): v for k, v in ts._domain.items()}
     Xinv = np.linalg.inv(ctrl.P)
     limits = {}
-    for i, sym in enumerate(ts.states):
-        name = str(sym)
-        if name not in box:
-            continue
-        lo, hi = box[name]
+    for i, name, lo, hi in ctrl.ts._state_bounds(box):
         if not lo <= 0 <= hi:
             raise ValueError(f"the origin must lie inside the bounds of {name}, "
                              f"got ({lo}, {hi})")

@@ -369,24 +369,19 @@ class RegionContains(Criterion):
                              f"shape {self.x0.shape}")
         if self.box is None and ts._domain is None:
             raise ValueError("RegionContains: the model has no domain; give box=")
-        for name, (lo, hi) in self._bounds(ts):
+        for _, name, lo, hi in ts._state_bounds(self.box):
             if not lo < 0 < hi:
                 raise ValueError(f"RegionContains: the origin must lie strictly inside the "
                                  f"bounds of {name}, got ({lo}, {hi})")
-
-    def _bounds(self, ts):
-        box = self.box if self.box is not None else {str(k): v for k, v in ts._domain.items()}
-        return [(str(s), box[str(s)]) for s in ts.states if str(s) in box]
 
     def constraints(self, ts, v):
         c = self.level
         out = [(f"[[level, x0'], [x0, X]] >= 0 (region, x0 #{j})",
                 bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
                for j, x in enumerate(self.x0)]
-        index = [str(s) for s in ts.states]
-        for name, (lo, hi) in self._bounds(ts):
-            e = np.zeros((1, len(index)))
-            e[0, index.index(name)] = 1.0
+        for i, name, lo, hi in ts._state_bounds(self.box):
+            e = np.zeros((1, len(ts.states)))
+            e[0, i] = 1.0
             out.append((f"level X[{name},{name}] <= {min(-lo, hi):.4g}^2",
                         min(-lo, hi) ** 2 * np.ones((1, 1)) - c * (e @ v.X @ e.T)))
         return out

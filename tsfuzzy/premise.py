@@ -339,21 +339,27 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
     raw = sp.lambdify(list(symbols), regular, modules='numpy')
     scalar = sp.lambdify(list(symbols), regular, modules='math')
 
-    def fun(*args):
-        if all(isinstance(a, (float, int)) for a in args):
-            # fast path for one point (simulation right-hand sides): plain floats,
-            # branches of Piecewise evaluated lazily
-            try:
-                return np.array(float(scalar(*args)))
-            except (ZeroDivisionError, ValueError, OverflowError):
-                pass
+    def vectorised(*args):
         arrays = [np.asarray(a, dtype=float) for a in args]
         shape = np.broadcast_shapes(*(a.shape for a in arrays)) if arrays else ()
         with np.errstate(all='ignore'):
             value = raw(*arrays)
         return np.broadcast_to(np.asarray(value, dtype=float), shape).copy()
 
-    fun.scalar = scalar          # plain-float evaluation, for one point
+    def point(*args: float) -> float:
+        # one point of plain floats (simulation right-hand sides): Piecewise branches are
+        # evaluated lazily; math errors (a pole) give numpy's inf/nan instead
+        try:
+            return float(scalar(*args))
+        except (ZeroDivisionError, ValueError, OverflowError):
+            return float(vectorised(*args))
+
+    def fun(*args):
+        if all(isinstance(a, (float, int)) for a in args):
+            return np.array(point(*args))
+        return vectorised(*args)
+
+    fun.point = point            # plain-float evaluation of one point
     return fun
 
 

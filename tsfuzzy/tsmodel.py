@@ -346,7 +346,7 @@ class TSSystem(control.NonlinearIOSystem):
         """
         if np.ndim(x) == 1 and (s is None or np.ndim(s) == 1):
             return self._premises_at(self._point(x, s))
-        args, _ = self._arguments(x, s)
+        args = self._arguments(x, s)
         z = np.column_stack([p(*args[:, idx].T) for p, idx in
                              zip(self.premises, self._premise_index, strict=True)]) \
             if self.premises else np.zeros((args.shape[0], 0))
@@ -374,14 +374,8 @@ class TSSystem(control.NonlinearIOSystem):
 
     def _premises_at(self, point: list[float]) -> np.ndarray:
         """Premise values at one point given as a list of floats."""
-        z = []
-        for p, idx in zip(self.premises, self._premise_index, strict=True):
-            args = [point[i] for i in idx]
-            try:
-                z.append(float(p._fun.scalar(*args)))
-            except (ZeroDivisionError, ValueError, OverflowError):
-                z.append(float(p(*args)))
-        return np.array(z)
+        return np.array([p._fun.point(*(point[i] for i in idx))
+                         for p, idx in zip(self.premises, self._premise_index, strict=True)])
 
     def weights_from_premises(self, z) -> np.ndarray:
         """Rule weights from premise values `z` of shape (N, q)."""
@@ -465,6 +459,15 @@ class TSSystem(control.NonlinearIOSystem):
 
     # --- private ------------------------------------------------------
 
+    def _state_bounds(self, box: Mapping | None = None) -> list[tuple[int, str, float, float]]:
+        """``(index, name, lo, hi)`` of the states bounded in `box` (default: the domain)."""
+        if box is None:
+            if self._domain is None:
+                raise ValueError("this model has no domain; give box={state: (lo, hi)}")
+            box = {str(k): v for k, v in self._domain.items()}
+        return [(i, str(sym), *box[str(sym)]) for i, sym in enumerate(self.states)
+                if str(sym) in box]
+
     def _point(self, x, s) -> list[float]:
         """One point (states then scheduling signals) as a list of floats, checked."""
         point = np.asarray(x, dtype=float).tolist()
@@ -475,16 +478,15 @@ class TSSystem(control.NonlinearIOSystem):
             self._arguments(np.atleast_2d(x), None if s is None else np.atleast_2d(s))
         return point
 
-    def _arguments(self, x, s) -> tuple[np.ndarray, bool]:
-        x = np.asarray(x, dtype=float)
-        single = x.ndim == 1
-        x = np.atleast_2d(x)
+    def _arguments(self, x, s) -> np.ndarray:
+        """States then scheduling signals as rows (N, n + ns), shapes checked."""
+        x = np.atleast_2d(np.asarray(x, dtype=float))
         n, ns = len(self.states), len(self.scheduling)
         if x.shape[1] != n:
             raise ValueError(f"x must have {n} entries per point {[str(v) for v in self.states]}"
                              f", got shape {x.shape}")
         if ns == 0:
-            return x, single
+            return x
         if s is None:
             raise ValueError(f"scheduling signals {[str(v) for v in self.scheduling]} "
                              "are required (argument s)")
@@ -494,7 +496,7 @@ class TSSystem(control.NonlinearIOSystem):
         s = np.broadcast_to(s, (x.shape[0], ns)) if s.shape[0] == 1 else s
         if s.shape[0] != x.shape[0]:
             raise ValueError(f"x has {x.shape[0]} points but s has {s.shape[0]}")
-        return np.hstack([x, s]), single
+        return np.hstack([x, s])
 
     def _ts_update(self, t, x, u, params):
         m = len(self.inputs)
