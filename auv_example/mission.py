@@ -333,8 +333,6 @@ def summary(result: MissionResult) -> dict:
     box = r.error_box
     inside = all(np.all((r.errors[i] >= box[k][0]) & (r.errors[i] <= box[k][1]))
                  for k, i in (('psie', 2), ('ue', 3), ('re', 5)))
-    use = np.max(np.abs(r.premises - [p.centre for p in r.ts.premises])
-                 / [p.half_width for p in r.ts.premises])
     # Lyapunov jumps at the reference junctions (the state is continuous, the reference not)
     jumps = []
     for j, tb in enumerate(r.reference.breakpoints[1:-1], start=1):
@@ -360,7 +358,8 @@ def summary(result: MissionResult) -> dict:
                      'max_position_error_m': float(np.max(pos)),
                      'final_position_error_m': float(pos[-1]),
                      'final_heading_error_rad': float(r.errors[2, -1])},
-        'validity': {'error_box_respected': bool(inside), 'max_premise_use': float(use),
+        'validity': {'error_box_respected': bool(inside),
+                     'max_premise_use': report.max_premise_use,
                      'certified_region_level': region.level,
                      'certified_region_binding': region.binding,
                      'initial_error_in_certified_region': bool(region.contains(r.errors[:, 0])),
