@@ -149,8 +149,10 @@ def test_unstabilisable_model_raises_infeasible():
     x1, x2 = sp.symbols('x1 x2')
     A = sp.Matrix([[1 + x1 ** 2, 0], [0, -1]])       # unstable mode not reachable from u
     ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
-    with pytest.raises(InfeasibleError, match=r"criteria DecayRate.*relaxation 'single'.*status"):
+    with pytest.raises(InfeasibleError,
+                       match=r"criteria DecayRate.*relaxation 'single'.*certificate valid") as err:
         pdc(ts, DecayRate(0.1))
+    assert err.value.certificate.valid and err.value.certificate.gap < 0
     assert issubclass(InfeasibleError, ValueError)
 
 
@@ -239,7 +241,10 @@ def test_cvxpy_backend_agrees_with_direct_clarabel():
     direct = pdc(ts, *crit)
     via = pdc(ts, *crit, solver='CLARABEL')
     assert via.solver_stats['backend'] == 'cvxpy'
-    assert via.eta == pytest.approx(direct.eta, rel=1e-5)
+    # both certified within the back-off of the optimum (cvxpy's Clarabel may end
+    # 'optimal_inaccurate', below the optimum, and then back off further)
+    assert via.certificate.passed and direct.certificate.passed
+    assert via.eta == pytest.approx(direct.eta, rel=2e-3)
 
 
 def test_closed_loop_iosystem_simulates(pendulum):
@@ -293,16 +298,32 @@ def test_pairwise_drops_only_implied_pairs(pendulum):
         'n_lmis'] - 1 == 2 + 1 + 2   # 2 diagonal + 1 pair (+X>0 +x0 LMI) vs 2 ordered pairs
 
 
-def test_last_iterate_of_a_failed_solve_is_used_only_when_certified():
+def test_a_failed_solver_is_never_reported_infeasible():
     ts = tanaka_wang(-5.0, 2.0)
-    with pytest.warns(UserWarning, match="last iterate passed the certificate"):
-        ctrl = pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 4})
-    assert ctrl.solver_stats['status'] == 'certified_last_iterate'
-    assert ctrl.certificate.passed and _pform_max_eig(ts, ctrl, 0.3, pairs=True) < 0
-    with pytest.raises(CertificateError, match="the solver failed"):
+    with pytest.raises(CertificateError, match="could not decide feasibility"):
         pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 2})
-    with pytest.raises(CertificateError, match="the solver failed"):
-        pdc(ts, DecayRate(0.3), solver_settings={'max_iter': 4}, verify=False)
+
+
+def test_phase_one_point_is_returned_when_the_optimisation_fails(monkeypatch):
+    """If the optimising solves fail, the strictly feasible phase-I point is returned,
+    certified, with a warning (the cost bound is then not optimal)."""
+    from tsfuzzy import synthesis
+
+    ts = tanaka_wang(-5.0, 2.0)
+    crit = (DecayRate(0.3), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.0]))
+    best = pdc(ts, *crit)
+    monkeypatch.setattr(synthesis._Run, 'optimise', lambda self, scaled: (None, _Failed(), None))
+    with pytest.warns(UserWarning, match="strictly feasible point"):
+        ctrl = pdc(ts, *crit)
+    assert ctrl.solver_stats['status'] == 'certified_feasible_point'
+    assert ctrl.certificate.passed and ctrl.certify().passed
+    assert _pform_max_eig(ts, ctrl, 0.3, pairs=True) < 0
+    assert ctrl.eta >= best.eta * (1 - 1e-9)
+
+
+class _Failed:
+    status = 'solver_error'
+    z = None
 
 
 @pytest.fixture(scope="module")

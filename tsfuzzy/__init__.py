@@ -5,7 +5,8 @@ The pipeline, one module each:
 
 * :mod:`tsfuzzy.premise` -- bounded premises, sector memberships, automatic bounds;
 * :mod:`tsfuzzy.tsmodel` -- exact TS models from sympy (:class:`TSSystem`);
-* :mod:`tsfuzzy.lmi` -- affine matrix expressions and the LMI solver layer;
+* :mod:`tsfuzzy.lmi` -- affine matrix expressions and LMI problems;
+* :mod:`tsfuzzy.conic` -- conic form: equilibration, margins, solves, infeasibility proofs;
 * :mod:`tsfuzzy.criteria` -- design criteria contributing LMI blocks;
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
@@ -18,6 +19,7 @@ The pipeline, one module each:
 """
 
 from . import analysis as _analysis
+from . import conic as _conic
 from . import controller as _controller
 from . import criteria as _criteria
 from . import exceptions as _exceptions
@@ -29,6 +31,7 @@ from . import simulation as _simulation
 from . import synthesis as _synthesis
 from . import tsmodel as _tsmodel
 from .analysis import *  # noqa: F401,F403
+from .conic import *  # noqa: F401,F403
 from .controller import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
@@ -41,6 +44,6 @@ from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
-_MODULES = (_premise, _tsmodel, _lmi, _criteria, _relaxations, _synthesis, _controller,
+_MODULES = (_premise, _tsmodel, _lmi, _conic, _criteria, _relaxations, _synthesis, _controller,
             _simulation, _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import control
@@ -13,10 +14,14 @@ from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
 __all__ = ['PDCController', 'create_pdc_iosystem']
 
 
-@dataclass
+@dataclass(frozen=True)
 @insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 class PDCController:
     """A certified PDC controller, as returned by :func:`tsfuzzy.pdc`.
+
+    The controller is immutable: its fields cannot be reassigned and its
+    arrays are read-only, so the certificate cannot go stale;
+    :meth:`certify` re-checks it from these public fields alone.
 
     Attributes
     ----------
@@ -29,9 +34,10 @@ class PDCController:
     X : ndarray, shape (n, n)
         ``P^-1`` as returned by the solver.
     eta : float or None
-        Certified cost bound (``max x0' P x0`` over the cost's initial
-        states, or ``trace(P)`` for the unit-ball form); None without a
-        cost criterion.
+        Certified cost bound at the returned point (``max x0' P x0`` over
+        the cost's initial states, or ``trace(P)`` for the unit-ball form);
+        None without a cost criterion.  It exceeds the solver's optimum
+        (``solver_stats['eta_solver']``) by at most the back-off.
     alpha : float
         Certified decay rate of ``V`` (0 without a DecayRate criterion).
     relaxation : str
@@ -40,11 +46,21 @@ class PDCController:
         Largest ``|eig(A_k - B_k F_k)|``: large values warn of a stiff,
         high-gain design.
     solver_stats : dict
-        Setup and solve times, iterations, solver name, problem size.
+        Setup and solve times (``backoff_time`` among them), iterations,
+        solver name, problem size, ``eta_solver``, ``status``
+        ('certified', or 'certified_feasible_point' when only a phase-I
+        point was found), and every solve in ``stages``.
     certificate : Certificate or None
         Independent numeric re-check of every LMI (None if ``verify=False``).
     criteria : tuple
         The criteria of the design.
+    variables : tuple of mappings
+        The criteria's own variables at the solution (e.g. ``{'eta': ...}``
+        for a cost), one read-only mapping per criterion, in order.
+    formulation : str
+        'general' or 'eliminated' (see :func:`tsfuzzy.pdc`).
+    relaxation_function : callable
+        The relaxation itself (for re-certification).
 
     Notes
     -----
@@ -71,6 +87,37 @@ class PDCController:
     solver_stats: dict
     certificate: object
     criteria: tuple = field(default_factory=tuple)
+    variables: tuple = field(default_factory=tuple)
+    formulation: str = 'general'
+    relaxation_function: Callable | None = None
+
+    def __post_init__(self) -> None:
+        for name in ('gains', 'P', 'X'):
+            arr = np.array(getattr(self, name), dtype=float)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+        if self.relaxation_function is None:
+            from .relaxations import RELAXATIONS
+            object.__setattr__(self, 'relaxation_function', RELAXATIONS[self.relaxation])
+        if not self.variables:
+            object.__setattr__(self, 'variables', tuple({} for _ in self.criteria))
+
+    def certify(self):
+        """Re-check every LMI and the cost bound from the public fields (a new Certificate).
+
+        Examples
+        --------
+        >>> import numpy as np, tsfuzzy
+        >>> A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+        >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]),
+        ...                                     [tsfuzzy.Premise('x0', bounds=(-1, 1))])
+        >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
+        >>> ctrl.certify().passed
+        True
+        """
+        from .synthesis import certify
+
+        return certify(self)
 
     def control(self, x, s=None) -> np.ndarray:
         """Control ``u = -sum_k w_k(z) F_k x`` at one point or N points.

@@ -72,6 +72,11 @@ class Criterion:
         True if the criterion's conditions are invariant under scaling of
         ``(X, Y)`` (pure stability conditions); problems made only of such
         criteria are normalised with ``X >= I``.
+    preserves_feasibility : bool
+        True if adding the criterion to homogeneous ones never changes
+        feasibility (its conditions can always be met by scaling ``X, Y``
+        down, as a cost bound can); pdc then decides infeasibility on the
+        problem without it.
 
     Examples
     --------
@@ -93,6 +98,7 @@ class Criterion:
     """
 
     homogeneous = False
+    preserves_feasibility = False
     #: True if, for a common B and the single relaxation, the criterion stays
     #: exact when every Y_k is replaced by one optimal common gain (see pdc).
     eliminable = True
@@ -118,6 +124,14 @@ class Criterion:
     def objective(self, v: SynthesisVariables):
         """A 1 x 1 expression to minimise, or None."""
         return None
+
+    def certified_values(self, P: np.ndarray) -> dict:
+        """Values of the criterion's own variables implied by a Lyapunov matrix ``P``.
+
+        Used by :func:`tsfuzzy.certify` when no variable values are given;
+        keyed like ``v.extra``.
+        """
+        return {}
 
     def _var(self, v: SynthesisVariables, name: str):
         return v.extra[(id(self), name)]
@@ -231,6 +245,12 @@ class GuaranteedCost(Criterion):
     def objective(self, v):
         eta = self._var(v, 'eta')
         return LMIProblem.trace(eta) if self.x0 is None else eta
+
+    preserves_feasibility = True
+
+    def certified_values(self, P):
+        return {(id(self), 'eta'): np.array(P) if self.x0 is None
+                else np.array([[self.bound(P)]])}
 
     def optimal_gain(self, B: np.ndarray) -> np.ndarray:
         """``Y = R^-1 B'``: the Y minimising ``-BY - Y'B' + Y'RY`` (common B)."""

@@ -5,10 +5,19 @@ __all__ = ['InfeasibleError', 'CertificateError']
 
 
 class InfeasibleError(ValueError):
-    """The LMIs of a synthesis problem have no solution (as the solver reports).
+    """The LMIs of a synthesis problem have no solution, proven by a checked certificate.
 
-    The message names the criteria, the relaxation and the solver status,
-    and suggests what to try next.
+    Raised only when a dual infeasibility certificate was re-checked with
+    numpy (never on the solver's word alone).  The message names the
+    criteria and the relaxation, and says what would work where that was
+    cheap to find.
+
+    Attributes
+    ----------
+    certificate : tsfuzzy.conic.InfeasibilityCertificate or None
+        The verified dual certificate.
+    hints : list of str
+        What would work (largest feasible decay rate, ...).
 
     Examples
     --------
@@ -23,11 +32,23 @@ class InfeasibleError(ValueError):
     the LMIs are infeasible: criteria Stabil
     """
 
+    def __init__(self, message: str, certificate=None, hints=()) -> None:
+        super().__init__(message)
+        self.certificate = certificate
+        self.hints = list(hints)
+
+    def add_hints(self, hints) -> None:
+        """Append computed hints to the message."""
+        self.hints += list(hints)
+        if hints:
+            self.args = (self.args[0] + " Found: " + "; ".join(hints) + ".",)
+
 
 class CertificateError(RuntimeError):
-    """The solver's answer failed the independent numeric re-check, or the solver failed.
+    """No point passed the independent numeric re-check, though the LMIs may be feasible.
 
-    No controller is returned in that case; the message names the worst LMI.
+    No controller is returned in that case; the message gives the best
+    margin reached, or says that feasibility could not be decided.
 
     Examples
     --------

@@ -1,4 +1,4 @@
-# lmi.py - affine matrix expressions and a small LMI problem on Clarabel or cvxpy
+# lmi.py - affine matrix expressions and LMI problems
 """A lean LMI layer: affine matrix expressions, PSD constraints, two back ends.
 
 LMI criteria are written once with ordinary operators (``A @ X + X @ A.T``,
@@ -16,12 +16,13 @@ knows.
 
 from __future__ import annotations
 
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sps
+
+from .conic import ConicProblem, equilibrate, solve_clarabel, solve_cvxpy, svec_indices
 
 __all__ = ['Affine', 'bmat', 'LMIProblem', 'LMISolution']
 
@@ -172,6 +173,11 @@ class LMISolution:
 class LMIProblem:
     """Minimise a linear objective subject to PSD and non-negativity constraints.
 
+    Constraints are ``M >= 0`` (PSD; 1 x 1 blocks are scalar inequalities),
+    flagged strict or not.  :meth:`conic` gives the problem in conic form
+    (:class:`tsfuzzy.conic.ConicProblem`), where it is equilibrated, given
+    margins and solved; :meth:`solve` is the one-call shortcut.
+
     Examples
     --------
     >>> lmi = LMIProblem()
@@ -186,20 +192,18 @@ class LMIProblem:
 
     def __init__(self) -> None:
         self._sizes: list[int] = []
-        self._kinds: list[str] = []
-        self.constraints: list[tuple[str, Affine]] = []
+        self.constraints: list[tuple[str, Affine, bool]] = []
         self._objective: Affine | None = None
 
     # --- variables ---------------------------------------------------
 
-    def _new(self, size: int, kind: str) -> int:
+    def _new(self, size: int) -> int:
         self._sizes.append(size)
-        self._kinds.append(kind)
         return len(self._sizes) - 1
 
     def symmetric(self, n: int) -> Affine:
         """A new symmetric n x n matrix variable."""
-        k = self._new(n * (n + 1) // 2, 'sym')
+        k = self._new(n * (n + 1) // 2)
         coef = np.zeros((n, n, n * (n + 1) // 2))
         i, j = np.triu_indices(n)
         idx = np.arange(i.size)
@@ -209,7 +213,7 @@ class LMIProblem:
 
     def full(self, p: int, q: int) -> Affine:
         """A new p x q matrix variable."""
-        k = self._new(p * q, 'full')
+        k = self._new(p * q)
         return Affine(np.zeros((p, q)), {k: np.eye(p * q).reshape(p, q, p * q)})
 
     def scalar(self) -> Affine:
@@ -219,7 +223,7 @@ class LMIProblem:
     def scaled(self, M) -> Affine:
         """A new scalar variable ``s`` times a constant matrix: ``s * M``."""
         M = np.asarray(M, dtype=float)
-        k = self._new(1, 'full')
+        k = self._new(1)
         return Affine(np.zeros(M.shape), {k: M[:, :, None].copy()})
 
     @staticmethod
@@ -231,11 +235,11 @@ class LMIProblem:
 
     # --- constraints and objective -------------------------------------
 
-    def psd(self, M: Affine, name: str = "") -> None:
-        """Constrain the symmetric expression ``M >= 0`` (PSD)."""
+    def psd(self, M: Affine, name: str = "", strict: bool = False) -> None:
+        """Constrain the symmetric expression ``M >= 0`` (``M > 0`` if `strict`)."""
         if M.shape[0] != M.shape[1]:
             raise ValueError(f"PSD constraint {name!r} needs a square matrix, got {M.shape}")
-        self.constraints.append((name, M))
+        self.constraints.append((name, M, strict))
 
     def minimize(self, objective: Affine) -> None:
         """Set the objective (a 1 x 1 expression) to minimise."""
@@ -245,11 +249,59 @@ class LMIProblem:
     def nvariables(self) -> int:
         return int(sum(self._sizes))
 
-    # --- solving -----------------------------------------------------
+    # --- conic form and solving ------------------------------------------
+
+    def conic(self) -> ConicProblem:
+        """The problem as sparse conic data ``min q'x, b - A x in K`` (unscaled).
+
+        Strict constraints appear as their closure ``M >= 0``; margins are
+        added in equilibrated coordinates (see :mod:`tsfuzzy.conic`).
+        """
+        offsets = self._offsets()
+        nvar = int(offsets[-1])
+        rows, cols, vals, b = [], [], [], []
+        nrow = 0
+        for _, M, _ in self.constraints:
+            iu, ju = svec_indices(M.shape[0])
+            scale = np.where(iu == ju, 1.0, np.sqrt(2.0))
+            b.append(scale * M.const[iu, ju])
+            for k, c in M.terms.items():
+                block = -(scale[:, None] * c[iu, ju, :])
+                r, cc = np.nonzero(block)
+                rows.append(r + nrow)
+                cols.append(cc + offsets[k])
+                vals.append(block[r, cc])
+            nrow += iu.size
+        A = sps.csc_matrix((np.concatenate(vals) if vals else [],
+                            (np.concatenate(rows) if rows else [],
+                             np.concatenate(cols) if cols else [])), shape=(nrow, nvar))
+        q = np.zeros(nvar)
+        if self._objective is not None:
+            for k, c in self._objective.terms.items():
+                q[offsets[k]:offsets[k + 1]] += c[0, 0]
+        return ConicProblem(A, np.concatenate(b) if b else np.zeros(0), q,
+                            tuple(M.shape[0] for _, M, _ in self.constraints),
+                            tuple(strict for _, _, strict in self.constraints),
+                            tuple(name for name, _, _ in self.constraints),
+                            np.ones(nvar), np.ones(nrow))
+
+    def unpack(self, x: np.ndarray) -> dict[int, np.ndarray]:
+        """Variable values ``{id: flat vector}`` from the user's solution vector."""
+        offsets = self._offsets()
+        return {k: np.asarray(x[offsets[k]:offsets[k + 1]], dtype=float)
+                for k in range(len(self._sizes))}
+
+    def objective_value(self, values) -> float | None:
+        """Objective at variable values ``{id: flat vector}`` (None without objective)."""
+        return None if self._objective is None else float(self._objective.value(values)[0, 0])
 
     def solve(self, backend: str = 'clarabel', solver: str | None = None,
               settings: dict | None = None) -> LMISolution:
-        """Solve with Clarabel directly (default) or through cvxpy.
+        """Solve once, equilibrated, with Clarabel directly (default) or through cvxpy.
+
+        Strict constraints are solved as their closure: this is the plain
+        solve, without the margins, back-off and certificates of
+        :func:`tsfuzzy.pdc`.
 
         Parameters
         ----------
@@ -268,149 +320,25 @@ class LMIProblem:
             'infeasible', 'infeasible_inaccurate', 'unbounded' or
             'solver_error'.
         """
+        prob = equilibrate(self.conic())
         if backend == 'clarabel':
-            return self._solve_clarabel(settings or {})
-        if backend == 'cvxpy':
-            return self._solve_cvxpy(solver, settings or {})
-        raise ValueError(f"unknown backend {backend!r}; use 'clarabel' or 'cvxpy'")
-
-    def conic_data(self):
-        """Clarabel data ``(P, q, A, b, cones)`` of ``min q'x, Ax + s = b, s in K``."""
-        import clarabel
-
-        offsets = np.concatenate([[0], np.cumsum(self._sizes)]).astype(int)
-        nvar = int(offsets[-1])
-        rows, cols, vals, b = [], [], [], []
-        cones = []
-        nrow = 0
-        scalar_group = []
-        for _, M in self.constraints:
-            p = M.shape[0]
-            iu, ju = _svec_indices(p)
-            scale = np.where(iu == ju, 1.0, np.sqrt(2.0))
-            b.append(scale * M.const[iu, ju])
-            for k, c in M.terms.items():
-                block = -(scale[:, None] * c[iu, ju, :])
-                r, cc = np.nonzero(block)
-                rows.append(r + nrow)
-                cols.append(cc + offsets[k])
-                vals.append(block[r, cc])
-            nrow += iu.size
-            if p == 1:
-                scalar_group.append(1)
-            else:
-                if scalar_group:
-                    cones.append(clarabel.NonnegativeConeT(len(scalar_group)))
-                    scalar_group = []
-                cones.append(clarabel.PSDTriangleConeT(p))
-        if scalar_group:
-            cones.append(clarabel.NonnegativeConeT(len(scalar_group)))
-        A = sps.csc_matrix((np.concatenate(vals) if vals else [],
-                            (np.concatenate(rows) if rows else [],
-                             np.concatenate(cols) if cols else [])), shape=(nrow, nvar))
-        q = np.zeros(nvar)
-        if self._objective is not None:
-            for k, c in self._objective.terms.items():
-                q[offsets[k]:offsets[k + 1]] += c[0, 0]
-        P = sps.csc_matrix((nvar, nvar))
-        return P, q, A, np.concatenate(b) if b else np.zeros(0), cones
-
-    def _unpack(self, x: np.ndarray) -> dict[int, np.ndarray]:
-        offsets = np.concatenate([[0], np.cumsum(self._sizes)]).astype(int)
-        return {k: np.asarray(x[offsets[k]:offsets[k + 1]], dtype=float)
-                for k in range(len(self._sizes))}
-
-    def _objective_value(self, values) -> float | None:
-        return None if self._objective is None else float(self._objective.value(values)[0, 0])
-
-    def _solve_clarabel(self, settings: dict) -> LMISolution:
-        import clarabel
-
-        t0 = time.perf_counter()
-        P, q, A, b, cones = self.conic_data()
-        opts = clarabel.DefaultSettings()
-        opts.verbose = False
-        # the LMIs of TS synthesis gain nothing from chordal decomposition and
-        # it made Clarabel fail numerically on the AUV cost problem
-        opts.chordal_decomposition_enable = False
-        for key, val in settings.items():
-            if not hasattr(opts, key):
-                raise ValueError(f"unknown Clarabel setting {key!r}")
-            setattr(opts, key, val)
-        solver = clarabel.DefaultSolver(P, q, A, b, cones, opts)
-        t1 = time.perf_counter()
-        sol = solver.solve()
-        t2 = time.perf_counter()
-        status = _CLARABEL_STATUS.get(str(sol.status), 'solver_error')
-        x = np.array(sol.x)
-        # after a numerical failure the last iterate is returned too (flagged): callers
-        # that verify it independently (tsfuzzy.pdc) may still use it
-        usable = status.startswith('optimal') or (status == 'solver_error'
-                                                  and x.size and np.all(np.isfinite(x)))
-        values = self._unpack(x) if usable else None
-        stats = dict(solver='CLARABEL', backend='clarabel', setup_time=t1 - t0,
-                     solve_time=t2 - t1, solver_time=float(sol.solve_time),
-                     iterations=int(sol.iterations), raw_status=str(sol.status),
-                     n_variables=A.shape[1], n_rows=A.shape[0], n_lmis=len(self.constraints),
-                     last_iterate=status == 'solver_error' and values is not None)
-        obj = self._objective_value(values) if values is not None else None
-        return LMISolution(status, values, obj, stats)
-
-    def _solve_cvxpy(self, solver: str | None, settings: dict) -> LMISolution:
-        import cvxpy as cp
-
-        t0 = time.perf_counter()
-        var = [cp.Variable(s) for s in self._sizes]
-
-        def expr(M: Affine):
-            p, q = M.shape
-            out = M.const
-            for k, c in M.terms.items():
-                out = out + cp.reshape(c.reshape(p * q, -1) @ var[k], (p, q), order='C')
-            return out
-
-        cons = []
-        for _, M in self.constraints:
-            E = expr(M)
-            cons.append(E >= 0 if M.shape == (1, 1) else 0.5 * (E + E.T) >> 0)
-        obj = cp.Minimize(expr(self._objective)[0, 0]) if self._objective is not None \
-            else cp.Minimize(0)
-        prob = cp.Problem(obj, cons)
-        t1 = time.perf_counter()
-        name = solver or 'CLARABEL'
-        try:
-            prob.solve(solver=name, **settings)
-            status = prob.status
-        except cp.error.SolverError as err:
-            status = 'solver_error'
-            raw = str(err)
+            res = solve_clarabel(prob, settings)
+        elif backend == 'cvxpy':
+            res = solve_cvxpy(prob, solver or 'CLARABEL', settings)
         else:
-            raw = prob.status
-        t2 = time.perf_counter()
-        ok = status in ('optimal', 'optimal_inaccurate')
-        values = {k: np.asarray(v.value, dtype=float).ravel() for k, v in enumerate(var)} \
-            if ok else None
-        st = prob.solver_stats
-        stats = dict(solver=name, backend='cvxpy', setup_time=t1 - t0, solve_time=t2 - t1,
-                     solver_time=getattr(st, 'solve_time', None) if st else None,
-                     compilation_time=getattr(prob, 'compilation_time', None),
-                     iterations=getattr(st, 'num_iters', None) if st else None,
-                     raw_status=raw, n_lmis=len(self.constraints))
-        status = status if status in _STATUSES else 'solver_error'
-        return LMISolution(status, values, self._objective_value(values) if ok else None, stats)
+            raise ValueError(f"unknown backend {backend!r}; use 'clarabel' or 'cvxpy'")
+        ok = res.status.startswith('optimal') and res.x is not None
+        values = self.unpack(prob.user_x(res.x)) if ok else None
+        return LMISolution(res.status, values,
+                           self.objective_value(values) if ok else None, res.stats)
+
+    def _offsets(self) -> np.ndarray:
+        return np.concatenate([[0], np.cumsum(self._sizes)]).astype(int)
 
 
 #
 # Private helpers
 #
-
-_STATUSES = ('optimal', 'optimal_inaccurate', 'infeasible', 'infeasible_inaccurate',
-             'unbounded', 'unbounded_inaccurate', 'solver_error')
-_CLARABEL_STATUS = {
-    'Solved': 'optimal', 'AlmostSolved': 'optimal_inaccurate',
-    'PrimalInfeasible': 'infeasible', 'AlmostPrimalInfeasible': 'infeasible_inaccurate',
-    'DualInfeasible': 'unbounded', 'AlmostDualInfeasible': 'unbounded_inaccurate',
-}
 
 
 def _is_block(b) -> bool:
@@ -424,15 +352,3 @@ def _lift(x, shape) -> Affine:
         return x
     arr = np.broadcast_to(np.asarray(x, dtype=float), shape)
     return Affine(np.array(arr))
-
-
-_SVEC_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
-
-
-def _svec_indices(p: int) -> tuple[np.ndarray, np.ndarray]:
-    """Row/col indices of the upper triangle in column-major order (Clarabel's svec)."""
-    if p not in _SVEC_CACHE:
-        rows = np.concatenate([np.arange(c + 1) for c in range(p)])
-        cols = np.concatenate([np.full(c + 1, c) for c in range(p)])
-        _SVEC_CACHE[p] = (rows, cols)
-    return _SVEC_CACHE[p]

@@ -14,10 +14,12 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
+from types import MappingProxyType
 
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
+from .conic import ConicProblem, equilibrate, solve_clarabel, solve_cvxpy, verify_infeasibility
 from .controller import PDCController
 from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability
 from .criteria import SynthesisVariables as _Vars
@@ -25,10 +27,10 @@ from .exceptions import CertificateError, InfeasibleError
 from .lmi import Affine, LMIProblem, bmat
 from .relaxations import resolve_relaxation
 
-__all__ = ['pdc', 'certify', 'Certificate', 'LMICheck', 'pair_block']
+__all__ = ['pdc', 'is_feasible', 'certify', 'Certificate', 'LMICheck', 'pair_block']
 
-#: Default strictness margin of non-homogeneous problems (absolute, in X-form).
-DEFAULT_MARGIN = 1e-7
+#: Default relative back-off from the optimal objective (see :func:`pdc`).
+DEFAULT_BACKOFF = 1e-4
 
 
 @dataclass(frozen=True)
@@ -150,7 +152,8 @@ def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Af
 
 def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         solver: str | None = None, verify: bool = True, margin: float | None = None,
-        formulation: str = "auto", solver_settings: dict | None = None) -> PDCController:
+        formulation: str = "auto", solver_settings: dict | None = None,
+        backoff: float = DEFAULT_BACKOFF, hints: bool = True) -> PDCController:
     """Synthesise a PDC controller ``u = -sum_k w_k F_k x`` from LMI criteria.
 
     Parameters
@@ -159,7 +162,8 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         The TS model.
     *criteria : Criterion
         Any combination of :class:`Stability`, :class:`DecayRate`,
-        :class:`GuaranteedCost` (at most one), :class:`InputBound`.  Default:
+        :class:`GuaranteedCost` (at most one), :class:`InputBound`,
+        :class:`RegionContains` or criteria of one's own.  Default:
         ``Stability()``.
     relaxation : str or callable
         ``"auto"`` (``"single"`` if B is common, else ``"pairwise"``),
@@ -168,16 +172,14 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     solver : str, optional
         None for Clarabel called directly (fastest); otherwise the name of
         a cvxpy solver (``"CLARABEL"``, ``"SCS"``, ...), through cvxpy.
+        Infeasibility is always decided with Clarabel's certificate.
     verify : bool
         Re-check every LMI with numpy and refuse results that fail (default).
         With False the controller is returned uncertified, with a warning.
     margin : float, optional
-        Strictness margin: every LMI is solved as ``M <= -margin I`` (or
-        ``>= margin I``).  Default 1e-7.  Problems with stability and decay
-        criteria only are homogeneous in ``(X, Y)``: they are normalised with
-        ``X >= I`` and margin 1, and the objective minimises a bound ``t`` on
-        the gains (``[[X, Y_k'], [Y_k, t I]] >= 0``, so ``|F_k|^2 <= t``)
-        instead of leaving them arbitrary.
+        Margin of the strict LMIs in the first (optimising) solve, in
+        equilibrated coordinates; default 0.  Not needed: the back-off
+        solve gives the returned point its margin.
     formulation : {"auto", "general", "eliminated"}
         ``"eliminated"`` (chosen by ``"auto"`` when B is common, the
         relaxation is ``"single"`` and no criterion needs per-rule gains, as
@@ -188,21 +190,46 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         variables; the resulting PDC gains are all equal.
     solver_settings : dict, optional
         Clarabel settings, or keyword arguments of ``cvxpy.Problem.solve``.
+    backoff : float
+        Relative back-off from the optimum: the returned point has the
+        largest margin among those with objective at most
+        ``(1 + backoff)`` times the optimum (default 1e-4).
+    hints : bool
+        On an infeasible problem, compute what would work (a few more
+        solves): the largest feasible decay rate, the input bound scaling
+        that works, the criterion that makes the difference.
 
     Returns
     -------
     PDCController
+        ``ctrl.eta`` is the certified bound at the returned point,
+        ``ctrl.solver_stats['eta_solver']`` the solver's optimum.
 
     Raises
     ------
     InfeasibleError
-        If the solver reports the LMIs infeasible; the message names the
-        criteria, relaxation and status and suggests what to try.
+        Only when the LMIs are proven infeasible: a dual certificate,
+        re-checked with numpy, is attached as ``err.certificate``; the
+        message names the criteria and relaxation and says what would work.
     CertificateError
-        If the solver fails or its answer does not pass the numeric re-check.
+        If the problem is feasible (or undecided) but no point passed the
+        numeric re-check; the message gives the best margin reached.
 
     Notes
     -----
+    The pipeline: every LMI problem is solved in equilibrated coordinates
+    (variables scaled, every block scaled by a diagonal congruence, the
+    objective normalised; see :mod:`tsfuzzy.conic`) and mapped back exactly.
+    The optimum of a cost problem lies on the boundary of its strict LMIs,
+    so a second solve (back-off) maximises the smallest margin of all LMIs
+    with the objective capped at ``(1 + backoff)`` times the optimum.  If
+    the first solve fails, a phase-I problem (maximise the margin alone)
+    decides between a feasible point (then the design is retried from it)
+    and infeasibility, proven by its dual; for a cost problem the
+    feasibility problem without the cost is tried too (a cost criterion
+    never changes feasibility).  The certificate is always computed in the
+    user's coordinates from ``P`` and ``F_k`` alone.
+
     The guarantee holds while the state stays in the validity box of the TS
     model (where the model is exact).  With a common B the ``"single"``
     relaxation is exact (Remark 4 of Kladis et al. 2025): the closed loop is
@@ -223,81 +250,498 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     criteria = _check_criteria(ts, criteria)
     name, relax = resolve_relaxation(relaxation, ts)
     formulation = _formulation(ts, criteria, name, formulation)
-    homogeneous = all(c.homogeneous for c in criteria)
-    if margin is None:
-        margin = 1.0 if homogeneous else DEFAULT_MARGIN
-    elif not (np.isfinite(margin) and margin > 0):
-        raise ValueError(f"margin must be a finite positive number, got {margin}")
-
-    t0 = time.perf_counter()
-    r, n, m = ts.B.shape
-    lmi = LMIProblem()
-    v = _Vars(lmi.symmetric(n), _gain_variables(lmi, ts, criteria, formulation))
-    for c in criteria:
-        c.setup(lmi, ts, v)
-    fold = formulation == 'eliminated'
-    for _, M, sense in _constraints(ts, criteria, relax, v, fold):
-        eye = margin * np.eye(M.shape[0])
-        lmi.psd(M - eye if sense == '>=0' else -M - eye)
-    lmi.psd(v.X - (1.0 if homogeneous else margin) * np.eye(n))
-    objectives = [obj for c in criteria if (obj := c.objective(v)) is not None]
-    lmi.minimize(objectives[0] if objectives else _gain_bound(lmi, v))
-    build_time = time.perf_counter() - t0
-
-    backend = 'clarabel' if solver is None else 'cvxpy'
-    sol = lmi.solve(backend=backend, solver=solver, settings=solver_settings)
-    stats = dict(sol.stats, build_time=build_time + sol.stats.get('setup_time', 0.0),
-                 status=sol.status, relaxation=name, formulation=formulation)
-    stats['total_time'] = stats['build_time'] + stats['solve_time']
-    if sol.status in ('infeasible', 'infeasible_inaccurate'):
-        raise InfeasibleError(_infeasible_message(criteria, name, sol.stats, sol.status))
-    failure = (f"the solver failed (status {sol.status!r}, raw {sol.stats.get('raw_status')!r}) "
-               f"on {_describe(criteria)} with relaxation '{name}'; try another solver "
-               "(solver='SCS' or 'CLARABEL' through cvxpy), a larger margin, or rescaling "
-               "the states")
-    last_iterate = sol.status == 'solver_error'
-    if sol.values is None or (last_iterate and not verify):
-        raise CertificateError(failure)
-
-    Xs = sol.value(v.X)
-    Xs = 0.5 * (Xs + Xs.T)
+    if margin is not None and not (np.isfinite(margin) and margin >= 0):
+        raise ValueError(f"margin must be a finite non-negative number, got {margin}")
+    if not (np.isfinite(backoff) and backoff > 0):
+        raise ValueError(f"backoff must be a finite positive number, got {backoff}")
+    design = _Design.build(ts, criteria, name, relax, formulation)
+    run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
     try:
-        P = np.linalg.inv(Xs)
-    except np.linalg.LinAlgError:
-        raise CertificateError(failure) from None
-    P = 0.5 * (P + P.T)
-    gains = np.array([np.linalg.solve(Xs, sol.value(Y).T).T for Y in v.Y])
-    certificate = None
-    if verify:
-        certificate = certify(ts, criteria, relax, P, gains,
-                              {key: sol.value(val) for key, val in v.extra.items()}, fold)
-        if not certificate.passed:
-            if last_iterate:
-                raise CertificateError(failure)
-            bad = next(c for c in certificate.checks if not c.passed)
-            raise CertificateError(
-                f"the solver reported {sol.status!r} but the numeric re-check failed: "
-                f"{bad.name} has eigenvalue {bad.extreme_eig:.3g} (needs {bad.sense}); no "
-                "controller is returned. Try a larger margin, tighter solver tolerances, or "
-                "another relaxation")
-        if last_iterate:
-            stats['status'] = 'certified_last_iterate'
-            warnings.warn(
-                f"the solver stopped on a numerical error ({sol.stats.get('raw_status')}); "
-                "its last iterate passed the certificate and is returned: the controller is "
-                "certified, its cost bound may not be optimal", stacklevel=2)
-    else:
+        point, status = run.solve()
+    except InfeasibleError as err:
+        if hints:
+            err.add_hints(_hints(design))
+        raise
+    P, gains, X = point.lyapunov_and_gains()
+    if not verify:
         warnings.warn("pdc(verify=False): the controller is not certified", stacklevel=2)
-    closed = ts.A - np.einsum('kij,kjl->kil', ts.B, gains)
-    rho = float(max(np.max(np.abs(np.linalg.eigvals(Acl))) for Acl in closed))
-    cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
-    alpha = max([c.alpha for c in criteria if isinstance(c, DecayRate)], default=0.0)
+    if status == 'certified_feasible_point':
+        warnings.warn(
+            "the optimising solve failed twice; a strictly feasible point of the LMIs (from "
+            "the phase-I problem) is returned: the controller is certified, its cost bound "
+            "is not optimal", stacklevel=2)
     ctrl = PDCController(
-        ts=ts, gains=gains, P=P, X=Xs, eta=None if cost is None else cost.bound(P),
-        alpha=alpha, relaxation=name, spectral_radius=rho, solver_stats=stats,
-        certificate=certificate, criteria=criteria)
+        ts=ts, gains=gains, P=P, X=X, eta=_cost_bound(criteria, P), alpha=_decay(criteria),
+        relaxation=name, spectral_radius=_spectral_radius(ts, gains),
+        solver_stats=run.stats(status), certificate=point.certificate, criteria=criteria,
+        variables=design.public_variables(point.extra), formulation=formulation,
+        relaxation_function=relax)
     _warn_outside_region(ctrl)
     return ctrl
+
+
+def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
+                formulation: str = "auto", solver_settings: dict | None = None) -> bool | None:
+    """Decide whether the LMIs of a design are feasible (one phase-I solve).
+
+    Parameters
+    ----------
+    ts : TSSystem
+    *criteria : Criterion
+    relaxation, formulation, solver_settings
+        As for :func:`pdc`.
+
+    Returns
+    -------
+    bool or None
+        True with a certified strictly feasible point, False with a
+        verified infeasibility certificate, None when neither could be
+        established (the problem lies on the boundary of feasibility).
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> A = np.array([[[1.0, 0.0], [0.0, -1.0]]])       # the mode at -1 is not actuated
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0.0]]), [])
+    >>> is_feasible(ts, tsfuzzy.DecayRate(0.9)), is_feasible(ts, tsfuzzy.DecayRate(1.1))
+    (True, False)
+
+    """
+    criteria = _check_criteria(ts, criteria)
+    name, relax = resolve_relaxation(relaxation, ts)
+    formulation = _formulation(ts, criteria, name, formulation)
+    return _decide(_Design.build(ts, criteria, name, relax, formulation), solver_settings)
+
+
+def _decide(design: _Design, settings: dict | None = None) -> bool | None:
+    """Feasible (a certified point), infeasible (a verified certificate), or None."""
+    run = _Run(design, None, settings or {})
+    point, cert, _ = run.phase_one(design)
+    if point is not None:
+        return True if run.accept(point) else None
+    return False if cert is not None and cert.valid else None
+
+
+def _hints(design: _Design) -> list[str]:
+    """What would work, found with a few phase-I solves."""
+    ts, criteria = design.ts, design.criteria
+
+    def feasible(crit) -> bool:
+        crit = tuple(crit) or (Stability(),)
+        formulation = _formulation(ts, crit, design.relaxation, 'auto')
+        return bool(_decide(_Design.build(ts, crit, design.relaxation, design.relax,
+                                          formulation)))
+
+    out = []
+    if len(criteria) > 1:
+        out += [f"without {c!r} the LMIs are feasible" for c in criteria
+                if feasible(x for x in criteria if x is not c)]
+    for i, c in enumerate(criteria):
+        others = criteria[:i] + criteria[i + 1:]
+        if isinstance(c, DecayRate):
+            out.append(_decay_hint(c, lambda a, o=others: feasible(o + (DecayRate(a),))))
+        elif isinstance(c, InputBound):
+            hint = _input_bound_hint(
+                c, lambda s, o=others, c=c: feasible(o + (InputBound(c.mu * s, c.x0, c.level),)))
+            out += [hint] if hint else []
+    return out
+
+
+def _decay_hint(c: DecayRate, feasible: Callable) -> str:
+    best = _bisect(feasible, 0.0, c.alpha, c.alpha / 64)
+    return ("no decay rate is feasible (not even stabilisation)" if best is None else
+            f"the largest feasible decay rate is about alpha={best:.4g}")
+
+
+def _input_bound_hint(c: InputBound, feasible: Callable) -> str | None:
+    """The smallest scaling of mu that is feasible, if any below 1e6."""
+    if not feasible(1e6):
+        return None
+    lo, hi = 1.0, 4.0
+    while not feasible(hi):
+        lo, hi = hi, hi * 4
+    scale = _bisect(feasible, lo, hi, (hi - lo) / 8, largest=False)
+    return (f"InputBound is feasible with mu about {scale:.3g} times larger "
+            f"(mu={np.array2string(c.mu * scale, precision=4)})")
+
+
+def _bisect(feasible: Callable, lo: float, hi: float, tol: float, largest: bool = True):
+    """Bracket the feasibility edge between lo and hi (the largest feasible or smallest)."""
+    good = None
+    if not largest:          # feasible at hi, find the smallest feasible
+        good = hi
+        while hi - lo > tol:
+            mid = 0.5 * (lo + hi)
+            if feasible(mid):
+                hi = good = mid
+            else:
+                lo = mid
+        return good
+    while hi - lo > tol:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            lo = good = mid
+        else:
+            hi = mid
+    return good
+
+
+#
+# The synthesis pipeline: design -> equilibrated solves -> back-off -> certified point
+#
+
+@dataclass(repr=False)
+class _Point:
+    """A solution of a design's LMIs (user coordinates) and the margin it was found with."""
+
+    design: _Design
+    x_user: np.ndarray
+    margin: float
+    certificate: Certificate | None = None
+
+    @property
+    def values(self) -> dict:
+        return self.design.lmi.unpack(self.x_user)
+
+    def lyapunov_and_gains(self):
+        v = self.design.v
+        X = _sym(_value(self.values, v.X))
+        P = _sym(np.linalg.inv(X))
+        gains = np.array([np.linalg.solve(X, _value(self.values, Y).T).T for Y in v.Y])
+        return P, gains, X
+
+    @property
+    def extra(self) -> dict:
+        return {key: _value(self.values, val) for key, val in self.design.v.extra.items()}
+
+
+@dataclass(repr=False)
+class _Design:
+    """The LMIs of one design: the problem, its variables, which blocks are strict."""
+
+    ts: object
+    criteria: tuple
+    relaxation: str
+    relax: Callable
+    formulation: str
+    homogeneous: bool
+    lmi: LMIProblem
+    v: _Vars
+    prob: ConicProblem
+    build_time: float
+
+    @classmethod
+    def build(cls, ts, criteria, relaxation, relax, formulation,
+              gain_bound: bool = True) -> _Design:
+        """The LMIs; without an objective of their own, homogeneous criteria minimise a
+        bound on the gains (unless `gain_bound` is False, as for the phase-I problem)."""
+        t0 = time.perf_counter()
+        n = ts.A.shape[1]
+        lmi = LMIProblem()
+        v = _Vars(lmi.symmetric(n), _gain_variables(lmi, ts, criteria, formulation))
+        for c in criteria:
+            c.setup(lmi, ts, v)
+        for name, M, sense in _constraints(ts, criteria, relax, v, formulation == 'eliminated'):
+            if sense == '>=0':
+                lmi.psd(M, name)
+            else:
+                lmi.psd(-M, name, strict=sense == '<0')
+        homogeneous = all(c.homogeneous for c in criteria)
+        if homogeneous:     # scale invariant: X >= I and margin 1 lose nothing
+            lmi.psd(v.X - np.eye(n), "X >= I (normalisation)")
+        else:
+            lmi.psd(v.X, "X > 0", strict=True)
+        objectives = [obj for c in criteria if (obj := c.objective(v)) is not None]
+        if objectives:
+            lmi.minimize(objectives[0])
+        elif gain_bound:
+            v.extra[(None, 'gain bound')] = _gain_bound(lmi, v)
+            lmi.minimize((1.0 / v.Y[0].shape[0]) * LMIProblem.trace(v.extra[(None, 'gain bound')]))
+        prob = lmi.conic()
+        return cls(ts, criteria, relaxation, relax, formulation, homogeneous, lmi, v, prob,
+                   time.perf_counter() - t0)
+
+    @property
+    def fold(self) -> bool:
+        return self.formulation == 'eliminated'
+
+    @property
+    def strict(self) -> list[int]:
+        return [i for i, s in enumerate(self.prob.strict) if s]
+
+    def point(self, x_user: np.ndarray, margin: float) -> _Point:
+        return _Point(self, np.asarray(x_user, dtype=float), float(margin))
+
+    def phase_one_design(self) -> _Design:
+        """The design without the gain-bound objective, which phase I does not need."""
+        if (None, 'gain bound') in self.v.extra:
+            return _Design.build(self.ts, self.criteria, self.relaxation, self.relax,
+                                 self.formulation, gain_bound=False)
+        return self
+
+    def pack(self, X: np.ndarray, Y: list, extra: dict) -> np.ndarray:
+        """The variable vector (user coordinates) holding the given values."""
+        x = np.zeros(self.prob.nvar)
+        offsets = self.lmi._offsets()
+        pairs = [(self.v.X, X)] + list(zip(self.v.Y, Y, strict=True)) + \
+            [(self.v.extra[key], val) for key, val in extra.items() if key in self.v.extra]
+        for expr, val in pairs:
+            if not isinstance(expr, Affine):
+                continue
+            ((k, coef),) = expr.terms.items()
+            sol, *_ = np.linalg.lstsq(coef.reshape(-1, coef.shape[2]),
+                                      np.ravel(val) - expr.const.ravel(), rcond=None)
+            x[offsets[k]:offsets[k + 1]] = sol
+        return x
+
+    def lift(self, point: _Point) -> _Point | None:
+        """A certified point of this design from one of its feasibility design.
+
+        The criteria left out (costs) never change feasibility: their
+        conditions hold once ``(X, Y)`` is scaled down far enough, with
+        their own variables at the smallest values they allow
+        (:meth:`Criterion.certified_values`).
+        """
+        P, gains, X = point.lyapunov_and_gains()
+        for c in 10.0 ** -np.arange(0.0, 13.0):
+            Pc = P / c
+            Fc = np.array([Y @ Pc if isinstance(Y, np.ndarray) else F
+                           for Y, F in zip(self.v.Y, gains, strict=True)])
+            extra = {key: val for crit in self.criteria
+                     for key, val in crit.certified_values(Pc).items()}
+            cert = certify(self.ts, self.criteria, self.relax, Pc, Fc, extra, self.fold)
+            if cert.passed:
+                Xc = c * X
+                Y = [F @ Xc for F in Fc]
+                extra[(None, 'gain bound')] = np.eye(Fc.shape[1]) * max(
+                    float(np.linalg.eigvalsh(F @ Xc @ F.T)[-1]) for F in Fc)
+                lifted = self.point(self.pack(Xc, Y, extra), 0.0)
+                lifted.certificate = cert
+                return lifted
+        return None
+
+    def feasibility_design(self) -> _Design | None:
+        """The design without the criteria that never change feasibility (costs)."""
+        kept = tuple(c for c in self.criteria if not c.preserves_feasibility)
+        if len(kept) == len(self.criteria):
+            return None
+        kept = kept or (Stability(),)
+        formulation = _formulation(self.ts, kept, self.relaxation, 'auto')
+        return _Design.build(self.ts, kept, self.relaxation, self.relax, formulation)
+
+    def public_variables(self, extra: dict) -> tuple:
+        """The criteria's own variables, one read-only dict per criterion."""
+        out = []
+        for c in self.criteria:
+            vals = {name: _readonly(val) for (cid, name), val in extra.items() if cid == id(c)}
+            out.append(MappingProxyType(vals))
+        return tuple(out)
+
+
+class _Run:
+    """One synthesis: the solves of a design, in the order the pipeline needs them."""
+
+    def __init__(self, design: _Design, solver, settings: dict, margin: float = 0.0,
+                 backoff: float = DEFAULT_BACKOFF, verify: bool = True) -> None:
+        self.design = design
+        self.solver = solver
+        self.settings = settings
+        self.margin = margin
+        self.backoff = backoff
+        self.verify = verify
+        self.stages: list[dict] = []
+        self.eta_solver = None
+        self.backoff_used = None
+
+    def accept(self, point: _Point) -> bool:
+        """Certify a candidate point (always accepted without verification)."""
+        if not self.verify:
+            return True
+        d = point.design
+        P, gains, _ = point.lyapunov_and_gains()
+        point.certificate = certify(d.ts, d.criteria, d.relax, P, gains, point.extra, d.fold)
+        return point.certificate.passed
+
+    # --- the stages ----------------------------------------------------
+
+    def solve(self) -> tuple[_Point, str]:
+        """The certified point of the design, or raise InfeasibleError / CertificateError."""
+        d = self.design
+        scaled = equilibrate(d.prob)
+        point, res, main = self.optimise(scaled)
+        if point is not None:
+            return point, 'certified'
+        if res.status.startswith('infeasible'):
+            cert = verify_infeasibility(main, res.z, main.b if d.homogeneous else scaled.b)
+            if cert is not None and cert.valid:
+                raise self.infeasible(cert, d)
+        start, cert, used = self.phase_one(d)
+        if start is None:
+            if cert is not None and cert.valid:
+                raise self.infeasible(cert, used)
+            raise CertificateError(
+                f"could not decide feasibility of {_describe(d.criteria)} with relaxation "
+                f"'{d.relaxation}': the optimising solve ended {res.status!r} and the "
+                "feasibility (phase-I) problem reached no positive margin nor a valid "
+                "infeasibility certificate"
+                + ("" if cert is None else f" ({cert})")
+                + ": the problem lies at the boundary of feasibility. Try a slightly "
+                "smaller decay rate or validity box, or another solver (solver='SCS')")
+        if start.design is not d:
+            P, gains, X = start.lyapunov_and_gains()
+            extra = {(None, 'gain bound'): np.eye(gains.shape[1]) * max(
+                float(np.linalg.eigvalsh(F @ X @ F.T)[-1]) for F in gains)}
+            start = d.point(d.pack(X, [F @ X for F in gains], extra), start.margin)
+        rescaled = equilibrate(d.prob.scaled(_magnitudes(d.lmi, start.x_user),
+                                             *_ones(d.prob)), columns=False)
+        point, _, _ = self.optimise(rescaled)
+        if point is not None:
+            return point, 'certified'
+        if self.accept(start):
+            return start, 'certified_feasible_point'
+        raise CertificateError(
+            f"the LMIs of {_describe(d.criteria)} with relaxation '{d.relaxation}' are "
+            f"feasible (phase-I margin {start.margin:.3g}) but no point passed the numeric "
+            "re-check; try another solver (solver='SCS') or rescaling the states")
+
+    def optimise(self, scaled: ConicProblem):
+        """Minimise the objective, then back off; None unless a point is accepted."""
+        d = self.design
+        shift = 1.0 if d.homogeneous else self.margin
+        main = scaled.shifted(d.strict, shift) if shift else scaled
+        res = self._solve('optimise', main)
+        if not (res.status.startswith('optimal') and res.x is not None):
+            return None, res, main
+        x = main.user_x(res.x)
+        obj = float(d.prob.q @ x)
+        if self.eta_solver is None:
+            self.eta_solver = obj
+        first = d.point(x, shift)
+        if d.homogeneous and self.accept(first):   # margin 1 by the normalisation
+            return first, res, main
+        for factor in (1.0, 3.0, 10.0, 30.0, 100.0):
+            point = self.back_off(x, obj, factor * self.backoff)
+            if point is not None and self.accept(point):
+                return point, res, main
+        return None, res, main
+
+    def back_off(self, x: np.ndarray, obj: float, backoff: float) -> _Point | None:
+        """Largest smallest margin of all LMIs with the objective at most (1 + backoff) obj."""
+        d = self.design
+        probS = equilibrate(d.prob.scaled(_magnitudes(d.lmi, x), *_ones(d.prob)), columns=False)
+        cap = probS.obj_scale * (obj + backoff * max(abs(obj), np.finfo(float).tiny))
+        prob = probS.with_margin(range(len(d.prob.sizes)), cap=1.0, objective_cap=cap)
+        res = self._solve('back-off', prob, _LOOSE)
+        if res.x is None or not res.status.startswith('optimal') or res.x[-1] <= 0:
+            return None
+        self.backoff_used = backoff
+        return d.point(prob.user_x(res.x), res.x[-1])
+
+    def phase_one(self, design: _Design):
+        """Maximise the margin of the strict LMIs alone: a point, or a proof of infeasibility.
+
+        Returns ``(point, certificate, design)``: the point if the margin is
+        positive, else the verified certificate (of this design or of its
+        feasibility design without the cost) and the design it proves.
+        """
+        design = design.phase_one_design()
+        scaled = equilibrate(design.prob)
+        prob = scaled.with_margin(design.strict, cap=1.0)
+        res = self._solve('phase I', prob, clarabel=True)
+        if res.x is not None and res.status.startswith('optimal') and res.x[-1] > 0:
+            return design.point(prob.user_x(res.x), res.x[-1]), None, design
+        nblocks = len(design.prob.sizes)
+        base = prob.restricted(nblocks)
+        z = None if res.z is None else res.z[:base.A.shape[0]]
+        cert = verify_infeasibility(base, z)
+        if cert is not None and cert.valid:
+            return None, cert, design
+        reduced = design.feasibility_design()
+        if reduced is not None:
+            point, cert2, used = self.phase_one(reduced)
+            if point is not None:
+                return design.lift(point), None, design
+            if cert2 is not None and cert2.valid:
+                return None, cert2, used
+        return None, cert, design
+
+    # --- reporting -----------------------------------------------------
+
+    def infeasible(self, cert, design: _Design) -> InfeasibleError:
+        return InfeasibleError(_infeasible_message(self.design, design, cert), certificate=cert)
+
+    def stats(self, status: str) -> dict:
+        first = next((s for s in self.stages if s['stage'] == 'optimise'), self.stages[0])
+        solve_time = sum(s['solve_time'] + s['setup_time'] for s in self.stages)
+        backoff_time = sum(s['solve_time'] + s['setup_time'] for s in self.stages
+                           if s['stage'] == 'back-off')
+        d = self.design
+        return dict(
+            solver=first['solver'], backend=first['backend'], status=status,
+            relaxation=d.relaxation, formulation=d.formulation,
+            build_time=d.build_time, solve_time=solve_time, backoff_time=backoff_time,
+            total_time=d.build_time + solve_time, iterations=first['iterations'],
+            raw_status=first['raw_status'], n_variables=first['n_variables'],
+            n_lmis=len(d.prob.sizes), eta_solver=self.eta_solver,
+            backoff=self.backoff_used, stages=tuple(self.stages))
+
+    def _solve(self, stage: str, prob: ConicProblem, defaults: dict | None = None,
+               clarabel: bool = False):
+        settings = {**(defaults or {}), **self.settings}
+        if self.solver is None or clarabel:
+            res = solve_clarabel(prob, settings if self.solver is None else defaults)
+        else:
+            res = solve_cvxpy(prob, self.solver, self.settings)
+        self.stages.append(dict(res.stats, stage=stage, status=res.status))
+        return res
+
+
+#: Back-off and phase I need a strictly feasible point, not an accurate optimum.
+_LOOSE = {'tol_gap_rel': 1e-4, 'tol_gap_abs': 1e-6}
+
+
+def _ones(prob: ConicProblem):
+    return np.ones(prob.A.shape[0]), 1.0
+
+
+def _magnitudes(lmi: LMIProblem, x: np.ndarray) -> np.ndarray:
+    """Variable scaling from a solution: each scalar's size, floored per variable block."""
+    out = np.ones_like(x)
+    offsets = np.concatenate([[0], np.cumsum(lmi._sizes)]).astype(int)
+    for a, b in zip(offsets[:-1], offsets[1:], strict=True):
+        block = np.abs(x[a:b])
+        top = float(block.max(initial=0.0))
+        if top > 0:
+            out[a:b] = np.maximum(block, 1e-3 * top)
+    return out
+
+
+def _value(values: dict, expr):
+    return expr.value(values) if isinstance(expr, Affine) else np.asarray(expr, dtype=float)
+
+
+def _sym(M: np.ndarray) -> np.ndarray:
+    return 0.5 * (M + M.T)
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.flags.writeable = False
+    return a
+
+
+def _cost_bound(criteria, P) -> float | None:
+    cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
+    return None if cost is None else cost.bound(P)
+
+
+def _decay(criteria) -> float:
+    return max([c.alpha for c in criteria if isinstance(c, DecayRate)], default=0.0)
+
+
+def _spectral_radius(ts, gains) -> float:
+    closed = ts.A - np.einsum('kij,kjl->kil', ts.B, gains)
+    return float(max(np.max(np.abs(np.linalg.eigvals(Acl))) for Acl in closed))
 
 
 def _warn_outside_region(ctrl) -> None:
@@ -318,13 +762,27 @@ def _warn_outside_region(ctrl) -> None:
 
 
 @insert_at_examples(TWO_RULE_EXAMPLE, before=False)
-def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
-            extra: dict, fold: bool = False) -> Certificate:
+def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | None = None,
+            gains: np.ndarray | None = None, extra: dict | None = None,
+            fold: bool = False) -> Certificate:
     """Re-evaluate every LMI with numpy at ``X = P^-1``, ``Y_k = F_k X``.
+
+    Called as ``certify(ctrl)`` with a :class:`PDCController`, it re-checks
+    the controller from its public fields alone (model, criteria,
+    relaxation, ``P``, gains, the criteria's ``variables``) and also the
+    cost bound ``ctrl.eta``.  Called with the model and the pieces, it
+    certifies any ``P`` and gains, e.g. a Riccati solution.
+
+    Every matrix is first scaled by the diagonal congruence
+    ``D M D``, ``D = diag(|M_ii|)^-1/2``, which keeps its inertia (Sylvester's
+    law) and makes the eigenvalues comparable across badly scaled states;
+    a strict LMI must then have its largest eigenvalue below ``-tol``,
+    a non-strict one within ``tol`` of the right sign, with ``tol`` the
+    rounding bound of :func:`numpy.linalg.eigvalsh` (``16 p eps`` relative).
 
     Parameters
     ----------
-    ts : TSSystem
+    ts : TSSystem or PDCController
     criteria : sequence of Criterion
     relax : callable
         The relaxation function.
@@ -332,8 +790,10 @@ def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
         Lyapunov matrix.
     gains : ndarray, shape (r, m, n)
         PDC gains.
-    extra : dict
-        Values of the criteria's own variables (e.g. the cost bound).
+    extra : dict, optional
+        Values of the criteria's own variables, keyed ``(id(criterion),
+        name)`` (e.g. the cost bound); omitted, the smallest values the
+        criteria allow at ``P`` (see :meth:`Criterion.certified_values`).
     fold : bool
         Fold the Schur columns of the pair blocks (see :func:`pair_block`);
         only valid with the single-sum relaxation.
@@ -345,19 +805,41 @@ def certify(ts, criteria, relax: Callable, P: np.ndarray, gains: np.ndarray,
     Examples
     --------
     >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
+    >>> certify(ctrl).passed, ctrl.certify().passed
+    (True, True)
     >>> relax = tsfuzzy.RELAXATIONS[ctrl.relaxation]
-    >>> certify(ts, ctrl.criteria, relax, ctrl.P, ctrl.gains, {}).passed
-    True
-    >>> certify(ts, ctrl.criteria, relax, ctrl.P, -ctrl.gains, {}).passed
+    >>> certify(ts, ctrl.criteria, relax, ctrl.P, -ctrl.gains).passed
     False
 
     """
-    eig = np.linalg.eigvalsh(P)
-    checks = [_check("P > 0", -P, '<0')]
-    if eig[0] <= 0:
+    from .controller import PDCController
+
+    checks = []
+    if isinstance(ts, PDCController):
+        ctrl = ts
+        ts, criteria, relax, P, gains = (ctrl.ts, ctrl.criteria, ctrl.relaxation_function,
+                                         ctrl.P, ctrl.gains)
+        fold = ctrl.formulation == 'eliminated'
+        extra = {(id(c), name): val for c, vals in zip(criteria, ctrl.variables, strict=True)
+                 for name, val in vals.items()}
+        bound = _cost_bound(criteria, P)
+        if bound is not None:
+            eta = np.nan if ctrl.eta is None else ctrl.eta
+            checks.append(_check("eta >= cost bound at P", np.array([[eta - bound]]), '>=0'))
+    elif criteria is None or relax is None or P is None or gains is None:
+        raise TypeError("certify needs a PDCController, or ts, criteria, relax, P and gains")
+    P = _sym(np.asarray(P, dtype=float))
+    gains = np.asarray(gains, dtype=float)
+    n = ts.A.shape[1]
+    if P.shape != (n, n) or gains.shape != (ts.nrules,) + ts.B.shape[:0:-1]:
+        raise ValueError(f"certify: P must have shape {(n, n)} and gains "
+                         f"{(ts.nrules,) + ts.B.shape[:0:-1]}, got {P.shape} and {gains.shape}")
+    checks.insert(0, _check("P > 0", -P, '<0'))
+    if not np.all(np.isfinite(P)) or not checks[0].passed:
         return Certificate(tuple(checks), False, checks[0].margin, "P > 0")
-    X = np.linalg.inv(P)
-    X = 0.5 * (X + X.T)
+    X = _sym(np.linalg.inv(P))
+    if extra is None:
+        extra = {key: val for c in criteria for key, val in c.certified_values(P).items()}
     v = _Vars(X, [F @ X for F in gains], dict(extra))
     checks += [_check(name, M, sense)
                for name, M, sense in _constraints(ts, criteria, relax, v, fold)]
@@ -409,26 +891,30 @@ def _gain_variables(lmi, ts, criteria, formulation: str) -> list:
 
 
 def _gain_bound(lmi, v) -> Affine:
-    """Objective t with [[X, Y_k'], [Y_k, t I]] >= 0: keeps |F_k|^2 <= t (X >= I)."""
+    """``t I`` with ``[[X, Y_k'], [Y_k, t I]] >= 0``: keeps ``|F_k|^2 <= t`` (X >= I)."""
     tI = lmi.scaled(np.eye(v.Y[0].shape[0]))
     for Y in {id(Y): Y for Y in v.Y}.values():
-        lmi.psd(bmat([[v.X, Y.T], [Y, tI]]))
-    (k,) = tI.terms
-    return Affine(np.zeros((1, 1)), {k: np.ones((1, 1, 1))})
+        lmi.psd(bmat([[v.X, Y.T], [Y, tI]]), "gain bound")
+    return tI
 
 
 def _check(name: str, M: np.ndarray, sense: str) -> LMICheck:
-    M = 0.5 * (M + M.T)
-    w = np.linalg.eigvalsh(M)
+    M = _sym(np.asarray(M, dtype=float))
+    if not np.all(np.isfinite(M)):
+        return LMICheck(name, M.shape[0], sense, np.nan, np.nan, -np.inf, False)
+    d = np.sqrt(np.abs(np.diag(M)))
+    d = 1.0 / np.where(d > 0, d, 1.0)
+    w = np.linalg.eigvalsh(M * d[:, None] * d[None, :])     # congruence: same inertia
     scale = max(float(np.max(np.abs(w))), np.finfo(float).tiny)
+    tol = 16 * M.shape[0] * np.finfo(float).eps
     if sense == '>=0':
-        extreme, passed = float(w[0]), bool(w[0] >= 0)
-        margin = extreme / scale
+        margin = float(w[0]) / scale
+        passed = margin >= -tol
     else:
-        extreme = float(w[-1])
-        passed = bool(extreme < 0) if sense == '<0' else bool(extreme <= 0)
-        margin = -extreme / scale
-    return LMICheck(name, M.shape[0], sense, extreme, scale, margin, passed)
+        margin = -float(w[-1]) / scale
+        passed = margin > tol if sense == '<0' else margin >= -tol
+    return LMICheck(name, M.shape[0], sense, float(w[0] if sense == '>=0' else w[-1]), scale,
+                    margin, bool(passed))
 
 
 def _check_criteria(ts, criteria) -> tuple:
@@ -452,18 +938,20 @@ def _describe(criteria) -> str:
     return " + ".join(repr(c) for c in criteria)
 
 
-def _infeasible_message(criteria, relaxation: str, stats: dict, status: str) -> str:
+def _infeasible_message(design, proven, cert) -> str:
+    what = (f"criteria {_describe(design.criteria)}, relaxation '{design.relaxation}'")
+    if proven is not design:
+        what += (f" (proven on the feasibility problem {_describe(proven.criteria)}: a cost "
+                 "criterion never changes feasibility)")
     hints = []
-    if relaxation == 'pairwise':
+    if design.relaxation == 'pairwise':
         hints.append("a less conservative relaxation (relaxation='tuan2001')")
     hints.append("a smaller validity domain (tighter premise bounds)")
-    for c in criteria:
+    for c in design.criteria:
         if isinstance(c, DecayRate):
             hints.append(f"a smaller decay rate than alpha={c.alpha:g}")
         if isinstance(c, InputBound):
             hints.append("larger input bounds mu or initial states closer to the origin")
-    return (f"the LMIs are infeasible: criteria {_describe(criteria)}, relaxation "
-            f"'{relaxation}', solver {stats.get('solver')} status {status!r} "
-            f"(raw {stats.get('raw_status')!r}). Try " + "; or ".join(hints) + "."
+    return (f"the LMIs are infeasible: {what}; {cert}. Try " + "; or ".join(hints) + "."
             + (" (With a common B, 'single' is already exact: another relaxation will not "
-               "help.)" if relaxation == 'single' else ""))
+               "help.)" if design.relaxation == 'single' else ""))
