@@ -125,6 +125,19 @@ class Criterion:
         """A 1 x 1 expression to minimise, or None."""
         return None
 
+    def transformed(self, L: np.ndarray) -> Criterion | None:
+        """The same criterion in the state coordinates ``x = L x~``.
+
+        pdc solves every design in coordinates where the Lyapunov matrix of
+        a Riccati surrogate is the identity, then maps the solution back
+        (``P = L^-T P~ L^-1``, ``F = F~ L^-1``) and certifies it in the
+        user's coordinates.  A criterion that cannot be expressed
+        in the new coordinates returns None (the default) and the design is
+        then solved in the user's coordinates.  The criterion's own
+        variables must keep their values (keys follow the new object).
+        """
+        return self if self.homogeneous else None
+
     def certified_values(self, P: np.ndarray) -> dict:
         """Values of the criterion's own variables implied by a Lyapunov matrix ``P``.
 
@@ -217,6 +230,13 @@ class GuaranteedCost(Criterion):
         self.x0 = None if x0 is None else _points(x0, "GuaranteedCost: x0")
         self._Qh = _sqrtm(self.Q)
         self._Rh = _sqrtm(self.R)
+        self._ball = np.eye(self.Q.shape[0])   # unit-ball form: [[M, W'], [W, X]] >= 0
+
+    def transformed(self, L):
+        new = GuaranteedCost(_sym(L.T @ self.Q @ L), self.R,
+                             None if self.x0 is None else np.linalg.solve(L, self.x0.T).T)
+        new._ball = np.linalg.solve(L, self._ball)
+        return new
 
     def check(self, ts) -> None:
         n, m = ts.A.shape[1], ts.B.shape[2]
@@ -237,8 +257,8 @@ class GuaranteedCost(Criterion):
     def constraints(self, ts, v):
         eta = self._var(v, 'eta')
         if self.x0 is None:
-            n = self.Q.shape[0]
-            return [("[[M, I], [I, X]] >= 0", bmat([[eta, np.eye(n)], [np.eye(n), v.X]]))]
+            W = self._ball
+            return [("[[M, I], [I, X]] >= 0", bmat([[eta, W.T], [W, v.X]]))]
         return [(f"[[eta, x0'], [x0, X]] >= 0 (x0 #{j})",
                  bmat([[eta, x[None, :]], [x[:, None], v.X]])) for j, x in enumerate(self.x0)]
 
@@ -249,7 +269,7 @@ class GuaranteedCost(Criterion):
     preserves_feasibility = True
 
     def certified_values(self, P):
-        return {(id(self), 'eta'): np.array(P) if self.x0 is None
+        return {(id(self), 'eta'): self._ball.T @ P @ self._ball if self.x0 is None
                 else np.array([[self.bound(P)]])}
 
     def optimal_gain(self, B: np.ndarray) -> np.ndarray:
@@ -259,7 +279,7 @@ class GuaranteedCost(Criterion):
     def bound(self, P: np.ndarray) -> float:
         """The certified cost bound at a Lyapunov matrix P."""
         if self.x0 is None:
-            return float(np.trace(P))
+            return float(np.trace(self._ball.T @ P @ self._ball))
         return float(np.max(np.einsum('ni,ij,nj->n', self.x0, P, self.x0)))
 
     def __repr__(self) -> str:
@@ -320,6 +340,9 @@ class InputBound(Criterion):
         if self.x0.shape[1] != n:
             raise ValueError(f"InputBound: x0 must have {n} entries per point, got shape "
                              f"{self.x0.shape}")
+
+    def transformed(self, L):
+        return InputBound(self.mu, np.linalg.solve(L, self.x0.T).T, self.level)
 
     def constraints(self, ts, v):
         c = self.level
@@ -431,6 +454,10 @@ def _spd(M, what: str) -> np.ndarray:
     eig = np.linalg.eigvalsh(M)
     if eig[0] <= 0:
         raise ValueError(f"{what} must be positive definite (smallest eigenvalue {eig[0]:.3g})")
+    return 0.5 * (M + M.T)
+
+
+def _sym(M: np.ndarray) -> np.ndarray:
     return 0.5 * (M + M.T)
 
 

@@ -262,7 +262,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         if hints:
             err.add_hints(_hints(design))
         raise
-    P, gains, X = point.lyapunov_and_gains()
+    P, gains, X, extra = point.user()
     if not verify:
         warnings.warn("pdc(verify=False): the controller is not certified", stacklevel=2)
     if status == 'certified_feasible_point':
@@ -274,7 +274,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         ts=ts, gains=gains, P=P, X=X, eta=_cost_bound(criteria, P), alpha=_decay(criteria),
         relaxation=name, spectral_radius=_spectral_radius(ts, gains),
         solver_stats=run.stats(status), certificate=point.certificate, criteria=criteria,
-        variables=design.public_variables(point.extra), formulation=formulation,
+        variables=design.public_variables(extra), formulation=formulation,
         relaxation_function=relax)
     _warn_outside_region(ctrl)
     return ctrl
@@ -404,11 +404,23 @@ class _Point:
         return self.design.lmi.unpack(self.x_user)
 
     def lyapunov_and_gains(self):
+        """``P``, gains and ``X`` in the design's (scaled) coordinates."""
         v = self.design.v
         X = _sym(_value(self.values, v.X))
         P = _sym(np.linalg.inv(X))
         gains = np.array([np.linalg.solve(X, _value(self.values, Y).T).T for Y in v.Y])
         return P, gains, X
+
+    def user(self):
+        """``P``, gains, ``X`` and the criteria's variables in the user's coordinates."""
+        d = self.design
+        P, gains, X = self.lyapunov_and_gains()
+        Li = np.linalg.inv(d.L)
+        keys = {id(t): id(u) for t, u in zip(d.criteria, d.user_criteria, strict=True)}
+        extra = {(keys[cid], name): val for (cid, name), val in self.extra.items()
+                 if cid in keys}
+        return (_sym(Li.T @ P @ Li), np.einsum('ij,kjl,lm->kim', d.T, gains, Li),
+                _sym(d.L @ X @ d.L.T), extra)
 
     @property
     def extra(self) -> dict:
@@ -429,13 +441,22 @@ class _Design:
     v: _Vars
     prob: ConicProblem
     build_time: float
+    user_ts: object
+    user_criteria: tuple
+    L: np.ndarray
+    T: np.ndarray
 
     @classmethod
     def build(cls, ts, criteria, relaxation, relax, formulation,
               gain_bound: bool = True) -> _Design:
-        """The LMIs; without an objective of their own, homogeneous criteria minimise a
-        bound on the gains (unless `gain_bound` is False, as for the phase-I problem)."""
+        """The LMIs, in the coordinates of :func:`_coordinates`.
+
+        Without an objective of their own, homogeneous criteria minimise a
+        bound on the gains (unless `gain_bound` is False, as for phase I).
+        """
         t0 = time.perf_counter()
+        user_ts, user_criteria = ts, criteria
+        L, T, ts, criteria = _coordinates(ts, criteria)
         n = ts.A.shape[1]
         lmi = LMIProblem()
         v = _Vars(lmi.symmetric(n), _gain_variables(lmi, ts, criteria, formulation))
@@ -459,7 +480,7 @@ class _Design:
             lmi.minimize((1.0 / v.Y[0].shape[0]) * LMIProblem.trace(v.extra[(None, 'gain bound')]))
         prob = lmi.conic()
         return cls(ts, criteria, relaxation, relax, formulation, homogeneous, lmi, v, prob,
-                   time.perf_counter() - t0)
+                   time.perf_counter() - t0, user_ts, user_criteria, L, T)
 
     @property
     def fold(self) -> bool:
@@ -475,8 +496,8 @@ class _Design:
     def phase_one_design(self) -> _Design:
         """The design without the gain-bound objective, which phase I does not need."""
         if (None, 'gain bound') in self.v.extra:
-            return _Design.build(self.ts, self.criteria, self.relaxation, self.relax,
-                                 self.formulation, gain_bound=False)
+            return _Design.build(self.user_ts, self.user_criteria, self.relaxation,
+                                 self.relax, self.formulation, gain_bound=False)
         return self
 
     def pack(self, X: np.ndarray, Y: list, extra: dict) -> np.ndarray:
@@ -502,7 +523,7 @@ class _Design:
         their own variables at the smallest values they allow
         (:meth:`Criterion.certified_values`).
         """
-        P, gains, X = point.lyapunov_and_gains()
+        P, gains, X = self.from_user(*point.user()[:2])
         for c in 10.0 ** -np.arange(0.0, 13.0):
             Pc = P / c
             Fc = np.array([Y @ Pc if isinstance(Y, np.ndarray) else F
@@ -520,19 +541,25 @@ class _Design:
                 return lifted
         return None
 
+    def from_user(self, P: np.ndarray, gains: np.ndarray):
+        """``P``, gains and ``X`` of the user's coordinates in this design's."""
+        Pd = _sym(self.L.T @ P @ self.L)
+        Fd = np.einsum('ij,kjl,lm->kim', np.linalg.inv(self.T), gains, self.L)
+        return Pd, Fd, _sym(np.linalg.inv(Pd))
+
     def feasibility_design(self) -> _Design | None:
         """The design without the criteria that never change feasibility (costs)."""
-        kept = tuple(c for c in self.criteria if not c.preserves_feasibility)
-        if len(kept) == len(self.criteria):
+        kept = tuple(c for c in self.user_criteria if not c.preserves_feasibility)
+        if len(kept) == len(self.user_criteria):
             return None
         kept = kept or (Stability(),)
-        formulation = _formulation(self.ts, kept, self.relaxation, 'auto')
-        return _Design.build(self.ts, kept, self.relaxation, self.relax, formulation)
+        formulation = _formulation(self.user_ts, kept, self.relaxation, 'auto')
+        return _Design.build(self.user_ts, kept, self.relaxation, self.relax, formulation)
 
     def public_variables(self, extra: dict) -> tuple:
         """The criteria's own variables, one read-only dict per criterion."""
         out = []
-        for c in self.criteria:
+        for c in self.user_criteria:
             vals = {name: _readonly(val) for (cid, name), val in extra.items() if cid == id(c)}
             out.append(MappingProxyType(vals))
         return tuple(out)
@@ -558,8 +585,9 @@ class _Run:
         if not self.verify:
             return True
         d = point.design
-        P, gains, _ = point.lyapunov_and_gains()
-        point.certificate = certify(d.ts, d.criteria, d.relax, P, gains, point.extra, d.fold)
+        P, gains, _, extra = point.user()
+        point.certificate = certify(d.user_ts, d.user_criteria, d.relax, P, gains, extra,
+                                    d.fold)
         return point.certificate.passed
 
     # --- the stages ----------------------------------------------------
@@ -567,7 +595,7 @@ class _Run:
     def solve(self) -> tuple[_Point, str]:
         """The certified point of the design, or raise InfeasibleError / CertificateError."""
         d = self.design
-        scaled = equilibrate(d.prob)
+        scaled = _normalised(d.prob)
         point, res, main = self.optimise(scaled)
         if point is not None:
             return point, 'certified'
@@ -588,7 +616,7 @@ class _Run:
                 + ": the problem lies at the boundary of feasibility. Try a slightly "
                 "smaller decay rate or validity box, or another solver (solver='SCS')")
         if start.design is not d:
-            P, gains, X = start.lyapunov_and_gains()
+            _, gains, X = d.from_user(*start.user()[:2])
             extra = {(None, 'gain bound'): np.eye(gains.shape[1]) * max(
                 float(np.linalg.eigvalsh(F @ X @ F.T)[-1]) for F in gains)}
             start = d.point(d.pack(X, [F @ X for F in gains], extra), start.margin)
@@ -698,6 +726,59 @@ class _Run:
 
 #: Back-off and phase I need a strictly feasible point, not an accurate optimum.
 _LOOSE = {'tol_gap_rel': 1e-4, 'tol_gap_abs': 1e-6}
+
+
+@dataclass(repr=False)
+class _Vertices:
+    """The vertex matrices of a TS model in other coordinates (all the LMIs need)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    nrules: int
+    overlap: np.ndarray
+    common_B: bool
+
+
+def _coordinates(ts, criteria):
+    """State coordinates ``x = L x~`` in which a Riccati surrogate has ``P~ = I``.
+
+    The surrogate is the LQR design of the average vertex model, shifted by
+    the decay rate, weighted by the cost (or identities); ``L`` is the
+    inverse transposed Cholesky factor of its ``P``.  In these coordinates
+    the Lyapunov matrix of the design is of order one whatever the units of
+    the states and the scale of the weights.  (The inputs keep their units:
+    rescaling them to unit gain rows too made Clarabel fail on the AUV's
+    general formulation.)  Returns ``(L, T, vertices, criteria)`` with
+    ``T = I``; the identity and the user's model where the surrogate or a
+    criterion does not allow the change.
+    """
+    from scipy.linalg import solve_continuous_are
+
+    r, n, m = ts.B.shape
+    T = np.eye(m)
+    identity = (np.eye(n), T, ts, criteria)
+    cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
+    Q, R = (cost.Q, cost.R) if cost is not None else (np.eye(n), np.eye(m))
+    A = ts.A.mean(axis=0) + _decay(criteria) * np.eye(n)
+    try:
+        with np.errstate(all='ignore'):
+            P = _sym(solve_continuous_are(A, ts.B.mean(axis=0), Q, R))
+        L = np.linalg.inv(np.linalg.cholesky(P)).T
+    except (np.linalg.LinAlgError, ValueError):
+        return identity
+    new = [c.transformed(L) for c in criteria]
+    if not np.all(np.isfinite(L)) or any(c is None for c in new):
+        return identity
+    Li = np.linalg.inv(L)
+    return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B), \
+        tuple(new)
+
+
+def _normalised(prob: ConicProblem) -> ConicProblem:
+    """The objective scaled to a largest coefficient of one."""
+    top = float(np.max(np.abs(prob.q), initial=0.0))
+    return prob.scaled(np.ones(prob.nvar), np.ones(prob.A.shape[0]), 1.0 / top) if top \
+        else prob
 
 
 def _ones(prob: ConicProblem):
