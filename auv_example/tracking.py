@@ -239,7 +239,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
         extra = (tsfuzzy.RegionContains(e0, level),) if contain_e0 else ()
         try:
             ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), *extra,
-                               relaxation=relaxation)
+                               relaxation=relaxation, hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             attempts.append((level, type(err).__name__))
             continue

@@ -193,6 +193,8 @@ def feasibility_envelope(build: Callable, criteria: Sequence, scales=(0.0, 1.0),
     """
     from .synthesis import pdc
 
+    pdc_kwargs.setdefault('hints', False)     # many refusals expected: no hint searches
+
     def feasible(ts) -> bool:
         try:
             pdc(ts, *criteria, **pdc_kwargs)

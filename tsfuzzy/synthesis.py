@@ -676,8 +676,10 @@ class _Run:
         scaled = equilibrate(design.prob)
         prob = scaled.with_margin(design.strict, cap=1.0)
         res = self._solve('phase I', prob, clarabel=True)
-        if res.x is not None and res.status.startswith('optimal') and res.x[-1] > 0:
-            return design.point(prob.user_x(res.x), res.x[-1]), None, design
+        if res.x is not None and res.status.startswith('optimal') and res.x[-1] > _MIN_MARGIN:
+            point = design.point(prob.user_x(res.x), res.x[-1])
+            if self.accept(point):
+                return point, None, design
         nblocks = len(design.prob.sizes)
         base = prob.restricted(nblocks)
         z = None if res.z is None else res.z[:base.A.shape[0]]
@@ -723,6 +725,10 @@ class _Run:
         self.stages.append(dict(res.stats, stage=stage, status=res.status))
         return res
 
+
+#: Smallest phase-I margin (equilibrated coordinates) taken for a feasible point: below
+#: it the margin is indistinguishable from the solver's tolerances.
+_MIN_MARGIN = 1e-8
 
 #: Back-off and phase I need a strictly feasible point, not an accurate optimum.
 _LOOSE = {'tol_gap_rel': 1e-4, 'tol_gap_abs': 1e-6}

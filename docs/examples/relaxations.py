@@ -30,7 +30,7 @@ def model(a, b):
 
 def feasible(ts, relaxation):
     try:
-        tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5), relaxation=relaxation)
+        tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5), relaxation=relaxation, hints=False)
         return True
     except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
         return False

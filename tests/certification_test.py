@@ -1,0 +1,242 @@
+"""Every solvable design comes back certified; every refusal is proven.
+
+Oracles independent of the solver: the continuous Riccati equation
+(scipy / python-control), eigenvalues computed here with numpy, theory of
+uncontrollable modes, and random dual points that must never pass as
+infeasibility proofs.
+"""
+
+import dataclasses
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import tsfuzzy
+from tsfuzzy import (
+    DecayRate,
+    GuaranteedCost,
+    InfeasibleError,
+    InputBound,
+    Stability,
+    TSSystem,
+    certify,
+    is_feasible,
+    pdc,
+)
+from tsfuzzy.conic import verify_infeasibility
+from tsfuzzy.lmi import LMIProblem
+
+
+def _one_rule(A, B):
+    return TSSystem.from_vertices(np.asarray(A)[None], np.asarray(B)[None], [])
+
+
+def _random_plant(rng, n, m):
+    while True:
+        A, B = rng.normal(size=(n, n)), rng.normal(size=(n, m))
+        if np.linalg.matrix_rank(control.ctrb(A, B)) == n:
+            return A, B
+
+
+def _cartpole():
+    """Tanaka & Wang's inverted pendulum on a cart, |x1| <= 1.2 rad, |x2| <= 3 rad/s."""
+    x1, x2 = sp.symbols('x1 x2')
+    g, m, M, length = 9.8, 2.0, 8.0, 0.5
+    a = 1 / (m + M)
+    den = 4 * length / 3 - a * m * length * sp.cos(x1) ** 2
+    A = sp.Matrix([[0, 1], [g * sp.sin(x1) / x1 / den,
+                            -a * m * length * x2 * sp.sin(2 * x1) / 2 / den]])
+    B = sp.Matrix([[0], [-a * sp.cos(x1) / den]])
+    return tsfuzzy.tssys(A, B, [x1, x2], ['u'], {x1: (-1.2, 1.2), x2: (-3, 3)})
+
+
+@pytest.fixture(scope="module")
+def cartpole():
+    return _cartpole()
+
+
+def _decay_margin(ts, ctrl, alpha):
+    """Largest eigenvalue of (A_k - B_k F_m)'P + P(...) + 2 alpha P over the pairwise
+    conditions, in P-form (not the solver's X-form)."""
+    P, F, r = ctrl.P, ctrl.gains, ts.nrules
+    G = [[(ts.A[k] - ts.B[k] @ F[m]).T @ P + P @ (ts.A[k] - ts.B[k] @ F[m]) + 2 * alpha * P
+          for m in range(r)] for k in range(r)]
+    eigs = [np.linalg.eigvalsh(G[k][k])[-1] for k in range(r)]
+    eigs += [np.linalg.eigvalsh(G[k][m] + G[m][k])[-1] for k in range(r) for m in range(k + 1, r)]
+    return max(eigs)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(2, 8), m=st.integers(1, 3),
+       log_q=st.floats(-3, 3), log_r=st.floats(-3, 3), decay=st.sampled_from([0.0, 0.3]))
+def test_one_rule_designs_reproduce_the_riccati_optimum(seed, n, m, log_q, log_r, decay):
+    """GuaranteedCost on a linear plant is LQR: eta = x0' P_are x0, gains = control.lqr,
+    for weights scaled over 1e-3 .. 1e3 and with DecayRate(alpha) the ARE of A + alpha I."""
+    rng = np.random.default_rng(seed)
+    A, B = _random_plant(rng, n, m)
+    Q = 10 ** log_q * np.diag(10 ** rng.uniform(-1, 1, n))
+    R = 10 ** log_r * np.diag(10 ** rng.uniform(-1, 1, m))
+    x0 = rng.normal(size=n)
+    K, S, _ = control.lqr(A + decay * np.eye(n), B, Q, R)
+    ts = _one_rule(A, B)
+    extra = (DecayRate(decay),) if decay else ()
+    ctrl = pdc(ts, *extra, GuaranteedCost(Q, R, x0))
+    assert ctrl.certificate.passed and ctrl.certify().passed
+    eta_are = x0 @ S @ x0
+    assert ctrl.eta >= eta_are * (1 - 1e-6)             # nothing beats the Riccati optimum
+    assert ctrl.eta == pytest.approx(eta_are, rel=1e-3)
+    assert ctrl.solver_stats['eta_solver'] <= ctrl.eta
+    ball = pdc(ts, *extra, GuaranteedCost(Q, R))
+    assert ball.certificate.passed
+    assert ball.eta == pytest.approx(np.trace(S), rel=1e-3)
+    np.testing.assert_allclose(ball.gains[0], K, atol=1e-2 * np.abs(K).max())
+
+
+def test_cost_is_exactly_homogeneous_in_the_weights():
+    """eta(c Q, c R) = c eta(Q, R) with the same gains, for c over five decades."""
+    A, B = np.array([[0.0, 1.0], [17.29, 0.0]]), np.array([[0.0], [-0.1765]])
+    ts, x0 = _one_rule(A, B), np.array([0.5, 0.0])
+    ref = pdc(ts, GuaranteedCost(np.eye(2), np.eye(1), x0))
+    for c in [1e-2, 1e-1, 10.0, 100.0, 1e3]:
+        ctrl = pdc(ts, GuaranteedCost(c * np.eye(2), c * np.eye(1), x0))
+        assert ctrl.eta == pytest.approx(c * ref.eta, rel=2e-4)
+        np.testing.assert_allclose(ctrl.gains, ref.gains, rtol=1e-2)
+
+
+def test_six_state_decay_and_cost_certified_at_the_riccati_optimum():
+    rng = np.random.default_rng(7)
+    A, B = _random_plant(rng, 6, 2)
+    Q, R, x0 = np.eye(6), np.eye(2), rng.normal(size=6)
+    S = scipy.linalg.solve_continuous_are(A + 0.3 * np.eye(6), B, Q, R)
+    ctrl = pdc(_one_rule(A, B), DecayRate(0.3), GuaranteedCost(Q, R, x0))
+    assert ctrl.certificate.passed
+    assert ctrl.eta == pytest.approx(x0 @ S @ x0, rel=1e-3)
+    # and the Riccati solution itself passes tsfuzzy.certify (the oracle is feasible)
+    K = np.linalg.solve(R, B.T @ S)
+    cert = certify(_one_rule(A, B), ctrl.criteria, tsfuzzy.RELAXATIONS['single'],
+                   S * (1 + 1e-6), K[None])
+    assert cert.passed
+
+
+def test_cartpole_input_bound_at_default_settings(cartpole):
+    x0, mu = np.array([0.5, 0.0]), 300.0
+    ctrl = pdc(cartpole, DecayRate(0.5), InputBound(mu, x0))
+    assert ctrl.certificate.passed
+    assert _decay_margin(cartpole, ctrl, 0.5) < 0
+    # independent check of the input bound on the level set x'Px <= 1
+    assert x0 @ ctrl.P @ x0 <= 1.0
+    X = np.linalg.inv(ctrl.P)
+    assert max(float((F @ X @ F.T)[0, 0]) for F in ctrl.gains) <= mu ** 2
+
+
+@pytest.mark.parametrize("alpha", [5.0, 20.0, 50.0])
+def test_high_decay_rates_with_matched_nonlinearities_are_certified(cartpole, alpha):
+    ctrl = pdc(cartpole, DecayRate(alpha))
+    assert ctrl.certificate.passed
+    assert _decay_margin(cartpole, ctrl, alpha) < 0
+    cost = pdc(cartpole, DecayRate(alpha), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.0]))
+    assert cost.certificate.passed and _decay_margin(cartpole, cost, alpha) < 0
+
+
+@pytest.mark.parametrize("lam", [-0.5, -2.0])
+def test_decay_rate_beyond_an_uncontrollable_mode_is_proven_infeasible(lam):
+    """A mode at lam < 0 that u cannot move caps the decay rate at -lam (theory)."""
+    A = np.array([[1.0, 1.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, lam]])
+    ts = _one_rule(A, np.array([[0.0], [1.0], [0.0]]))
+    assert pdc(ts, DecayRate(-0.9 * lam)).certificate.passed
+    with pytest.raises(InfeasibleError, match="largest feasible decay rate") as err:
+        pdc(ts, DecayRate(-1.1 * lam))
+    assert err.value.certificate.valid
+    best = float(err.value.hints[0].split('alpha=')[1])
+    assert -lam * (1 - 0.05) <= best <= -lam
+    assert is_feasible(ts, DecayRate(-1.1 * lam)) is False
+
+
+def test_unstabilisable_plant_with_a_cost_is_proven_infeasible():
+    """Proven on the cost problem itself, or on the stability problem (a cost never
+    changes feasibility) when the x0 leaves the unstable mode unexcited."""
+    A = np.array([[0.5, 0.0], [0.0, -1.0]])
+    ts = _one_rule(A, np.array([[0.0], [1.0]]))
+    for x0 in ([1.0, 1.0], [0.0, 1.0]):
+        with pytest.raises(InfeasibleError, match="the LMIs are infeasible") as err:
+            pdc(ts, GuaranteedCost(np.eye(2), np.eye(1), x0))
+        assert err.value.certificate.valid and err.value.certificate.gap < 0
+    with pytest.raises(InfeasibleError):
+        pdc(ts, DecayRate(0.1), GuaranteedCost(np.eye(2), np.eye(1)))
+
+
+def test_input_bound_hint_names_a_feasible_bound(cartpole):
+    x0 = np.array([1.0, 0.0])
+    with pytest.raises(InfeasibleError, match="InputBound is feasible with mu") as err:
+        pdc(cartpole, DecayRate(2.0), InputBound(1.0, x0))
+    hint = next(h for h in err.value.hints if h.startswith("InputBound"))
+    mu = float(hint.split("mu=[")[1].rstrip("])"))
+    assert pdc(cartpole, DecayRate(2.0), InputBound(mu, x0)).certificate.passed
+
+
+def test_units_of_the_states_do_not_matter(cartpole):
+    """x = D z with D spanning six decades: the same cost bound, certified."""
+    D = np.diag([1e-3, 1e3])
+    Di = np.linalg.inv(D)
+    scaled = TSSystem.from_vertices(Di @ cartpole.A @ D, Di @ cartpole.B, cartpole.premises,
+                                    states=cartpole.states, inputs=cartpole.inputs)
+    x0 = np.array([0.5, 0.0])
+    ref = pdc(cartpole, DecayRate(0.5), GuaranteedCost(np.eye(2), np.eye(1), x0))
+    ctrl = pdc(scaled, DecayRate(0.5), GuaranteedCost(D @ D, np.eye(1), Di @ x0))
+    assert ctrl.certificate.passed
+    assert ctrl.eta == pytest.approx(ref.eta, rel=1e-3)
+
+
+def test_controllers_cannot_go_stale():
+    A = np.array([[[2.0, -10.0], [1.0, 0.0]], [[-1.0, -10.0], [1.0, 0.0]]])
+    ts = TSSystem.from_vertices(A, np.array([[1.0], [0.0]]), [tsfuzzy.Premise('x0', (-1, 1))])
+    ctrl = pdc(ts, DecayRate(0.2), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.5]))
+    with pytest.raises(ValueError, match="read-only"):
+        ctrl.gains *= -1
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        ctrl.gains = -ctrl.gains
+    assert certify(ctrl).passed and ctrl.certify().passed
+    assert ctrl.variables[1]['eta'] >= ctrl.eta            # the cost bound's own variable
+    assert not certify(dataclasses.replace(ctrl, gains=-ctrl.gains)).passed
+    assert not certify(dataclasses.replace(ctrl, eta=0.99 * ctrl.eta)).passed
+    assert not certify(dataclasses.replace(ctrl, P=0.5 * ctrl.P)).passed
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1))
+def test_no_random_dual_point_proves_a_feasible_problem_infeasible(seed):
+    """verify_infeasibility accepts only true proofs: on a feasible problem every
+    candidate z (random, or built to look like a certificate) is rejected."""
+    rng = np.random.default_rng(seed)
+    lmi = LMIProblem()
+    X = lmi.symmetric(3)
+    A = rng.normal(size=(3, 3)) - 3 * np.eye(3)           # Hurwitz: feasible Lyapunov LMI
+    lmi.psd(X - np.eye(3))
+    lmi.psd(-(A @ X + X @ A.T) - np.eye(3))
+    prob = lmi.conic()
+    z = rng.normal(size=prob.A.shape[0])
+    cert = verify_infeasibility(prob, z)
+    assert cert is None or not cert.valid
+
+
+def test_known_infeasible_sdp_is_proven():
+    """X >= I and X <= 0.5 I: infeasible, proof re-checked (gap < 0, z in the cone)."""
+    lmi = LMIProblem()
+    X = lmi.symmetric(2)
+    lmi.psd(X - np.eye(2))
+    lmi.psd(0.5 * np.eye(2) - X)
+    prob = lmi.conic()
+    res = tsfuzzy.solve_clarabel(prob)
+    cert = verify_infeasibility(prob, res.z)
+    assert res.status == 'infeasible' and cert.valid
+    assert cert.gap < 0 and cert.min_eig >= -1e-12 and cert.radius > 1e6
+
+
+def test_stability_only_design_has_a_comfortable_margin(cartpole):
+    ctrl = pdc(cartpole, Stability())
+    assert ctrl.certificate.passed and ctrl.certificate.min_margin > 1e-6
