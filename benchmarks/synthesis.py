@@ -1,9 +1,11 @@
 """Synthesis benchmark: tsfuzzy.pdc against a plain cvxpy transcription of Eq. (24).
 
 Prints one JSON document with, for every case, the medians over repeated
-runs of the build (problem assembly), solve and total times, the solver's
-iterations and problem size, and the ratio to the baseline measured in the
-same run.
+runs of the build (problem assembly), solve and total times, the time of the
+back-off solve and its share of the total, the solver's iterations, the
+certified ``eta`` beside the solver's optimum ``eta_solver``, the solves
+made (``stages``), the problem size, and the ratio to the baseline measured
+in the same run.
 
 Cases
 -----
@@ -68,8 +70,11 @@ def run_pdc(ts, **kw):
         total = time.perf_counter() - t0
         s = ctrl.solver_stats
         return dict(total_s=total, build_s=s['build_time'], solve_s=s['solve_time'],
+                    backoff_s=s['backoff_time'], backoff_share=s['backoff_time'] / total,
                     certify_s=total - s['build_time'] - s['solve_time'],
-                    iterations=s['iterations'], eta=ctrl.eta, n_lmis=s['n_lmis'],
+                    iterations=s['iterations'], eta=ctrl.eta, eta_solver=s['eta_solver'],
+                    stages=[f"{x['stage']}:{x['status']}:{x['iterations']}"
+                            for x in s['stages']], n_lmis=s['n_lmis'],
                     n_variables=s['n_variables'], formulation=s['formulation'],
                     relaxation=ctrl.relaxation, certified=ctrl.certificate.passed)
     return fn

@@ -647,11 +647,35 @@ class _Run:
         first = d.point(x, shift)
         if d.homogeneous and self.accept(first):   # margin 1 by the normalisation
             return first, res, main
-        for factor in (1.0, 3.0, 10.0, 30.0, 100.0):
+        for factor in (1.0, 10.0):
             point = self.back_off(x, obj, factor * self.backoff)
             if point is not None and self.accept(point):
                 return point, res, main
-        return None, res, main
+        point = self.blend(x, obj)
+        return point, res, main
+
+    def blend(self, x: np.ndarray, obj: float) -> _Point | None:
+        """The optimum moved towards the phase-I point until it certifies.
+
+        When the margin the back-off can reach at ``(1 + backoff)`` times the
+        optimum is below the solver's tolerance (stiff problems), the convex
+        combination ``(1 - theta) x* + theta x_I`` of the optimum and the
+        strictly feasible phase-I point is feasible with margin
+        ``theta`` times the phase-I margin, at a cost ``theta`` times the gap
+        between the two objectives: the smallest ``theta`` (decades from
+        1e-12) whose point passes the certificate is taken.
+        """
+        d = self.design
+        start, _, _ = self.phase_one(d)
+        if start is None or start.x_user.size != x.size:
+            return None
+        for theta in 10.0 ** -np.arange(12.0, -1.0, -1.0):
+            point = d.point((1 - theta) * x + theta * start.x_user, theta * start.margin)
+            if self.accept(point):
+                blended = float(d.prob.q @ point.x_user)
+                self.backoff_used = (blended - obj) / max(abs(obj), np.finfo(float).tiny)
+                return point
+        return None
 
     def back_off(self, x: np.ndarray, obj: float, backoff: float) -> _Point | None:
         """Largest smallest margin of all LMIs with the objective at most (1 + backoff) obj."""
