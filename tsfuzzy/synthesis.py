@@ -366,21 +366,17 @@ def _input_bound_hint(c: InputBound, feasible: Callable) -> str | None:
 
 
 def _bisect(feasible: Callable, lo: float, hi: float, tol: float, largest: bool = True):
-    """Bracket the feasibility edge between lo and hi (the largest feasible or smallest)."""
-    good = None
-    if not largest:          # feasible at hi, find the smallest feasible
-        good = hi
-        while hi - lo > tol:
-            mid = 0.5 * (lo + hi)
-            if feasible(mid):
-                hi = good = mid
-            else:
-                lo = mid
-        return good
+    """The feasibility edge between lo and hi: the largest feasible value (feasible
+    below), or with ``largest=False`` the smallest (feasible at hi and above); None if
+    no tested value was feasible."""
+    good = None if largest else hi
     while hi - lo > tol:
         mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            lo = good = mid
+        ok = feasible(mid)
+        if ok:
+            good = mid
+        if ok == largest:
+            lo = mid
         else:
             hi = mid
     return good
