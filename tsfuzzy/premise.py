@@ -23,7 +23,8 @@ import scipy.optimize
 import sympy as sp
 from scipy.stats import qmc
 
-__all__ = ['Premise', 'premise', 'expression_range', 'as_domain', 'numeric_function']
+__all__ = ['Premise', 'premise', 'expression_range', 'as_domain', 'numeric_function',
+           'as_expression']
 
 #: Relative padding added to computed bounds so that they enclose the range
 #: even after rounding in the optimiser (far below the 1e-6 tightness goal).
@@ -37,7 +38,8 @@ class Premise:
     ----------
     expr : sympy expression or str
         The premise variable ``z`` as a function of state and scheduling
-        symbols.
+        symbols; a string is taken as a symbol name only (never evaluated,
+        see :func:`as_expression`).
     bounds : (float, float), optional
         The interval ``(lo, hi)`` that `z` ranges over.  If omitted, use
         :meth:`bounded` to compute it over a domain.
@@ -81,7 +83,7 @@ class Premise:
 
     def __init__(self, expr: sp.Expr | str, bounds: tuple[float, float] | None = None,
                  name: str | None = None) -> None:
-        self.expr = sp.sympify(expr)
+        self.expr = as_expression(expr, "premise")
         if not self.expr.free_symbols:
             raise ValueError(
                 f"premise {self.expr} is constant: a premise must depend on at "
@@ -281,7 +283,7 @@ def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = No
     (0.636619772, 1.0)
 
     """
-    expr = sp.sympify(expr)
+    expr = as_expression(expr, "expression")
     name = str(expr) if name is None else name
     syms = tuple(sorted(expr.free_symbols, key=str))
     box = as_domain(domain, syms, what=f"premise {name}")
@@ -310,6 +312,52 @@ def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = No
     return float(lo - pad), float(hi + pad)
 
 
+def as_expression(expr, what: str = "expression") -> sp.Expr:
+    """A real sympy expression from a sympy object, a number, or a symbol name.
+
+    Strings are accepted only as symbol names (``'x1'``), never evaluated:
+    ``sympify`` of a string runs Python, so expressions must be given as
+    sympy objects.  Complex values (``I``) are refused.
+
+    Parameters
+    ----------
+    expr : sympy expression, number or str
+    what : str
+        What the expression is, for messages.
+
+    Returns
+    -------
+    sympy.Expr
+
+    Raises
+    ------
+    ValueError
+        For a string that is not a plain name, or a complex expression.
+
+    Examples
+    --------
+    >>> as_expression('x1')
+    x1
+    >>> try:
+    ...     as_expression('x1**2')
+    ... except ValueError as err:
+    ...     print(str(err)[:51])
+    expression 'x1**2': a string may only name a symbol
+    """
+    if isinstance(expr, str):
+        if not expr.isidentifier():
+            raise ValueError(f"{what} {expr!r}: a string may only name a symbol; write the "
+                             "expression with sympy objects (strings are never evaluated)")
+        return sp.Symbol(expr)
+    if not isinstance(expr, (sp.Basic, int, float, np.number)):
+        raise TypeError(f"{what} must be a sympy expression or a number, got "
+                        f"{type(expr).__name__}")
+    out = sp.sympify(expr)
+    if out.has(sp.I) or (out.is_number and out.is_real is False):
+        raise ValueError(f"{what} {out} is complex: TS models need real expressions")
+    return out
+
+
 def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
     """Vectorised numpy function of `expr`, exact at removable singularities.
 
@@ -335,7 +383,7 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
     [0.0, 0.6366197723675814]
 
     """
-    regular = _regularize(sp.sympify(expr))
+    regular = _regularize(_elementary(as_expression(expr, "expression")))
     raw = sp.lambdify(list(symbols), regular, modules='numpy')
     scalar = sp.lambdify(list(symbols), regular, modules='math')
 
@@ -386,9 +434,20 @@ def _widen(bounds: tuple[float, float]) -> tuple[float, float]:
     return (lo - eps, hi + eps) if hi - lo < eps else (lo, hi)
 
 
+def _elementary(expr: sp.Expr) -> sp.Expr:
+    """Functions with singularities written as quotients, so that they show as
+    denominators: ``sinc(a) = sin(a)/a``, ``tan = sin/cos``, ``cot``, ``sec``, ``csc``."""
+    rules = {sp.sinc: lambda a: sp.sin(a) / a, sp.tan: lambda a: sp.sin(a) / sp.cos(a),
+             sp.cot: lambda a: sp.cos(a) / sp.sin(a), sp.sec: lambda a: 1 / sp.cos(a),
+             sp.csc: lambda a: 1 / sp.sin(a)}
+    for fn, rule in rules.items():
+        expr = expr.replace(fn, rule)
+    return expr
+
+
 def _singular_factors(expr: sp.Expr) -> list[sp.Expr]:
     """Denominator factors of `expr` that depend on symbols."""
-    _, den = sp.fraction(sp.together(expr))
+    _, den = sp.fraction(sp.together(_elementary(expr)))
     try:
         factors = [f for f, _ in sp.factor_list(den)[1]]
     except sp.PolificationFailed:
@@ -412,7 +471,7 @@ def _linear_root(factor: sp.Expr) -> tuple[sp.Symbol, sp.Expr] | None:
 
 def _finite_limit(expr: sp.Expr, sym: sp.Symbol, root: sp.Expr) -> sp.Expr | None:
     try:
-        lim = sp.limit(expr, sym, root, '+-')
+        lim = sp.limit(_elementary(expr), sym, root, '+-')
     except (NotImplementedError, ValueError):
         return None
     bad = (sp.oo, -sp.oo, sp.zoo, sp.nan)

@@ -25,9 +25,13 @@ import control
 import numpy as np
 import sympy as sp
 
-from .premise import Premise, as_domain, numeric_function
+from .premise import Premise, as_domain, as_expression, numeric_function
 
-__all__ = ['TSSystem', 'tssys', 'ExactnessCheck', 'rule_ends']
+__all__ = ['TSSystem', 'tssys', 'ExactnessCheck', 'rule_ends', 'MAX_PREMISES']
+
+#: Largest number of sector premises (2**16 = 65536 rules): beyond it the vertex
+#: matrices alone take gigabytes and the LMIs are out of reach of any solver.
+MAX_PREMISES = 16
 
 
 class ExactnessCheck(NamedTuple):
@@ -134,6 +138,7 @@ class TSSystem(control.NonlinearIOSystem):
         self.inputs = _symbols(inputs, "inputs")
         self.scheduling = _symbols(scheduling, "scheduling")
         n, m, q = len(self.states), len(self.inputs), len(premises)
+        _check_rule_count(q, n, m)
         r = 2 ** q
         A = np.asarray(A, dtype=float)
         B = np.asarray(B, dtype=float)
@@ -252,22 +257,40 @@ class TSSystem(control.NonlinearIOSystem):
         if clash:
             raise ValueError(f"symbols {sorted(map(str, clash))} are both states and "
                              "scheduling symbols")
+        clash = set(inputs) & (set(states) | set(scheduling))
+        if clash:
+            raise ValueError(f"symbols {sorted(map(str, clash))} are inputs and also states or "
+                             "scheduling symbols: a premise may not depend on the control "
+                             "input")
         AB = A.row_join(B)
         known = set(states) | set(scheduling)
         for (i, j), entry in np.ndenumerate(np.array(AB, dtype=object)):
-            extra = sorted(str(s) for s in sp.sympify(entry).free_symbols - known)
+            entry = sp.sympify(entry)
+            where = f"{_entry_name(i, j, n)} = {entry}"
+            if entry.has(sp.I):
+                raise ValueError(f"{where} is complex: TS models need real matrices")
+            used_inputs = sorted(str(s) for s in entry.free_symbols & set(inputs))
+            if used_inputs:
+                raise ValueError(
+                    f"{where} depends on the input(s) {used_inputs}: premises may not depend "
+                    "on the control input (the PDC law would depend on its own output); "
+                    "write the model affine in the inputs with B independent of them, or "
+                    "make the input a state (add an integrator)")
+            extra = sorted(str(s) for s in entry.free_symbols - known)
             if extra:
                 raise ValueError(
-                    f"{_entry_name(i, j, n)} = {entry} uses {extra}, which are neither "
-                    "states nor scheduling symbols; substitute their values or declare "
-                    "them in scheduling=")
+                    f"{where} uses {extra}, which are neither states nor scheduling "
+                    "symbols; substitute their values or declare them in scheduling= "
+                    "(signals measured at run time, not the control input)")
         used = sorted(AB.free_symbols, key=str)
         box = as_domain(domain, used, what="the model")
         if premises is None:
             exprs, const, coef = _detect_premises(AB)
         else:
-            exprs = [z.expr if isinstance(z, Premise) else sp.sympify(z) for z in premises]
+            exprs = [z.expr if isinstance(z, Premise) else as_expression(z, "premise")
+                     for z in premises]
             const, coef = _fit_affine(AB, exprs, box, n)
+        _check_rule_count(len(exprs), n, m)
         given = {i: z for i, z in enumerate(premises or []) if isinstance(z, Premise)}
         prem = [given[i].bounded(box) if i in given else Premise(e).bounded(box)
                 for i, e in enumerate(exprs)]
@@ -334,10 +357,12 @@ class TSSystem(control.NonlinearIOSystem):
 
         Parameters
         ----------
-        x : array_like, shape (n,) or (N, n)
-            States.
-        s : array_like, shape (ns,) or (N, ns), optional
-            Scheduling signals (required if the system has any).
+        x : array_like, shape (n,), (N, n) or (n, N)
+            States: one point, points as rows, or python-control's layout
+            (``resp.states``, points as columns), recognised when only its
+            first axis has n entries (with N = n, rows are points).
+        s : array_like, shape (ns,), (N, ns) or (ns, N), optional
+            Scheduling signals (required if the system has any), same rule.
 
         Returns
         -------
@@ -357,9 +382,9 @@ class TSSystem(control.NonlinearIOSystem):
 
         Parameters
         ----------
-        x : array_like, shape (n,) or (N, n)
-            States.
-        s : array_like, shape (ns,) or (N, ns), optional
+        x : array_like, shape (n,), (N, n) or (n, N)
+            States (see :meth:`premise_values` for the orientation rule).
+        s : array_like, shape (ns,), (N, ns) or (ns, N), optional
             Scheduling signals (required if the system has any).
 
         Returns
@@ -479,18 +504,23 @@ class TSSystem(control.NonlinearIOSystem):
         return point
 
     def _arguments(self, x, s) -> np.ndarray:
-        """States then scheduling signals as rows (N, n + ns), shapes checked."""
-        x = np.atleast_2d(np.asarray(x, dtype=float))
+        """States then scheduling signals as rows (N, n + ns), shapes checked.
+
+        Points are rows (N, n); python-control's layout (n, N), as in
+        ``resp.states``, is recognised when only its first axis has n entries.
+        """
+        x = _points(x, len(self.states))
         n, ns = len(self.states), len(self.scheduling)
         if x.shape[1] != n:
             raise ValueError(f"x must have {n} entries per point {[str(v) for v in self.states]}"
-                             f", got shape {x.shape}")
+                             f", got shape {x.shape}: give points as rows (N, {n}) or as "
+                             f"python-control's columns ({n}, N)")
         if ns == 0:
             return x
         if s is None:
             raise ValueError(f"scheduling signals {[str(v) for v in self.scheduling]} "
                              "are required (argument s)")
-        s = np.atleast_2d(np.asarray(s, dtype=float))
+        s = _points(s, ns)
         if s.shape[1] != ns:
             raise ValueError(f"s must have {ns} entries per point, got shape {s.shape}")
         s = np.broadcast_to(s, (x.shape[0], ns)) if s.shape[0] == 1 else s
@@ -545,11 +575,36 @@ def _symbols(seq, what: str) -> tuple[sp.Symbol, ...]:
 
 
 def _sympy_matrix(M, what: str) -> sp.Matrix:
+    if not isinstance(M, sp.MatrixBase):
+        raw = np.array(M, dtype=object)
+        bad = [repr(e) for e in raw.ravel() if isinstance(e, str)]
+        if bad:
+            raise ValueError(f"{what} has string entries {bad[:3]}: write the entries as "
+                             "sympy expressions (strings are never evaluated)")
     try:
         M = sp.Matrix(M)
     except (TypeError, ValueError) as err:
         raise ValueError(f"{what} must be a sympy Matrix (or nested list): {err}") from None
     return M
+
+
+def _points(x, n: int) -> np.ndarray:
+    """Points as rows (N, n), accepting python-control's (n, N) layout."""
+    x = np.atleast_2d(np.asarray(x, dtype=float))
+    return x.T if x.ndim == 2 and x.shape[1] != n and x.shape[0] == n else x
+
+
+def _check_rule_count(q: int, n: int, m: int) -> None:
+    """Refuse more than MAX_PREMISES premises up front, with what it would take."""
+    if q > MAX_PREMISES:
+        r = 2.0 ** q
+        gib = r * n * (n + m) * 8 / 2 ** 30
+        raise ValueError(
+            f"{q} premises give 2**{q} = {r:.3g} rules, above the limit of 2**{MAX_PREMISES}: "
+            f"the vertex matrices alone would take {gib:.3g} GiB and the LMIs {r:.3g} blocks "
+            "(pairwise: r^2/2). Use fewer premises (merge entries that share a "
+            "nonlinearity, factor the vector field differently, or freeze slow ones as "
+            "scheduling signals)")
 
 
 def _entry_name(i: int, j: int, n: int) -> str:
