@@ -133,19 +133,25 @@ class TSSystem(control.NonlinearIOSystem):
     def __init__(self, A, B, premises: Sequence[Premise], states, inputs,
                  scheduling=(), name: str | None = None, overlap=None, *,
                  model: tuple[sp.Matrix, sp.Matrix] | None = None,
-                 domain: Mapping | None = None) -> None:
+                 domain: Mapping | None = None, weights=None) -> None:
         self.states = _symbols(states, "states")
         self.inputs = _symbols(inputs, "inputs")
         self.scheduling = _symbols(scheduling, "scheduling")
         n, m, q = len(self.states), len(self.inputs), len(premises)
+        if weights is not None and not callable(weights):
+            raise TypeError(f"weights must be a callable weights(x, s), got {weights!r}")
+        if weights is not None and premises:
+            raise ValueError("give either premises (sector memberships) or weights=, not both")
+        self._weight_fn = weights
         _check_rule_count(q, n, m)
-        r = 2 ** q
+        r = np.shape(A)[0] if weights is not None and np.ndim(A) == 3 else 2 ** q
         A = np.asarray(A, dtype=float)
         B = np.asarray(B, dtype=float)
         if B.ndim == 2:
             B = np.broadcast_to(B, (r,) + B.shape).copy()
         if A.shape != (r, n, n):
-            raise ValueError(f"A must have shape (r, n, n) = ({r}, {n}, {n}) for {q} premises "
+            what = "rules" if weights is not None else f"{q} premises"
+            raise ValueError(f"A must have shape (r, n, n) = ({r}, {n}, {n}) for {what} "
                              f"and {n} states, got {A.shape}")
         if B.shape != (r, n, m):
             raise ValueError(f"B must have shape (r, n, m) = ({r}, {n}, {m}) or (n, m), "
@@ -302,8 +308,102 @@ class TSSystem(control.NonlinearIOSystem):
                    scheduling, name=name, model=(A, B), domain=box)
 
     @classmethod
-    def from_vertices(cls, A, B, premises: Sequence[Premise], states=None, inputs=None,
-                      scheduling=(), name: str | None = None, overlap=None) -> TSSystem:
+    def from_vector_field(cls, f, states, inputs, domain: Mapping, scheduling=(),
+                          premises: Sequence | None = None,
+                          name: str | None = None) -> TSSystem:
+        """Exact TS model of ``xdot = f(x, s, u)``, factored as ``A(x, s) x + B(x, s) u``.
+
+        `f` must be affine in the inputs (``B = df/du`` free of them) and
+        vanish at ``x = 0, u = 0`` (the origin an equilibrium).  The drift
+        is split into terms, and each term divisible by a state (``t = 0``
+        where that state is 0) is written as ``(t / x_j) x_j``; among the
+        valid choices, the factorization with the fewest distinct premises
+        (then the fewest symbols in them) is kept: ``x1*x2`` and ``x1*x3``
+        both go through ``x1``.  What no single state divides is split along
+        the states, ``R(x) = sum_j [R(x_1..x_j, 0..) - R(x_1..x_j-1, 0..)]``.
+        The result is handed to :meth:`from_sympy`; ``ts.factorization``
+        shows ``(A, B)``.  To impose another factorization, give your own
+        ``A(x), B(x)`` to :meth:`from_sympy`.
+
+        Parameters
+        ----------
+        f : sympy.Matrix or sequence of sympy expressions, length n
+            The vector field in the states, scheduling symbols and inputs.
+        states : sequence of sympy.Symbol
+        inputs : sequence of sympy.Symbol
+            The input symbols used in `f`.
+        domain : dict
+            Validity box ``{symbol: (lo, hi)}``.
+        scheduling : sequence of sympy.Symbol, optional
+        premises : list, optional
+            As for :meth:`from_sympy`.
+        name : str, optional
+
+        Returns
+        -------
+        TSSystem
+
+        Raises
+        ------
+        ValueError
+            If `f` is not affine in the inputs (naming the entry), has an
+            offset at the origin (naming it, with the shift to an
+            equilibrium to make), or cannot be factored.
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x1, x2, u = sp.symbols('x1 x2 u')
+        >>> f = [x2, -x1 + (1 - x1**2) * x2 + u]           # Van der Pol, forced
+        >>> ts = TSSystem.from_vector_field(f, [x1, x2], [u], {x1: (-2, 2)})
+        >>> ts.nrules, ts.factorization[0]
+        (2, Matrix([
+        [ 0,         1],
+        [-1, 1 - x1**2]]))
+
+        """
+        states = _symbols(states, "states")
+        inputs = _symbols(inputs, "inputs")
+        scheduling = _symbols(scheduling, "scheduling")
+        f = _sympy_matrix(f, "f")
+        if f.shape[0] == 1 and f.shape[1] != 1:
+            f = f.T
+        n = len(states)
+        if f.shape != (n, 1):
+            raise ValueError(f"f must have {n} entries (one per state), got shape {f.shape}")
+        for i, fi in enumerate(f):
+            if sp.sympify(fi).has(sp.I):
+                raise ValueError(f"f[{i}] = {fi} is complex: TS models need real dynamics")
+        B = f.jacobian(list(inputs)) if inputs else sp.zeros(n, 0)
+        for (i, j), entry in np.ndenumerate(np.array(B, dtype=object)):
+            used = sorted(str(s) for s in sp.sympify(entry).free_symbols & set(inputs))
+            if used:
+                raise ValueError(
+                    f"f is not affine in the inputs: df[{i}]/d{inputs[j]} = {entry} depends "
+                    f"on {used}; TS/PDC design needs xdot = A(x) x + B(x) u (make the input a "
+                    "state with an integrator if it enters nonlinearly)")
+        drift = f.subs({u: 0 for u in inputs})
+        offset = [sp.simplify(d.subs({x: 0 for x in states})) for d in drift]
+        bad = [(i, o) for i, o in enumerate(offset) if o != 0]
+        if bad:
+            where = "; ".join(f"f[{i}](0, 0) = {o}" for i, o in bad)
+            raise ValueError(
+                f"the origin is not an equilibrium: {where}. Shift to an equilibrium "
+                "(x_e, u_e) with f(x_e, u_e) = 0: write f in x~ = x - x_e, u~ = u - u_e")
+        A = _factor_drift(drift, states, B)
+        ts = cls.from_sympy(A, B, states, inputs, domain, premises=premises,
+                            scheduling=scheduling, name=name)
+        return ts
+
+    @property
+    def factorization(self) -> tuple[sp.Matrix, sp.Matrix] | None:
+        """The symbolic ``(A(x, s), B(x, s))`` of the model (None if built from vertices)."""
+        return self._model
+
+    @classmethod
+    def from_vertices(cls, A, B, premises: Sequence[Premise] = (), states=None, inputs=None,
+                      scheduling=(), name: str | None = None, overlap=None,
+                      weights=None) -> TSSystem:
         """TS system from vertex matrices and bounded premises.
 
         Parameters
@@ -313,7 +413,8 @@ class TSSystem(control.NonlinearIOSystem):
         B : array_like, shape (r, n, m) or (n, m)
             Vertex input matrices.
         premises : list of Premise
-            ``q = log2(r)`` premises with bounds.
+            ``q = log2(r)`` premises with bounds (sector memberships); or
+            none, with `weights`.
         states : sequence of sympy.Symbol or str, optional
             State symbols (default ``x0, x1, ...``); premises must be written
             in them and the scheduling symbols.
@@ -325,6 +426,11 @@ class TSSystem(control.NonlinearIOSystem):
             System name.
         overlap : array_like of bool, shape (r, r), optional
             Which rule pairs can fire together (default: all).
+        weights : callable, optional
+            ``weights(x, s) -> ndarray (r,)``: the user's memberships for any
+            number of rules ``r = len(A)`` (non-negative, summing to one;
+            checked at every evaluation).  ``s`` is None without scheduling
+            signals.  The relaxations then use this ``r``.
 
         Returns
         -------
@@ -333,6 +439,12 @@ class TSSystem(control.NonlinearIOSystem):
         Examples
         --------
         >>> import numpy as np
+        >>> def tri(x, s):                    # three triangular memberships of x0
+        ...     return np.array([np.interp(x[0], [-1, 0, 1], w) for w in np.eye(3)])
+        >>> A3 = np.array([[[-1.0, 1], [0, -2]], [[-1.0, 0], [1, -2]], [[-2.0, 0], [0, -1]]])
+        >>> sys3 = TSSystem.from_vertices(A3, np.array([[0.0], [1]]), weights=tri)
+        >>> sys3.nrules, sys3.weights([0.5, 0.0]).tolist()
+        (3, [0.0, 0.5, 0.5])
         >>> z = Premise('x0', bounds=(-1, 1))
         >>> A = np.array([[[-1.0, 0], [1, -2]], [[-1.0, 1], [0, -2]]])
         >>> sys = TSSystem.from_vertices(A, np.array([[0.0], [1]]), [z])
@@ -348,7 +460,8 @@ class TSSystem(control.NonlinearIOSystem):
         m = B.shape[-1] if B.ndim >= 2 else 0
         states = [f"x{i}" for i in range(n)] if states is None else states
         inputs = [f"u{i}" for i in range(m)] if inputs is None else inputs
-        return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap)
+        return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap,
+                   weights=weights)
 
     # --- evaluation ---------------------------------------------------
 
@@ -393,9 +506,27 @@ class TSSystem(control.NonlinearIOSystem):
             Products of the premise memberships, in rule order.
 
         """
-        z = np.atleast_2d(self.premise_values(x, s))
-        w = self.weights_from_premises(z)
+        if self._weight_fn is not None:
+            w = self._user_weights(x, s)
+        else:
+            w = self.weights_from_premises(np.atleast_2d(self.premise_values(x, s)))
         return w[0] if np.ndim(x) == 1 else w
+
+    def _user_weights(self, x, s) -> np.ndarray:
+        """The user's weights at every point, checked convex."""
+        args = self._arguments(x, s)
+        n = len(self.states)
+        rows = []
+        for point in args:
+            w = np.asarray(self._weight_fn(point[:n], point[n:] if self.scheduling else None),
+                           dtype=float)
+            if w.shape != (self.nrules,) or not np.all(np.isfinite(w)) or \
+                    np.any(w < -1e-12) or abs(w.sum() - 1.0) > 1e-9:
+                raise ValueError(
+                    f"weights(x, s) must return {self.nrules} non-negative weights summing to "
+                    f"1; at x={point[:n].tolist()} it returned {np.round(w, 12).tolist()}")
+            rows.append(w)
+        return np.array(rows).reshape(-1, self.nrules)
 
     def _premises_at(self, point: list[float]) -> np.ndarray:
         """Premise values at one point given as a list of floats."""
@@ -537,9 +668,27 @@ class TSSystem(control.NonlinearIOSystem):
         return x
 
 
-def tssys(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
-          premises: Sequence | None = None, scheduling=(), name: str | None = None) -> TSSystem:
-    """Create a TS system from a symbolic model (short for :meth:`TSSystem.from_sympy`).
+def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inputs=(),
+          domain: Mapping | None = None, premises: Sequence | None = None, scheduling=(),
+          name: str | None = None, *, f=None) -> TSSystem:
+    """Create a TS system from a symbolic model (:meth:`TSSystem.from_sympy`), or with
+    ``f=`` from a vector field (:meth:`TSSystem.from_vector_field`).
+
+    Parameters
+    ----------
+    A, B : sympy.Matrix, optional
+        ``xdot = A(x, s) x + B(x, s) u`` (see :meth:`TSSystem.from_sympy`).
+    states, inputs : sequence of sympy.Symbol
+    domain : dict
+        Validity box ``{symbol: (lo, hi)}``.
+    premises, scheduling, name
+        As for :meth:`TSSystem.from_sympy`.
+    f : sympy.Matrix or sequence, optional
+        A vector field ``xdot = f(x, s, u)`` instead of ``A, B``.
+
+    Returns
+    -------
+    TSSystem
 
     Examples
     --------
@@ -550,8 +699,21 @@ def tssys(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
     ...             scheduling=[s])
     >>> sys.nrules, sys.ninputs
     (4, 2)
+    >>> u = sp.Symbol('u')
+    >>> tssys(f=[x2, -sp.sin(x1) + u], states=[x1, x2], inputs=[u],
+    ...       domain={x1: (-1, 1)}).premises[0].name
+    'sin(x1)/x1'
 
     """
+    if domain is None:
+        raise ValueError("tssys needs a domain: {symbol: (lo, hi)}")
+    if f is not None:
+        if A is not None or B is not None:
+            raise ValueError("give either f= (a vector field) or A and B, not both")
+        return TSSystem.from_vector_field(f, states, inputs, domain, scheduling=scheduling,
+                                          premises=premises, name=name)
+    if A is None or B is None:
+        raise ValueError("tssys needs A and B, or a vector field f=")
     return TSSystem.from_sympy(A, B, states, inputs, domain, premises=premises,
                                scheduling=scheduling, name=name)
 
@@ -686,6 +848,83 @@ def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int
             const[i, j] = sol[0]
             coef[:, i, j] = sol[1:]
     return const, coef
+
+
+def _factor_drift(drift: sp.Matrix, states, B: sp.Matrix) -> sp.Matrix:
+    """``A(x)`` with ``A(x) x = drift``, with the fewest distinct premises in ``[A B]``."""
+    n = len(states)
+    fixed = sp.zeros(n, n)
+    choices = []                        # (row, [(column, coefficient), ...]) per term
+    for i in range(n):
+        rest = sp.Integer(0)
+        for term in sp.Add.make_args(sp.expand(drift[i])):
+            opts = [(j, sp.cancel(term / x)) for j, x in enumerate(states)
+                    if sp.simplify(term.subs(x, 0)) == 0]
+            if not opts:
+                rest += term
+            elif len(opts) == 1 or any(not c.free_symbols for _, c in opts):
+                j, c = next(((j, c) for j, c in opts if not c.free_symbols), opts[0])
+                fixed[i, j] += c
+            else:
+                choices.append((i, opts))
+        for j, c in _split_along_states(rest, states):
+            fixed[i, j] += c
+    pick = _greedy_choice(choices)
+    best = _assemble(fixed, choices, pick)
+    best_cost = _premise_cost(best, B)
+    improved = True
+    while improved:                    # local search: change one term's state at a time
+        improved = False
+        for t, (_, opts) in enumerate(choices):
+            for k in range(len(opts)):
+                if k == pick[t]:
+                    continue
+                trial = pick[:t] + [k] + pick[t + 1:]
+                A = _assemble(fixed, choices, trial)
+                cost = _premise_cost(A, B)
+                if cost < best_cost:
+                    pick, best, best_cost, improved = trial, A, cost, True
+    return best
+
+
+def _split_along_states(rest: sp.Expr, states) -> list[tuple[int, sp.Expr]]:
+    """``R(x) = sum_j [R(x_1..x_j, 0..) - R(x_1..x_j-1, 0..)]``, each bracket over x_j."""
+    if rest == 0:
+        return []
+    zero = {x: 0 for x in states}
+    out, prev = [], rest.subs(zero)
+    for j, x in enumerate(states):
+        zero.pop(x)
+        cur = rest.subs(zero)
+        diff = sp.simplify(cur - prev)
+        if diff != 0:
+            out.append((j, sp.cancel(diff / x)))
+        prev = cur
+    return out
+
+
+def _greedy_choice(choices) -> list[int]:
+    """For every term, the state whose coefficient's core the most terms can share."""
+    counts: dict[str, int] = {}
+    for _, opts in choices:
+        for key in {str(_split(c)[2]) for _, c in opts}:
+            counts[key] = counts.get(key, 0) + 1
+    return [max(range(len(opts)), key=lambda k, o=opts: (
+        counts[str(_split(o[k][1])[2])], -len(o[k][1].free_symbols))) for _, opts in choices]
+
+
+def _assemble(fixed: sp.Matrix, choices, pick) -> sp.Matrix:
+    A = fixed.copy()
+    for (i, opts), k in zip(choices, pick, strict=True):
+        j, c = opts[k]
+        A[i, j] += c
+    return A.applyfunc(sp.cancel)
+
+
+def _premise_cost(A: sp.Matrix, B: sp.Matrix) -> tuple[int, int]:
+    """(distinct premises of [A B], symbols in them): what the factorization minimises."""
+    cores, _, _ = _detect_premises(A.row_join(B))
+    return len(cores), sum(len(c.free_symbols) for c in cores)
 
 
 def _evaluate_matrix(M: sp.Matrix, args, pts: np.ndarray) -> np.ndarray:

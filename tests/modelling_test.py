@@ -1,0 +1,180 @@
+"""Modelling from vector fields, poles, refusals, user memberships, array layouts."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import tsfuzzy
+from tsfuzzy import DecayRate, Premise, TSSystem, expression_range, pdc, tssys
+
+x1, x2, x3, u, u1 = sp.symbols('x1 x2 x3 u u1')
+
+
+def _blended_field(ts, x, uu):
+    A, B = ts.blended(x)
+    return A @ x + B @ uu
+
+
+def _field_error(ts, f, states, inputs, box, samples=200, seed=0):
+    """Largest |sum_k w_k (A_k x + B_k u) - f(x, u)| at random points of the box."""
+    rng = np.random.default_rng(seed)
+    fun = sp.lambdify(list(states) + list(inputs), list(f), 'numpy')
+    worst = 0.0
+    for _ in range(samples):
+        x = np.array([rng.uniform(*box.get(s, (-1.0, 1.0))) for s in states])
+        uu = rng.uniform(-2, 2, len(inputs))
+        exact = np.array(fun(*x, *uu), dtype=float)
+        worst = max(worst, float(np.max(np.abs(_blended_field(ts, x, uu) - exact))))
+    return worst
+
+
+CASES = {
+    # Van der Pol with a force: one premise (x1**2, not x1*x2)
+    'van_der_pol': ([x2, -x1 + 0.7 * (1 - x1 ** 2) * x2 + u], [x1, x2], [u],
+                    {x1: (-2.0, 2.0), x2: (-3.0, 3.0)}, 1),
+    # pendulum: sin(x1) = (sin(x1)/x1) x1
+    'pendulum': ([x2, -9.81 * sp.sin(x1) - 0.2 * x2 + 2 * u], [x1, x2], [u],
+                 {x1: (-2.5, 2.5)}, 1),
+    # Lorenz-type with an input: x1*x3 and x1*x2 both through x1
+    'lorenz': ([10 * (x2 - x1), x1 * (28 - x3) - x2 + u, x1 * x2 - 8 / 3 * x3],
+               [x1, x2, x3], [u], {x1: (-5.0, 5.0), x2: (-5.0, 5.0), x3: (0.0, 30.0)}, 1),
+    # a remainder no single state divides: cos(x1) - 1 + x2*exp(x1) - x2
+    'remainder': ([sp.cos(x1) - 1 + x2 * sp.exp(x1) - x2 + u, -x2 + x1 * sp.cos(x2)],
+                  [x1, x2], [u], {x1: (-1.0, 1.0), x2: (-1.0, 1.0)}, 3),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_vector_field_is_reproduced_with_the_fewest_premises(case):
+    f, states, inputs, box, nprem = CASES[case]
+    ts = TSSystem.from_vector_field(f, states, inputs, box)
+    assert len(ts.premises) <= nprem
+    assert _field_error(ts, f, states, inputs, box) < 1e-9
+    A, B = ts.factorization
+    x = sp.Matrix(states)
+    residual = (A * x + B * sp.Matrix(inputs) - sp.Matrix(f)).applyfunc(sp.simplify)
+    assert residual == sp.zeros(len(states), 1)
+
+
+def test_shared_state_factor_gives_one_premise():
+    f = [x1 * x2, x1 * x3, -x3 + u]
+    ts = tssys(f=f, states=[x1, x2, x3], inputs=[u], domain={x1: (-1, 1)})
+    assert [p.name for p in ts.premises] == ['x1']
+    assert ts.check_exact().A < 1e-12
+
+
+def test_vector_field_design_certifies():
+    f, states, inputs, box, _ = CASES['pendulum']
+    ts = tssys(f=f, states=states, inputs=inputs, domain=box)
+    assert pdc(ts, DecayRate(0.5)).certificate.passed
+
+
+@pytest.mark.parametrize("f, match", [
+    ([x2, -x1 + u ** 2], r"not affine in the inputs: df\[1\]/du = 2\*u"),
+    ([x2 + 1, -x1 + u], r"not an equilibrium: f\[0\]\(0, 0\) = 1.*Shift to an equilibrium"),
+    ([x2, -x1 + sp.I * x1 + u], r"f\[1\] = .* is complex"),
+    ([x2], r"f must have 2 entries"),
+])
+def test_bad_vector_fields(f, match):
+    with pytest.raises(ValueError, match=match):
+        TSSystem.from_vector_field(f, [x1, x2], [u], {x1: (-1, 1)})
+
+
+def test_sinc_beside_a_removable_quotient():
+    pe, ud, vd = sp.symbols('pe ud vd')
+    expr = (1 - sp.cos(pe)) / pe * ud - sp.sinc(pe) * vd
+    box = {pe: (-1.0, 1.0), ud: (4.0, 5.0), vd: (-1.0, 1.0)}
+    lo, hi = expression_range(expr, box)
+    g = np.linspace(-1, 1, 201)
+    P, U, V = np.meshgrid(g, [4.0, 5.0], [-1.0, 1.0])
+    with np.errstate(all='ignore'):
+        vals = np.where(P == 0, -V, (1 - np.cos(P)) / P * U - np.sin(P) / P * V)
+    assert lo <= vals.min() + 1e-12 and vals.max() - 1e-12 <= hi
+    assert hi - vals.max() < 1e-6 and vals.min() - lo < 1e-6
+    z = Premise(expr)
+    assert float(z(0.0, 5.0, 1.0)) == -1.0
+
+
+@pytest.mark.parametrize("expr, box, point", [
+    (sp.tan(x1), (0.0, 2.0), np.pi / 2),
+    (1 / sp.cos(x1), (-2.0, 1.0), -np.pi / 2),
+    (sp.cot(x1), (0.5, 4.0), np.pi),
+])
+def test_poles_inside_the_box_are_errors_naming_the_point(expr, box, point):
+    with pytest.raises(ValueError, match="unbounded on the domain") as err:
+        expression_range(expr, {x1: box})
+    where = float(str(err.value).split("vanishes at x1=")[1].split(";")[0])
+    assert where == pytest.approx(point, abs=1e-4)
+
+
+def test_inputs_in_premises_are_refused():
+    with pytest.raises(ValueError, match=r"depends on the input\(s\) \['u'\]"):
+        tssys(sp.Matrix([[0, 1], [-1, 0]]), sp.Matrix([[0], [u ** 2]]), [x1, x2], [u],
+              {x1: (-1, 1), u: (-1, 1)})
+    with pytest.raises(ValueError, match="inputs and also states or scheduling"):
+        tssys(sp.Matrix([[0, 1], [-1, 0]]), sp.Matrix([[0], [u ** 2]]), [x1, x2], [u],
+              {x1: (-1, 1), u: (-1, 1)}, scheduling=[u])
+
+
+def test_complex_and_string_entries_are_refused():
+    with pytest.raises(ValueError, match=r"A\[1,0\] = .* is complex"):
+        tssys(sp.Matrix([[0, 1], [sp.I * x1, 0]]), sp.Matrix([[0], [1]]), [x1, x2], [u],
+              {x1: (-1, 1)})
+    with pytest.raises(ValueError, match="string entries"):
+        tssys([[0, 1], ["__import__('os').getcwd()", 0]], sp.Matrix([[0], [1]]), [x1, x2],
+              [u], {x1: (-1, 1)})
+    with pytest.raises(ValueError, match="a string may only name a symbol"):
+        Premise("x1**2")
+    assert Premise("x1", bounds=(-1, 1)).expr == x1
+
+
+def test_rule_count_is_limited_up_front():
+    A = sp.Matrix(5, 5, lambda i, j: x1 ** (5 * i + j + 1))        # 25 distinct premises
+    with pytest.raises(ValueError, match=r"2\*\*25 .* above the limit of 2\*\*16.*GiB"):
+        tssys(A, sp.ones(5, 1), [x1, x2, x3, u1, sp.Symbol('x5')], [u], {x1: (-1, 1)})
+
+
+def _triangles(x, s):
+    return np.array([np.interp(x[0], [-1, 0, 1], w) for w in np.eye(3)])
+
+
+def test_three_rule_model_with_user_memberships():
+    """Kim & Lee's 3-rule family: r = 3 is used by the relaxations (tuan2001: 2/(r-1) = 1)."""
+    A = np.array([[[-1.0, 1.0], [2.0, -2.0]], [[1.0, 1.0], [0.0, -1.0]],
+                  [[-2.0, 0.5], [1.0, -1.0]]])
+    B = np.array([[[0.0], [1.0]], [[1.0], [1.0]], [[0.5], [1.0]]])
+    ts = TSSystem.from_vertices(A, B, weights=_triangles)
+    assert ts.nrules == 3
+    ctrl = pdc(ts, DecayRate(0.2), relaxation='tuan2001')
+    assert ctrl.certificate.passed
+    names = [c.name for c in ctrl.certificate.checks]
+    assert sum(n.startswith('1 T[') for n in names) == 6      # 2/(r-1) = 1, r(r-1) pairs
+    x = np.array([0.3, -0.2])
+    w = ts.weights(x)
+    np.testing.assert_allclose(w, [0.0, 0.7, 0.3])
+    np.testing.assert_allclose(ctrl.control(x), -sum(w[k] * ctrl.gains[k] @ x for k in range(3)))
+
+
+def test_user_memberships_are_checked():
+    bad = TSSystem.from_vertices(np.array([[[-1.0]], [[-2.0]]]), np.array([[1.0]]),
+                                 weights=lambda x, s: np.array([0.5, 0.6]))
+    with pytest.raises(ValueError, match="non-negative weights summing to 1; at x="):
+        bad.weights([0.1])
+
+
+def test_python_control_layout_is_accepted():
+    f, states, inputs, box, _ = CASES['van_der_pol']
+    ts = tssys(f=f, states=states, inputs=inputs, domain=box)
+    pts = np.random.default_rng(0).uniform(-1, 1, (7, 2))
+    np.testing.assert_allclose(ts.weights(pts.T), ts.weights(pts))
+    np.testing.assert_allclose(ts.premise_values(pts.T), ts.premise_values(pts))
+    with pytest.raises(ValueError, match=r"as rows \(N, 2\) or as python-control's columns"):
+        ts.weights(np.zeros((3, 5)))
+
+
+def test_tssys_arguments():
+    with pytest.raises(ValueError, match="either f="):
+        tssys(sp.Matrix([[x1]]), sp.Matrix([[1]]), [x1], [u], {x1: (-1, 1)}, f=[x1 + u])
+    with pytest.raises(ValueError, match="needs A and B, or a vector field"):
+        tssys(states=[x1], inputs=[u], domain={x1: (-1, 1)})
+    assert tsfuzzy.MAX_PREMISES == 16
