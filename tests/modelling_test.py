@@ -99,11 +99,14 @@ def test_sinc_beside_a_removable_quotient():
     (sp.tan(x1), (0.0, 2.0), np.pi / 2),
     (1 / sp.cos(x1), (-2.0, 1.0), -np.pi / 2),
     (sp.cot(x1), (0.5, 4.0), np.pi),
+    (x1 / (1 - sp.cos(x1)), (-0.7, 2.1), 0.0),          # touches zero without a sign change
+    (1 / (x1 - 0.3) ** 2, (-1.0, 1.0), 0.3),
 ])
 def test_poles_inside_the_box_are_errors_naming_the_point(expr, box, point):
     with pytest.raises(ValueError, match="unbounded on the domain") as err:
         expression_range(expr, {x1: box})
     where = float(str(err.value).split("vanishes at x1=")[1].split(";")[0])
+    assert box[0] <= where <= box[1]
     assert where == pytest.approx(point, abs=1e-4)
 
 

@@ -524,11 +524,27 @@ def _check_poles(expr, syms, box, name) -> None:
             t = scipy.optimize.brentq(lambda t, a=a, b=b, g=g: float(g(*(a + t * (b - a)))),
                                       0.0, 1.0)
             zero = a + t * (b - a)
+        else:                    # a zero the denominator touches without changing sign
+            zero = _touching_zero(g, pts, vals, lo_b, hi_b)
         if zero is not None:
             where = ", ".join(f"{s}={v:.6g}" for s, v in zip(fsyms, zero, strict=True))
             raise ValueError(
                 f"premise {name} is unbounded on the domain: its denominator {factor} "
                 f"vanishes at {where}; shrink the domain so that it excludes this point")
+
+
+def _touching_zero(g, pts, vals, lo_b, hi_b) -> np.ndarray | None:
+    """A zero of a denominator of constant sign: |g| (smooth there) minimised locally from
+    the smallest samples; the point where it reaches 0, or None."""
+    sign = 1.0 if vals.max() > 0 else -1.0
+    scale = max(float(np.abs(vals).max()), np.finfo(float).tiny)
+    for start in pts[np.argsort(np.abs(vals))[:4]]:
+        res = scipy.optimize.minimize(lambda y: sign * float(g(*y)) / scale, start,
+                                      method='L-BFGS-B', bounds=list(zip(lo_b, hi_b, strict=True)),
+                                      options={'ftol': 1e-15, 'gtol': 1e-12})
+        if res.fun <= 1e-12:
+            return res.x
+    return None
 
 
 def _check_finite(values, points, syms, name) -> None:
