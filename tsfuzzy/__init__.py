@@ -7,6 +7,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.tsmodel` -- exact TS models from sympy (:class:`TSSystem`);
 * :mod:`tsfuzzy.lmi` -- affine matrix expressions and LMI problems;
 * :mod:`tsfuzzy.conic` -- conic form: equilibration, margins, solves, infeasibility proofs;
+* :mod:`tsfuzzy.ipm` -- a structured primal-dual interior-point method (experimental);
 * :mod:`tsfuzzy.criteria` -- design criteria contributing LMI blocks;
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
@@ -23,6 +24,7 @@ from . import conic as _conic
 from . import controller as _controller
 from . import criteria as _criteria
 from . import exceptions as _exceptions
+from . import ipm as _ipm
 from . import lmi as _lmi
 from . import plotting as _plotting
 from . import premise as _premise
@@ -35,6 +37,7 @@ from .conic import *  # noqa: F401,F403
 from .controller import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
+from .ipm import *  # noqa: F401,F403
 from .lmi import *  # noqa: F401,F403
 from .plotting import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
@@ -44,6 +47,6 @@ from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
-_MODULES = (_premise, _tsmodel, _lmi, _conic, _criteria, _relaxations, _synthesis, _controller,
-            _simulation, _analysis, _plotting, _exceptions)
+_MODULES = (_premise, _tsmodel, _lmi, _conic, _ipm, _criteria, _relaxations, _synthesis,
+            _controller, _simulation, _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

@@ -24,6 +24,7 @@ from .controller import PDCController
 from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability
 from .criteria import SynthesisVariables as _Vars
 from .exceptions import CertificateError, InfeasibleError
+from .ipm import solve_ipm
 from .lmi import Affine, LMIProblem, bmat
 from .relaxations import resolve_relaxation
 
@@ -170,9 +171,12 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         ``"single"``, ``"pairwise"``, ``"tuan2001"``, or a function (see
         :mod:`tsfuzzy.relaxations`).
     solver : str, optional
-        None for Clarabel called directly (fastest); otherwise the name of
-        a cvxpy solver (``"CLARABEL"``, ``"SCS"``, ...), through cvxpy.
-        Infeasibility is always decided with Clarabel's certificate.
+        None for Clarabel called directly; ``"ipm"`` for tsfuzzy's structured
+        interior-point method (:func:`tsfuzzy.solve_ipm`, experimental:
+        faster per iteration on pairwise problems, less robust at the end
+        of the path); otherwise the name of a cvxpy solver (``"CLARABEL"``,
+        ``"SCS"``, ...), through cvxpy.  Feasibility and infeasibility are
+        always decided with Clarabel's phase-I problem and certificate.
     verify : bool
         Re-check every LMI with numpy and refuse results that fail (default).
         With False the controller is returned uncertified, with a warning.
@@ -739,7 +743,10 @@ class _Run:
                clarabel: bool = False):
         settings = {**(defaults or {}), **self.settings}
         if self.solver is None or clarabel:
-            res = solve_clarabel(prob, settings if self.solver is None else defaults)
+            own = self.solver is None
+            res = solve_clarabel(prob, settings if own else {**(defaults or {})})
+        elif self.solver == 'ipm':
+            res = solve_ipm(prob, self.settings)
         else:
             res = solve_cvxpy(prob, self.solver, self.settings)
         self.stages.append(dict(res.stats, stage=stage, status=res.status))

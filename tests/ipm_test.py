@@ -1,0 +1,114 @@
+"""The structured interior-point method on a bank of SDPs with known answers."""
+
+import control
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.sparse as sps
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import tsfuzzy
+from tsfuzzy import DecayRate, GuaranteedCost, InfeasibleError, TSSystem, pdc, solve_ipm
+from tsfuzzy.conic import ConicProblem, _svec_block, solve_clarabel
+from tsfuzzy.lmi import LMIProblem
+
+
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(1, 6))
+def test_trace_above_a_matrix(seed, n):
+    """min trace X s.t. X >= M: the optimum is trace M (X = M)."""
+    rng = np.random.default_rng(seed)
+    G = rng.normal(size=(n, n))
+    M = G @ G.T - 0.5 * np.eye(n)
+    lmi = LMIProblem()
+    X = lmi.symmetric(n)
+    lmi.psd(X - M)
+    lmi.minimize(lmi.trace(X))
+    res = solve_ipm(lmi.conic())
+    assert res.status == 'optimal'
+    assert res.objective == pytest.approx(np.trace(M), rel=1e-6, abs=1e-6)
+
+
+def test_lyapunov_optimum_is_the_lyapunov_solution():
+    """min trace X s.t. A X + X A' + I <= 0: X solves the Lyapunov equation."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(5, 5)) - 4 * np.eye(5)
+    lmi = LMIProblem()
+    X = lmi.symmetric(5)
+    lmi.psd(-(A @ X + X @ A.T) - np.eye(5))
+    lmi.minimize(lmi.trace(X))
+    res = solve_ipm(lmi.conic())
+    Xl = scipy.linalg.solve_continuous_lyapunov(A, -np.eye(5))
+    assert res.status.startswith('optimal')
+    assert res.objective == pytest.approx(np.trace(Xl), rel=1e-6)
+
+
+def test_linear_program_as_scalar_blocks():
+    lmi = LMIProblem()
+    x, y = lmi.scalar(), lmi.scalar()
+    lmi.psd(x - 2.0 * np.ones((1, 1)))
+    lmi.psd(y + 1.0 * np.ones((1, 1)))
+    lmi.psd(x + y - 0.5 * np.ones((1, 1)))
+    lmi.minimize(3.0 * x + y)
+    res = solve_ipm(lmi.conic())
+    assert res.status == 'optimal' and res.objective == pytest.approx(5.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_sdps_agree_with_clarabel(seed):
+    """Block SDPs with strictly feasible primal and dual (built so): same optimum."""
+    rng = np.random.default_rng(seed)
+    nv, blocks = 8, [4, 6, 1, 3]
+    cols, b, q = [], [], np.zeros(nv)
+    for p in blocks:
+        As = [(lambda G: G + G.T)(rng.normal(size=(p, p))) for _ in range(nv)]
+        X0 = (lambda G: G @ G.T + np.eye(p))(rng.normal(size=(p, p)))
+        cols.append(np.column_stack([_svec_block(A) for A in As]))
+        b.append(_svec_block(3 * np.eye(p)))
+        q -= np.array([np.sum(A * X0) for A in As])
+    A = sps.csc_matrix(np.vstack(cols))
+    prob = ConicProblem(A, np.concatenate(b), q, tuple(blocks), (False,) * len(blocks),
+                        ('',) * len(blocks), np.ones(nv), np.ones(A.shape[0]))
+    ref, res = solve_clarabel(prob), solve_ipm(prob)
+    assert res.status == 'optimal'
+    assert res.objective == pytest.approx(ref.objective, rel=1e-6)
+
+
+def test_designs_with_the_ipm_are_certified_and_agree_with_riccati():
+    rng = np.random.default_rng(5)
+    A, B = rng.normal(size=(4, 4)), rng.normal(size=(4, 2))
+    x0 = rng.normal(size=4)
+    K, S, _ = control.lqr(A, B, np.eye(4), np.eye(2))
+    ts = TSSystem.from_vertices(A[None], B[None], [])
+    ctrl = pdc(ts, GuaranteedCost(np.eye(4), np.eye(2), x0), solver='ipm')
+    assert ctrl.solver_stats['backend'] == 'ipm' and ctrl.certificate.passed
+    assert ctrl.eta == pytest.approx(x0 @ S @ x0, rel=1e-3)
+
+
+def test_pairwise_design_with_the_ipm_matches_clarabel():
+    z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    A = np.array([[[2.0, -10.0], [1.0, 0.0]], [[-5.0, -10.0], [1.0, 0.0]]])
+    B = np.array([[[1.0], [0.0]], [[2.0], [0.0]]])
+    ts = TSSystem.from_vertices(A, B, [z])
+    crit = (DecayRate(0.1), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.5]))
+    ref = pdc(ts, *crit)
+    ctrl = pdc(ts, *crit, solver='ipm')
+    assert ctrl.certificate.passed
+    assert ctrl.eta == pytest.approx(ref.eta, rel=1e-4)
+
+
+def test_infeasible_problems_are_still_proven_with_the_ipm():
+    ts = TSSystem.from_vertices(np.array([[[1.0, 0.0], [0.0, -1.0]]]),
+                                np.array([[0.0], [1.0]]), [])
+    with pytest.raises(InfeasibleError) as err:
+        pdc(ts, DecayRate(0.1), solver='ipm')
+    assert err.value.certificate.valid
+
+
+def test_unknown_setting():
+    lmi = LMIProblem()
+    t = lmi.scalar()
+    lmi.psd(t)
+    with pytest.raises(ValueError, match="unknown ipm setting 'tolerance'"):
+        solve_ipm(lmi.conic(), {'tolerance': 1e-6})

@@ -1,0 +1,324 @@
+# ipm.py - a primal-dual interior-point method for block-diagonal LMI problems
+"""A structured primal-dual interior-point solver for the LMIs of TS synthesis.
+
+The conic problem of :mod:`tsfuzzy.conic`, ``min q'x`` subject to
+``S_i = C_i - sum_v x_v A_iv >= 0`` for every block ``i``, is the dual form
+of a standard semidefinite program; its dual variables ``X_i >= 0`` satisfy
+``sum_i <A_iv, X_i> = -q_v``.  The method is the infeasible-start
+primal-dual path-following algorithm with the HKM search direction and
+Mehrotra's predictor-corrector (Helmberg, Rendl, Vanderbei & Wolkowicz 1996;
+Kojima, Shindoh & Hara 1997; Monteiro 1997; as implemented in SDPT3 by Toh,
+Todd & Tütüncü 1999):
+
+* the Schur complement ``M_uv = sum_i <A_iu, X_i A_iv S_i^-1>`` is assembled
+  block by block over only the variables each block touches (a pair block
+  of a TS problem touches ``X``, ``Y_k`` and ``Y_m``), batched over stacks
+  of blocks of equal size, and factored by one Cholesky per iteration;
+* the predictor (affine-scaling) and corrector steps share that factor;
+* the step keeps every block positive definite (largest step from the
+  eigenvalues of the scaled direction, times 0.98).
+
+It stops at relative primal and dual residuals and gap below ``tol``
+(1e-8); ``iterations`` and the time per iteration are in the statistics.
+Infeasibility is not detected by an embedding: a run that diverges ends
+``solver_error``, and tsfuzzy decides feasibility with its phase-I problem
+and a numerically verified certificate (see :func:`tsfuzzy.pdc`).
+
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from .conic import ConicProblem, ConicResult, _smat_block, _svec_block
+
+__all__ = ['solve_ipm']
+
+
+def solve_ipm(prob: ConicProblem, settings: dict | None = None) -> ConicResult:
+    """Solve a conic problem with the structured interior-point method.
+
+    Parameters
+    ----------
+    prob : ConicProblem
+        The (equilibrated) problem.
+    settings : dict, optional
+        ``tol`` (relative residuals and gap, default 1e-8), ``max_iter``
+        (default 100), ``verbose`` (print every iteration).
+
+    Returns
+    -------
+    ConicResult
+        ``x`` the primal point, ``z`` the dual blocks in ``svec`` layout;
+        statistics include the Schur complement size and the time spent
+        assembling and factoring it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from tsfuzzy.lmi import LMIProblem
+    >>> lmi = LMIProblem()
+    >>> X = lmi.symmetric(2)
+    >>> lmi.psd(X - np.array([[2.0, 1.0], [1.0, 2.0]]))
+    >>> lmi.minimize(lmi.trace(X))
+    >>> res = solve_ipm(lmi.conic())
+    >>> res.status, round(res.objective, 6)
+    ('optimal', 4.0)
+
+    """
+    opts = {'tol': 1e-8, 'max_iter': 100, 'verbose': False}
+    for key, val in (settings or {}).items():
+        if key not in opts:
+            raise ValueError(f"unknown ipm setting {key!r}; use 'tol', 'max_iter' or "
+                             "'verbose'")
+        opts[key] = val
+    t0 = time.perf_counter()
+    data = _Structure.of(prob)
+    t1 = time.perf_counter()
+    state, status, iterations, schur_time = _iterate(data, prob.q, opts)
+    t2 = time.perf_counter()
+    x = state.y
+    z = np.concatenate([_svec_block(Xi) for g, Xs in zip(data.groups, state.X, strict=True)
+                        for Xi in Xs]) if data.groups else np.zeros(0)
+    z = z[data.row_order]
+    stats = dict(solver='IPM', backend='ipm', setup_time=t1 - t0, solve_time=t2 - t1,
+                 iterations=iterations, raw_status=status, n_variables=prob.nvar - prob.n_extra,
+                 n_rows=prob.A.shape[0], n_lmis=len(prob.sizes), schur_time=schur_time,
+                 time_per_iteration=(t2 - t1) / max(iterations, 1))
+    ok = status.startswith('optimal')
+    return ConicResult(status, x if np.all(np.isfinite(x)) else None,
+                       z if np.all(np.isfinite(z)) else None,
+                       float(prob.q @ x) if ok else None, stats)
+
+
+#
+# Problem structure, precomputed once
+#
+
+@dataclass
+class _Group:
+    """Blocks of one size p: dense coefficient stacks over the variables they touch."""
+
+    p: int
+    A: np.ndarray          # (nb, nv, p, p): A_iv for the touched variables (padded with 0)
+    idx: np.ndarray        # (nb, nv): variable index of each slot (nvar for padding)
+    C: np.ndarray          # (nb, p, p): constants
+
+
+@dataclass
+class _Structure:
+    groups: list
+    nvar: int
+    row_order: np.ndarray   # svec rows of the groups' blocks -> rows of the problem
+
+    @classmethod
+    def of(cls, prob: ConicProblem) -> _Structure:
+        A = prob.A.tocsr()
+        nvar = prob.A.shape[1]
+        by_size: dict[int, list[int]] = {}
+        for i, p in enumerate(prob.sizes):
+            by_size.setdefault(p, []).append(i)
+        groups, rows = [], []
+        for p, blocks in sorted(by_size.items()):
+            touched = []
+            for i in blocks:
+                sl = prob.block_rows(i)
+                touched.append(np.unique(A[sl].indices))
+            nv = max((t.size for t in touched), default=0)
+            As = np.zeros((len(blocks), nv, p, p))
+            idx = np.full((len(blocks), nv), nvar)
+            Cs = np.zeros((len(blocks), p, p))
+            for b, (i, cols) in enumerate(zip(blocks, touched, strict=True)):
+                sl = prob.block_rows(i)
+                sub = A[sl][:, cols].toarray()             # S = C - sum x_v A_v
+                for k in range(cols.size):
+                    As[b, k] = _smat_block(sub[:, k], p)
+                idx[b, :cols.size] = cols
+                Cs[b] = _smat_block(prob.b[sl], p)
+                rows.append(np.arange(sl.start, sl.stop))
+            groups.append(_Group(p, As, idx, Cs))
+        order = np.concatenate(rows) if rows else np.zeros(0, int)
+        inverse = np.empty_like(order)
+        inverse[order] = np.arange(order.size)
+        return cls(groups, nvar, inverse)
+
+
+@dataclass
+class _State:
+    y: np.ndarray          # primal variables x of the LMI problem
+    X: list                # dual blocks per group, (nb, p, p)
+    S: list                # slack blocks C - A(y) per group
+
+
+#
+# The iteration
+#
+
+def _iterate(data: _Structure, q: np.ndarray, opts: dict):
+    """Mehrotra predictor-corrector HKM iterations; returns the state and status."""
+    b = -q                                                  # standard-form right-hand side
+    state = _initial_point(data, b)
+    nu = sum(g.A.shape[0] * g.p for g in data.groups)       # barrier parameter's degree
+    normb = 1.0 + np.linalg.norm(b)
+    normC = 1.0 + np.sqrt(sum(float(np.sum(g.C ** 2)) for g in data.groups))
+    schur_time = 0.0
+    status, best = 'solver_error', None
+    for it in range(1, opts['max_iter'] + 1):
+        Rp = b - _adjoint(data, state.X)
+        Rd = [g.C - _apply(g, state.y) - S for g, S in zip(data.groups, state.S, strict=True)]
+        mu = _inner(state.X, state.S) / nu
+        pobj, dobj = _inner_C(data, state.X), float(b @ state.y)
+        pres = np.linalg.norm(Rp) / normb
+        dres = np.sqrt(sum(float(np.sum(R ** 2)) for R in Rd)) / normC
+        gap = abs(pobj - dobj) / (1.0 + abs(pobj) + abs(dobj))
+        if opts.get('verbose'):
+            print(f'{it:3d} primal {pres:.2e} dual {dres:.2e} gap {gap:.2e} mu {mu:.2e}')
+        if max(pres, dres, gap) < opts['tol']:
+            return state, 'optimal', it - 1, schur_time
+        if best is None or max(pres, dres, gap) < best[0]:
+            best = (max(pres, dres, gap), state)
+        try:
+            t0 = time.perf_counter()
+            Sinv = [np.linalg.inv(S) for S in state.S]
+            chol = _schur_factor(data, state.X, Sinv)
+            schur_time += time.perf_counter() - t0
+            # predictor (sigma = 0), then Mehrotra's corrector with the same factor
+            dX, dy, dS = _direction(data, state, Sinv, chol, Rp, Rd, 0.0, None)
+            ap, ad = min(1.0, _step(state.X, dX)), min(1.0, _step(state.S, dS))
+            mu_aff = _inner([X + ap * D for X, D in zip(state.X, dX, strict=True)],
+                            [S + ad * D for S, D in zip(state.S, dS, strict=True)]) / nu
+            sigma = min(1.0, (mu_aff / mu) ** 3)
+            dX, dy, dS = _direction(data, state, Sinv, chol, Rp, Rd, sigma * mu, (dX, dS))
+        except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError):
+            status = 'solver_error'
+            break
+        ap0, ad0 = _step(state.X, dX), _step(state.S, dS)
+        gamma = 0.9 + 0.09 * min(1.0, ap0, ad0)
+        ap, ad = min(1.0, gamma * ap0), min(1.0, gamma * ad0)
+        if opts.get('verbose'):
+            print(f'    steps {ap:.3f} {ad:.3f} sigma {sigma:.3f}')
+        y = state.y + ad * dy
+        S = [_sym(S + ad * D) for S, D in zip(state.S, dS, strict=True)]
+        if dres < 1e-6:          # dual feasible: keep S = C - A(y) exactly, if still > 0
+            exact = [_sym(g.C - _apply(g, y)) for g in data.groups]
+            if all(_is_pd(Sg) for Sg in exact):
+                S = exact
+        state = _State(y, [_sym(X + ap * D) for X, D in zip(state.X, dX, strict=True)], S)
+        if not np.all(np.isfinite(state.y)) or max(ap, ad) < 1e-10:
+            status = 'solver_error'
+            break
+    else:
+        status = 'max_iterations'
+    if best is not None and best[0] < 1e-5:
+        return best[1], 'optimal_inaccurate', it, schur_time
+    return state, status if status != 'max_iterations' else 'solver_error', it, schur_time
+
+
+def _initial_point(data: _Structure, b: np.ndarray) -> _State:
+    """SDPT3's starting point: multiples of the identity sized from the data."""
+    X, S = [], []
+    for g in data.groups:
+        nb = g.A.shape[0]
+        normA = np.sqrt(np.sum(g.A ** 2, axis=(2, 3))).max(initial=0.0)
+        xi = max(10.0, np.sqrt(g.p), np.sqrt(g.p) * (1 + np.abs(b).max(initial=0.0))
+                 / (1 + normA))
+        eta = max(10.0, np.sqrt(g.p), normA, float(np.sqrt(np.sum(g.C ** 2, axis=(1, 2))).max()))
+        X.append(np.broadcast_to(xi * np.eye(g.p), (nb, g.p, g.p)).copy())
+        S.append(np.broadcast_to(eta * np.eye(g.p), (nb, g.p, g.p)).copy())
+    return _State(np.zeros(data.nvar), X, S)
+
+
+def _schur_factor(data: _Structure, X: list, Sinv: list):
+    """Cholesky factor of ``M_uv = sum_i <A_iu, X_i A_iv S_i^-1>``, block by block."""
+    n = data.nvar
+    M = np.zeros((n + 1) * (n + 1))
+    for g, Xg, Sg in zip(data.groups, X, Sinv, strict=True):
+        nb, nv, p, _ = g.A.shape
+        T = Xg[:, None] @ g.A @ Sg[:, None]                 # X A_v S^-1, (nb, nv, p, p)
+        Mb = g.A.reshape(nb, nv, p * p) @ T.reshape(nb, nv, p * p).transpose(0, 2, 1)
+        lin = g.idx[:, :, None] * (n + 1) + g.idx[:, None, :]
+        M += np.bincount(lin.ravel(), weights=Mb.ravel(), minlength=(n + 1) ** 2)
+    M = M.reshape(n + 1, n + 1)[:n, :n]
+    M = 0.5 * (M + M.T)
+    M[np.diag_indices(n)] += 1e-14 * max(1.0, float(np.max(np.abs(np.diag(M)), initial=0)))
+    return scipy.linalg.cho_factor(M)
+
+
+def _direction(data, state, Sinv, chol, Rp, Rd, target, corrector):
+    """HKM direction for the complementarity target ``X S = target I`` (plus the
+    second-order term ``dX_a dS_a`` of the predictor in the corrector)."""
+    K = []                   # X R_d S^-1 - (target S^-1 - X - [dX_a dS_a S^-1])
+    for k, (Xg, Sg, Rg) in enumerate(zip(state.X, Sinv, Rd, strict=True)):
+        comp = target * Sg - Xg
+        if corrector is not None:
+            comp = comp - _sym(corrector[0][k] @ corrector[1][k] @ Sg)
+        K.append(_sym(Xg @ Rg @ Sg) - comp)
+    dy = scipy.linalg.cho_solve(chol, Rp + _adjoint(data, K))
+    for _ in range(3):            # iterative refinement against <A, dX> = Rp itself
+        dS = [Rg - _apply(g, dy) for g, Rg in zip(data.groups, Rd, strict=True)]
+        dX = []
+        for k, (Xg, Sg, dSg) in enumerate(zip(state.X, Sinv, dS, strict=True)):
+            D = target * Sg - Xg - Xg @ dSg @ Sg
+            if corrector is not None:
+                D = D - corrector[0][k] @ corrector[1][k] @ Sg
+            dX.append(_sym(D))
+        miss = Rp - _adjoint(data, dX)
+        if np.linalg.norm(miss) <= 1e-14 * (1.0 + np.linalg.norm(Rp)):
+            break
+        dy = dy + scipy.linalg.cho_solve(chol, miss)
+    return dX, dy, dS
+
+
+def _step(V: list, D: list) -> float:
+    """Largest alpha with V + alpha D >= 0 (V > 0), over all blocks."""
+    alpha = np.inf
+    for Vg, Dg in zip(V, D, strict=True):
+        L = np.linalg.cholesky(Vg)
+        W = np.linalg.solve(L, np.linalg.solve(L, Dg).transpose(0, 2, 1))
+        lam = np.linalg.eigvalsh(_sym(W))[:, 0].min(initial=np.inf)
+        if lam < 0:
+            alpha = min(alpha, -1.0 / lam)
+    return float(alpha)
+
+
+#
+# Block operations
+#
+
+def _apply(g: _Group, y: np.ndarray) -> np.ndarray:
+    """``sum_v y_v A_iv`` for every block of a group."""
+    yy = np.concatenate([y, [0.0]])[g.idx]                  # (nb, nv), padding -> 0
+    return np.einsum('bvpq,bv->bpq', g.A, yy)
+
+
+def _adjoint(data: _Structure, W: list) -> np.ndarray:
+    """``(sum_i <A_iv, W_i>)_v``."""
+    out = np.zeros(data.nvar + 1)
+    for g, Wg in zip(data.groups, W, strict=True):
+        vals = np.einsum('bvpq,bpq->bv', g.A, Wg)
+        out += np.bincount(g.idx.ravel(), weights=vals.ravel(), minlength=data.nvar + 1)
+    return out[:data.nvar]
+
+
+def _is_pd(S: np.ndarray) -> bool:
+    try:
+        np.linalg.cholesky(S)
+    except np.linalg.LinAlgError:
+        return False
+    return True
+
+
+def _inner(U: list, V: list) -> float:
+    return float(sum(np.sum(a * b) for a, b in zip(U, V, strict=True)))
+
+
+def _inner_C(data: _Structure, X: list) -> float:
+    return float(sum(np.sum(g.C * Xg) for g, Xg in zip(data.groups, X, strict=True)))
+
+
+def _sym(M: np.ndarray) -> np.ndarray:
+    return 0.5 * (M + np.swapaxes(M, -1, -2))
