@@ -112,3 +112,19 @@ def test_unknown_setting():
     lmi.psd(t)
     with pytest.raises(ValueError, match="unknown ipm setting 'tolerance'"):
         solve_ipm(lmi.conic(), {'tolerance': 1e-6})
+
+
+def test_default_solver_is_the_ipm_only_for_genuine_pair_conditions():
+    rng = np.random.default_rng(2)
+    prem = [tsfuzzy.Premise(f"s{i}", bounds=(-1, 1)) for i in range(3)]
+    A = -2 * np.eye(2) + 0.3 * rng.normal(size=(8, 2, 2))
+    B = np.array([[0.0], [1.0]]) * (1 + 0.1 * rng.uniform(-1, 1, (8, 1, 1)))
+    ts = TSSystem.from_vertices(A, B, prem, scheduling=["s0", "s1", "s2"])
+    crit = (DecayRate(0.2), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.5]))
+    auto = pdc(ts, *crit)
+    assert auto.solver_stats['backend'] == 'ipm' and auto.certificate.passed
+    forced = pdc(ts, *crit, solver='clarabel')
+    assert forced.solver_stats['backend'] == 'clarabel'
+    assert auto.eta == pytest.approx(forced.eta, rel=1e-4)
+    common = TSSystem.from_vertices(A, B[0], prem, scheduling=["s0", "s1", "s2"])
+    assert pdc(common, *crit).solver_stats['backend'] == 'clarabel'

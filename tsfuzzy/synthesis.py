@@ -171,12 +171,15 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         ``"single"``, ``"pairwise"``, ``"tuan2001"``, or a function (see
         :mod:`tsfuzzy.relaxations`).
     solver : str, optional
-        None for Clarabel called directly; ``"ipm"`` for tsfuzzy's structured
-        interior-point method (:func:`tsfuzzy.solve_ipm`, experimental:
-        faster per iteration on pairwise problems, less robust at the end
-        of the path); otherwise the name of a cvxpy solver (``"CLARABEL"``,
-        ``"SCS"``, ...), through cvxpy.  Feasibility and infeasibility are
-        always decided with Clarabel's phase-I problem and certificate.
+        None chooses: tsfuzzy's structured interior-point method
+        (:func:`tsfuzzy.solve_ipm`) for genuine pair conditions (the B_k
+        differ, relaxation other than "single") with 8 rules or more, where
+        it measured 3-6x faster, and Clarabel called directly otherwise.
+        ``"clarabel"`` or ``"ipm"`` force one of them; any other name is a
+        cvxpy solver (``"CLARABEL"``, ``"SCS"``, ...), through cvxpy.  A
+        failed IPM solve is retried with Clarabel; feasibility and
+        infeasibility are always decided with Clarabel's phase-I problem and
+        certificate.
     verify : bool
         Re-check every LMI with numpy and refuse results that fail (default).
         With False the controller is returned uncertified, with a warning.
@@ -259,7 +262,8 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     if not (np.isfinite(backoff) and backoff > 0):
         raise ValueError(f"backoff must be a finite positive number, got {backoff}")
     design = _Design.build(ts, criteria, name, relax, formulation)
-    run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
+    run = _Run(design, _default_solver(ts, name) if solver is None else solver,
+               solver_settings or {}, margin or 0.0, backoff, verify)
     try:
         point, status = run.solve()
     except InfeasibleError as err:
@@ -622,6 +626,8 @@ class _Run:
             start = d.point(d.pack(X, [F @ X for F in gains], extra), start.margin)
         rescaled = equilibrate(d.prob.scaled(_magnitudes(d.lmi, start.x_user),
                                              *_ones(d.prob)), columns=False)
+        if self.solver == 'ipm':          # the retry goes to Clarabel, the robust one
+            self.solver, self.settings = None, {}
         point, _, _ = self.optimise(rescaled)
         if point is not None:
             return point, 'certified'
@@ -742,8 +748,8 @@ class _Run:
     def _solve(self, stage: str, prob: ConicProblem, defaults: dict | None = None,
                clarabel: bool = False):
         settings = {**(defaults or {}), **self.settings}
-        if self.solver is None or clarabel:
-            own = self.solver is None
+        if self.solver in (None, 'clarabel') or clarabel:
+            own = self.solver in (None, 'clarabel')
             res = solve_clarabel(prob, settings if own else {**(defaults or {})})
         elif self.solver == 'ipm':
             res = solve_ipm(prob, self.settings)
@@ -805,6 +811,17 @@ def _coordinates(ts, criteria):
     Li = np.linalg.inv(L)
     return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B), \
         tuple(new)
+
+
+#: Rules from which genuine pairwise problems go to the structured IPM by default.
+IPM_MIN_RULES = 8
+
+
+def _default_solver(ts, relaxation: str) -> str | None:
+    """The IPM for genuine pair conditions (B_k differ) with many rules, where it
+    measured 3-6x faster than Clarabel (benchmarks/ipm.py); Clarabel otherwise."""
+    pairs = relaxation != 'single' and not ts.common_B
+    return 'ipm' if pairs and ts.nrules >= IPM_MIN_RULES else None
 
 
 def _normalised(prob: ConicProblem) -> ConicProblem:
