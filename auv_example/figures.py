@@ -87,21 +87,25 @@ def plot_track(path_samples, vehicle_xy, waypoints) -> Figure:
     return fig
 
 
-def plot_controls(timepts, total, feedforward, limits, breakpoints=()) -> Figure:
-    """Fig. 4: total control ``(Fu, Fr)`` against the feed-forward and the limits."""
+def plot_controls(timepts, total, feedforward, limits, breakpoints=(),
+                  commanded=None) -> Figure:
+    """Fig. 4: applied control ``(Fu, Fr)`` against the feed-forward, the command before
+    saturation (where it differs) and both actuator limits; the whole command is shown."""
     fig, axes = plt.subplots(2, 1, figsize=(10, 5.5), sharex=True)
-    for ax, y, yff, lim, lab in zip(axes, total, feedforward, limits,
-                                    ['Fu [N]', 'Fr [N m]'], strict=True):
-        ax.plot(timepts, y, 'r', lw=1.0, label="total")
+    commanded = total if commanded is None else commanded
+    for ax, y, yc, yff, lim, lab in zip(axes, total, commanded, feedforward, limits,
+                                        ['Fu [N]', 'Fr [N m]'], strict=True):
+        if np.any(np.abs(yc - y) > 0):
+            ax.plot(timepts, yc, color='orange', lw=0.8, label="commanded (before saturation)")
+        ax.plot(timepts, y, 'r', lw=1.0, label="applied")
         ax.plot(timepts, yff, 'b--', lw=1.0, label="feed-forward (reference)")
-        ax.axhline(lim, color='k', ls=':', lw=0.8, label="actuator limit")
+        ax.axhline(lim, color='k', ls=':', lw=0.8, label="actuator limits")
         ax.axhline(-lim, color='k', ls=':', lw=0.8)
         ax.set_ylabel(lab)
         ax.grid(alpha=0.3)
         _marks(ax, breakpoints)
-        span = max(np.max(np.abs(y)), np.max(np.abs(yff))) * 1.3
-        ax.set_ylim(-min(span, 1.1 * lim) if np.min(y) < 0 else -0.05 * span,
-                    min(span, 1.1 * lim))
+        span = 1.1 * max(np.max(np.abs(yc)), np.max(np.abs(yff)), lim)
+        ax.set_ylim(-span, span)
     axes[0].legend(fontsize=8)
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Control effort")
@@ -126,7 +130,8 @@ def mission_figures(result) -> dict[str, Figure]:
         'fig02_reference_thrusts': plot_reference_thrusts(r.timepts, r.ref_thrusts, bp),
         'fig03_track': plot_track(r.path_samples, r.states[:2], r.waypoints),
         'fig04_controls': plot_controls(r.timepts, r.thrusts, r.ref_thrusts,
-                                        [r.params.Fu_max, r.params.Fr_max], bp),
+                                        [r.params.Fu_max, r.params.Fr_max], bp,
+                                        commanded=r.commanded),
         'fig05_eigenvalues': tsfuzzy.plot_eigenvalues(r.controller),
         'fig06_tracking_error': plot_tracking_error(r.timepts, r.errors, r.error_box, bp),
         'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp),

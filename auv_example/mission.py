@@ -20,11 +20,9 @@ LMIs infeasible; see README.md for the feasible boxes.
 from __future__ import annotations
 
 import argparse
-import copy
 import json
 import sys
 import time
-import tomllib
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,6 +31,7 @@ import numpy as np
 
 import tsfuzzy
 
+from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config
 from .dubins import plan
 from .reference import Reference, reference
 from .tracking import (
@@ -43,137 +42,9 @@ from .tracking import (
 )
 from .vehicle import AUVParameters, auv_dynamics
 
-__all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'run_mission', 'closed_loop',
-           'write_outputs', 'main']
-
-#: The embedded default mission (angles in degrees).
-DEFAULT_CONFIG = {
-    'mission': {
-        # five waypoints (x [m], y [m], heading [deg]): four legs
-        'waypoints': [[0.0, 0.0, 0.0], [350.0, 150.0, 60.0], [650.0, -50.0, -60.0],
-                      [950.0, 150.0, 45.0], [1250.0, 0.0, -30.0]],
-        'radii': [70.0, 50.0, 80.0, 60.0],      # minimum turning radius per leg [m]
-        'v_ref': 5.0,                           # path speed [m/s]
-        'dt': 0.1,                              # output sampling [s]
-    },
-    'vehicle': {},                              # overrides of AUVParameters
-    'error_box': {'re': [-0.5, 0.5], 'ue': [-1.5, 1.5], 'psie_deg': [-45.0, 45.0]},
-    'design': {
-        'alpha': 0.05,
-        'Q': [0.1] * 6,                         # diagonal, or a 6 x 6 matrix
-        'R': [0.03] * 2,                        # diagonal, or a 2 x 2 matrix
-        'input_fraction': 0.5,                  # share of each actuator for feedback
-        'relaxation': 'auto',
-        'contain_e0': False,                    # make the certified region contain e0
-    },
-    # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
-    'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
-    'simulation': {'method': 'LSODA', 'rtol': 1e-7, 'atol': 1e-9},
-}
-
-
-def load_config(path: str | Path | None = None) -> dict:
-    """The default configuration updated with a TOML mission file.
-
-    Unknown sections or keys and ill-shaped values raise ``ValueError``
-    naming them.
-
-    Examples
-    --------
-    >>> cfg = load_config()
-    >>> cfg['mission']['v_ref']
-    5.0
-
-    """
-    cfg = copy.deepcopy(DEFAULT_CONFIG)
-    if path is None:
-        return _validate(cfg)
-    try:
-        with open(path, 'rb') as f:
-            user = tomllib.load(f)
-    except tomllib.TOMLDecodeError as err:
-        raise ValueError(f"{path}: not valid TOML: {err}") from None
-    vehicle_keys = set(AUVParameters.__dataclass_fields__)
-    for section, values in user.items():
-        if section not in cfg:
-            raise ValueError(f"{path}: unknown section [{section}]; known: {sorted(cfg)}")
-        if not isinstance(values, dict):
-            raise ValueError(f"{path}: [{section}] must be a table")
-        known = vehicle_keys if section == 'vehicle' else set(cfg[section])
-        for key, value in values.items():
-            if key not in known:
-                raise ValueError(f"{path}: unknown key '{key}' in [{section}]; known: "
-                                 f"{sorted(known)}")
-            cfg[section][key] = value
-    return _validate(cfg, str(path))
-
-
-def _validate(cfg: dict, where: str = "config") -> dict:
-    m = cfg['mission']
-    wp = np.asarray(m['waypoints'], dtype=float) if _numeric(m['waypoints']) else None
-    if wp is None or wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2 \
-            or not np.all(np.isfinite(wp)):
-        raise ValueError(f"{where}: mission.waypoints must be a list of [x, y, heading_deg] "
-                         f"with at least two rows, got {m['waypoints']!r}")
-    radii = np.atleast_1d(np.asarray(m['radii'], dtype=float)) if _numeric(m['radii']) else None
-    if radii is None or radii.shape != (wp.shape[0] - 1,) or np.any(~(radii > 0)):
-        raise ValueError(f"{where}: mission.radii must hold {wp.shape[0] - 1} positive radii "
-                         f"(one per leg), got {m['radii']!r}")
-    for key in ('v_ref', 'dt'):
-        if not _positive(m[key]):
-            raise ValueError(f"{where}: mission.{key} must be a positive number, got {m[key]!r}")
-    try:
-        AUVParameters(**cfg['vehicle'])
-    except (ValueError, TypeError) as err:
-        raise ValueError(f"{where}: [vehicle] {err}") from None
-    box = cfg['error_box']
-    for key in ('re', 'ue', 'psie_deg'):
-        b = box[key]
-        if not (_numeric(b) and np.shape(b) == (2,) and b[0] < 0 < b[1]):
-            raise ValueError(f"{where}: error_box.{key} must be [lo, hi] with lo < 0 < hi, "
-                             f"got {b!r}")
-    if not (-90 < box['psie_deg'][0] and box['psie_deg'][1] < 90):
-        raise ValueError(f"{where}: error_box.psie_deg must lie inside (-90, 90)")
-    d = cfg['design']
-    if not _positive(d['alpha']):
-        raise ValueError(f"{where}: design.alpha must be a positive number, got {d['alpha']!r}")
-    for key, n in (('Q', 6), ('R', 2)):
-        M = np.asarray(d[key], dtype=float) if _numeric(d[key]) else None
-        if M is None or M.shape not in ((n,), (n, n)):
-            raise ValueError(f"{where}: design.{key} must be {n} diagonal entries or a {n} x {n} "
-                             f"matrix, got {d[key]!r}")
-    if not (_positive(d['input_fraction']) and d['input_fraction'] <= 1):
-        raise ValueError(f"{where}: design.input_fraction must be in (0, 1]")
-    if not isinstance(d['contain_e0'], bool):
-        raise ValueError(f"{where}: design.contain_e0 must be true or false")
-    if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):
-        raise ValueError(f"{where}: design.relaxation must be auto, single, pairwise or "
-                         f"tuan2001, got {d['relaxation']!r}")
-    e0 = cfg['initial']['error']
-    if not (_numeric(e0) and np.shape(e0) == (6,)):
-        raise ValueError(f"{where}: initial.error must be 6 numbers (xe, ye, psie_deg, ue, ve, "
-                         f"re), got {e0!r}")
-    names = {'re': 5, 'ue': 3, 'psie_deg': 2}
-    for key, i in names.items():
-        lo, hi = box[key]
-        if not lo < e0[i] < hi:
-            raise ValueError(f"{where}: initial.error[{i}] = {e0[i]} lies outside "
-                             f"error_box.{key} = {box[key]}")
-    return cfg
-
-
-def _numeric(value) -> bool:
-    try:
-        np.asarray(value, dtype=float)
-        return True
-    except (TypeError, ValueError):
-        return False
-
-
-def _positive(value) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool) \
-        and np.isfinite(value) and value > 0
-
+__all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
+           'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
+           'EXIT_CODES', 'main']
 
 @dataclass
 class MissionResult:
@@ -194,7 +65,8 @@ class MissionResult:
     ref_states: np.ndarray
     ref_thrusts: np.ndarray
     errors: np.ndarray
-    thrusts: np.ndarray
+    thrusts: np.ndarray            # applied (saturated) thrusts
+    commanded: np.ndarray          # commanded thrusts, before saturation
     premises: np.ndarray
     weights: np.ndarray
     lyapunov: np.ndarray
@@ -203,9 +75,92 @@ class MissionResult:
     nfev: int
 
 
+class MissionRefused(ValueError):
+    """The mission cannot be flown with these actuators: the feed-forward alone exceeds a
+    limit (the message names the leg and what would fit)."""
+
+
+def saturate(F: np.ndarray, params: AUVParameters) -> np.ndarray:
+    """Thrusts clipped at the actuator limits (``|Fu| <= Fu_max``, ``|Fr| <= Fr_max``).
+
+    Examples
+    --------
+    >>> saturate(np.array([2500.0, -100.0]), AUVParameters()).tolist()
+    [2000.0, -100.0]
+    """
+    lim = np.array([params.Fu_max, params.Fr_max]).reshape((2,) + (1,) * (np.ndim(F) - 1))
+    return np.clip(F, -lim, lim)
+
+
+def feedforward_peaks(ref: Reference) -> np.ndarray:
+    """Largest ``|Fu_d|``, ``|Fr_d|`` of every reference segment, ends included, shape
+    (segments, 2): the thrust the reference alone needs (Eqs. 5-7), with the jumps at the
+    junctions seen from both sides."""
+    out = []
+    for j in range(len(ref.breakpoints) - 1):
+        t = np.linspace(ref.breakpoints[j], ref.breakpoints[j + 1], 64)
+        d = ref.at(t, segment=j)
+        out.append([np.max(np.abs(d['Fu_d'])), np.max(np.abs(d['Fr_d']))])
+    return np.array(out)
+
+
+def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> None:
+    """Refuse, before any synthesis, a mission whose feed-forward exceeds the actuators.
+
+    Raises
+    ------
+    MissionRefused
+        Naming the leg, the thrust it needs and the limit, and what would
+        fit: the largest v_ref for these radii and the radius scaling needed
+        at this v_ref (bisection on the reference, Eqs. 3-7).
+    """
+    limits = np.array([params.Fu_max, params.Fr_max])
+
+    def fits(path, v) -> bool:
+        return bool(np.all(feedforward_peaks(reference(path, v, params)) <= limits))
+
+    peaks = feedforward_peaks(reference(mission, v_ref, params))
+    bad = np.argwhere(peaks > limits)
+    if bad.size == 0:
+        return
+    legs = np.concatenate([[i] * len(leg.segments) for i, leg in enumerate(mission.legs)])
+    seg, ch = bad[np.argmax(peaks[bad[:, 0], bad[:, 1]] / limits[bad[:, 1]])]
+    name = ('Fu', 'N', 'Fu_max') if ch == 0 else ('Fr', 'N m', 'Fr_max')
+    lo, hi = 0.0, v_ref
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if fits(mission, mid) else (lo, mid)
+    scale = _radius_scale(waypoints, radii, v_ref, fits)
+    fit_r = "no radius scaling up to 64x fits" if scale is None else \
+        f"radii x {scale:.3g} (smallest {scale * min(radii):.3g} m) at {v_ref:g} m/s"
+    raise MissionRefused(
+        f"the reference alone needs |{name[0]}_d| = {peaks[seg, ch]:.4g} {name[1]} on leg "
+        f"{legs[seg] + 1} ({mission.legs[legs[seg]].word}), above {name[2]} = "
+        f"{limits[ch]:.4g} {name[1]}: what fits is v_ref <= {lo:.3g} m/s with these radii, "
+        f"or {fit_r}")
+
+
+def _radius_scale(waypoints, radii, v_ref, fits) -> float | None:
+    """Smallest factor on all radii whose plan fits at v_ref (None if none up to 64)."""
+    def ok(k):
+        try:
+            return fits(plan(waypoints, [k * r for r in radii]), v_ref)
+        except ValueError:
+            return False
+    if not ok(64.0):
+        return None
+    lo, hi = 1.0, 64.0
+    while hi / lo > 1.01:
+        mid = np.sqrt(lo * hi)
+        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
+    return hi
+
+
 def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParameters, Q, R):
     """Right-hand side of vehicle + feed-forward + PDC feedback, and the cost.
 
+    The commanded thrusts are clipped at ``Fu_max`` and ``Fr_max`` before they
+    reach the vehicle, as real thrusters saturate (:func:`saturate`).
     Returns ``updfcn(t, x, u, p)`` for :func:`tsfuzzy.simulate` with the
     state ``(x, y, psi, u, v, r, J)``; ``p['segment']`` selects the reference
     segment so that the integration never crosses a junction.
@@ -215,7 +170,7 @@ def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParamete
         e = tracking_error(q[:6], rd)
         s = np.array([rd['u_d'], rd['v_d'], rd['r_d']])
         uc = ctrl.control(e, s)
-        F = feedforward(e, rd, uc, params)
+        F = saturate(feedforward(e, rd, uc, params), params)
         Jdot = e @ Q @ e + uc @ R @ uc
         return np.concatenate([auv_dynamics(t, q[:6], F, params), [Jdot]])
 
@@ -255,6 +210,12 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 
     log(f"[2/6] reference at v_ref = {m['v_ref']} m/s (Eqs. 3-6) ...")
     ref = reference(mission, float(m['v_ref']), params)
+    samples = ref.duration / float(m['dt'])
+    if samples > MAX_SAMPLES:
+        raise ValueError(f"mission.dt = {m['dt']} gives {samples:.3g} output samples over the "
+                         f"{ref.duration:.1f} s mission (limit {MAX_SAMPLES:g}); use dt >= "
+                         f"{ref.duration / MAX_SAMPLES:.3g} s")
+    precheck(mission, wp, m['radii'], float(m['v_ref']), params)
     env = ref.envelope()
     t = stage('reference', t)
     log(f"      duration {ref.duration:.1f} s; envelope " +
@@ -313,13 +274,15 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     errors = tracking_error(states, refd)
     sched = ref_states[3:].T
     uc = ctrl.control(errors.T, sched).T
-    thrusts = feedforward(errors, refd, uc, params)
+    commanded = feedforward(errors, refd, uc, params)
+    thrusts = saturate(commanded, params)
     stage('evaluation', t)
     return MissionResult(
         config=cfg, params=params, waypoints=wp, plan=mission, reference=ref,
         path_samples=mission.sample(1.0), ts=ts, design=design, controller=ctrl,
         error_box=box, timepts=timepts, states=states, ref_states=ref_states,
         ref_thrusts=np.array([refd['Fu_d'], refd['Fr_d']]), errors=errors, thrusts=thrusts,
+        commanded=commanded,
         premises=ts.premise_values(errors.T, sched), weights=ts.weights(errors.T, sched),
         lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=timings,
         nfev=resp.nfev)
@@ -344,7 +307,14 @@ def summary(result: MissionResult) -> dict:
     region = tsfuzzy.certified_region(ctrl)
     report = tsfuzzy.validity_report(ctrl, r.timepts, r.errors.T, r.ref_states[3:].T,
                                      breakpoints=r.reference.breakpoints[1:-1], region=region)
+    limits = np.array([r.params.Fu_max, r.params.Fr_max])
+    over = np.abs(r.commanded) > limits[:, None]
+    dt = np.diff(r.timepts, append=r.timepts[-1])
+    saturated_s = [float(np.sum(dt[o])) for o in over]
+    verdict, reason = _verdict(bool(region.contains(r.errors[:, 0])), bool(inside),
+                               saturated_s)
     return {
+        'verdict': verdict, 'verdict_reason': reason,
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
                 'relaxation': ctrl.relaxation, 'formulation': ctrl.solver_stats['formulation'],
                 'alpha': ctrl.alpha, 'eta': ctrl.eta,
@@ -378,11 +348,32 @@ def summary(result: MissionResult) -> dict:
                         'v_ref']},
         'actuators': {'peak_Fu_N': float(np.max(np.abs(r.thrusts[0]))),
                       'peak_Fr_Nm': float(np.max(np.abs(r.thrusts[1]))),
+                      'peak_commanded_Fu_N': float(np.max(np.abs(r.commanded[0]))),
+                      'peak_commanded_Fr_Nm': float(np.max(np.abs(r.commanded[1]))),
+                      'saturated_Fu_s': saturated_s[0], 'saturated_Fr_s': saturated_s[1],
                       'Fu_max_N': r.params.Fu_max, 'Fr_max_Nm': r.params.Fr_max},
         'timing_s': dict(r.timings),
         'simulation': {'nfev': r.nfev, 'method': r.config['simulation']['method']},
         'vehicle': r.params.as_dict(),
     }
+
+
+#: Exit code of the command by verdict.
+EXIT_CODES = {'certified a priori': 0, 'certified a posteriori': 0, 'guarantee lost': 3}
+
+
+def _verdict(e0_in_region: bool, stayed_in_box: bool, saturated_s) -> tuple[str, str]:
+    """What the guarantee covers on this run, and why."""
+    sat = [f"{name} saturated {s:.3g} s" for name, s in zip(('Fu', 'Fr'), saturated_s,
+                                                            strict=True) if s > 0]
+    if sat:
+        return 'guarantee lost', "; ".join(sat) + " (the design assumes unsaturated thrust)"
+    if not stayed_in_box:
+        return 'guarantee lost', "the tracking error left the validity box of the TS model"
+    if e0_in_region:
+        return 'certified a priori', "e0 lies in the certified region, no saturation"
+    return ('certified a posteriori', "the trajectory stayed in the validity box, no "
+            "saturation (e0 lies outside the certified region)")
 
 
 def write_outputs(result: MissionResult, out: str | Path, log=print) -> dict:
@@ -407,29 +398,40 @@ def main(argv: list[str] | None = None) -> int:
     """Command line: ``python -m auv_example [--config FILE] [--out DIR]``."""
     parser = argparse.ArgumentParser(
         prog="python -m auv_example",
-        description="AUV Dubins mission with a certified optimal TS-PDC tracking controller.")
+        description="AUV Dubins mission with a certified optimal TS-PDC tracking controller.",
+        epilog="Mission files: auv_example/mission.toml documents every key with its default. "
+               "Exit codes: 0 certified a priori (e0 in the certified region) or a posteriori "
+               "(the trajectory stayed in the validity box, no saturation); 2 bad input or a "
+               "mission refused up front (the message says why); 3 guarantee lost (the error "
+               "left the box, or a thruster saturated).")
     parser.add_argument('--config', help="TOML mission file (default: embedded mission)")
     parser.add_argument('--out', default='results', help="output directory (default: results)")
     args = parser.parse_args(argv)
     t0 = time.perf_counter()
     try:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {args.out}: exists and is not a directory")
+        out.mkdir(parents=True, exist_ok=True)
         cfg = load_config(args.config)
         result = run_mission(cfg)
-    except (ValueError, OSError) as err:
-        print(f"error: {err}", file=sys.stderr)
+        print(f"[6/6] figures and summary -> {args.out}/ ...")
+        summ = write_outputs(result, out)
+    except (ValueError, OSError, tsfuzzy.CertificateError) as err:
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
         return 2
-    print(f"[6/6] figures and summary -> {args.out}/ ...")
-    summ = write_outputs(result, args.out)
     tr, act, cost = summ['tracking'], summ['actuators'], summ['cost']
     print(f"      final position error {tr['final_position_error_m']:.3g} m, rms "
           f"{tr['rms_position_error_m']:.3g} m; error box respected: "
           f"{summ['validity']['error_box_respected']} (max premise use "
           f"{summ['validity']['max_premise_use']:.3f})")
-    print(f"      peak Fu {act['peak_Fu_N']:.0f} / {act['Fu_max_N']:.0f} N, peak Fr "
-          f"{act['peak_Fr_Nm']:.0f} / {act['Fr_max_Nm']:.0f} N m; J = {cost['J']:.4g}, "
-          f"eta = {cost['eta']:.4g}")
+    print(f"      peak Fu {act['peak_commanded_Fu_N']:.0f} commanded, {act['peak_Fu_N']:.0f} "
+          f"applied / {act['Fu_max_N']:.0f} N; peak Fr {act['peak_commanded_Fr_Nm']:.0f} "
+          f"commanded, {act['peak_Fr_Nm']:.0f} applied / {act['Fr_max_Nm']:.0f} N m; "
+          f"J = {cost['J']:.4g}, eta = {cost['eta']:.4g}")
     print(f"done in {time.perf_counter() - t0:.2f} s")
-    return 0
+    print(f"verdict: {summ['verdict']} ({summ['verdict_reason']})")
+    return EXIT_CODES[summ['verdict']]
 
 
 def _weight(value) -> np.ndarray:

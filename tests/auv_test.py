@@ -212,12 +212,20 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
     ("[mission]\nspeed = 3\n", "unknown key 'speed' in \\[mission\\]"),
     ("[mission]\nv_ref = -2\n", "mission.v_ref must be a positive"),
     ("[mission]\nradii = [70, 50]\n", "4 positive radii"),
-    ("[vehicle]\nm11 = 0\n", r"\[vehicle\].*m11"),
+    ("[vehicle]\nm11 = 0\n", r"vehicle\.m11 must be a positive number"),
     ("[vehicle]\nmass = 3\n", "unknown key 'mass'"),
     ("[error_box]\nre = [0.1, 0.5]\n", "error_box.re must be"),
     ("[design]\nQ = [1, 2]\n", "design.Q must be 6"),
     ("[initial]\nerror = [0, 0, 0, 5, 0, 0]\n", r"initial.error\[3\] = 5 lies outside"),
     ("not toml = = \n", "not valid TOML"),
+    ('[mission]\nradii = [70.0, "50", 80.0, 60.0]\n', "mission.radii must hold numbers, got '50'"),
+    ('[error_box]\nre = ["-0.5", "0.5"]\n', "error_box.re must hold numbers"),
+    ('[simulation]\nrtol = "1e-7"\n', "simulation.rtol must be a positive number"),
+    ('[simulation]\nmethod = "Euler"\n', r"simulation.method must be one of \['LSODA'"),
+    ("[mission]\nwaypoints = [[0.0, 0.0, 0.0], [nan, 1.0, 0.0]]\nradii = [70.0]\n",
+     "mission.waypoints is not finite"),
+    ("[mission]\nv_ref = inf\n", "mission.v_ref is not finite"),
+    ("[vehicle]\nm11 = true\n", "vehicle.m11 must be a positive number"),
 ])
 def test_mission_file_errors(tmp_path, text, match):
     f = tmp_path / "m.toml"
@@ -276,3 +284,84 @@ def test_shipped_mission_file_documents_the_defaults():
     import auv_example
     path = Path(auv_example.__file__).with_name("mission.toml")
     assert load_config(path) == load_config()
+
+
+def test_precheck_refuses_what_the_actuators_cannot_fly_and_says_what_fits():
+    """8 m/s on the default legs needs more yaw moment than Fr_max: refused before any
+    synthesis, and the suggested speed and radius scaling are checked independently."""
+    from auv_example.mission import MissionRefused, feedforward_peaks, precheck
+    from auv_example.vehicle import AUVParameters
+
+    cfg = load_config()
+    wp = np.asarray(cfg['mission']['waypoints'], dtype=float)
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    radii, par = cfg['mission']['radii'], AUVParameters()
+    mission = plan(wp, radii)
+    limits = np.array([par.Fu_max, par.Fr_max])
+    with pytest.raises(MissionRefused, match=r"on leg \d .* above Fr_max") as err:
+        precheck(mission, wp, radii, 8.0, par)
+    msg = str(err.value)
+    v_fit = float(msg.split("v_ref <= ")[1].split(" m/s")[0])
+    assert np.all(feedforward_peaks(reference(mission, v_fit * 0.999, par)) <= limits)
+    assert np.any(feedforward_peaks(reference(mission, v_fit * 1.02, par)) > limits)
+    k = float(msg.split("radii x ")[1].split(" ")[0])
+    wider = plan(wp, [k * 1.001 * r for r in radii])
+    assert np.all(feedforward_peaks(reference(wider, 8.0, par)) <= limits)
+    precheck(mission, wp, radii, 5.0, par)            # the default passes
+
+
+def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys):
+    """Actuator limits the feedback of a large initial error exceeds: the plant gets the
+    clipped thrust, the verdict is 'guarantee lost' and the exit code 3."""
+    from auv_example.mission import main, saturate
+    from auv_example.vehicle import AUVParameters
+
+    np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
+                                        AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
+    f = tmp_path / "weak.toml"
+    f.write_text("""
+[mission]
+waypoints = [[0, 0, 0], [150, 60, 90], [120, 220, 180]]
+radii = [50, 60]
+v_ref = 4.0
+dt = 0.2
+[vehicle]
+Fu_max = 500.0
+[design]
+input_fraction = 1.0
+[initial]
+error = [-3.0, 3.0, 5.0, -1.2, 0.0, 0.0]
+""")
+    code = main(['--config', str(f), '--out', str(tmp_path / 'out')])
+    summ = json.loads((tmp_path / 'out' / 'summary.json').read_text())
+    act = summ['actuators']
+    assert code == 3 and summ['verdict'] == 'guarantee lost'
+    assert act['saturated_Fu_s'] > 0 and act['peak_commanded_Fu_N'] > act['Fu_max_N']
+    assert act['peak_Fu_N'] <= act['Fu_max_N'] + 1e-9
+    assert capsys.readouterr().out.strip().splitlines()[-1].startswith("verdict: guarantee lost")
+
+
+def test_command_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
+    from auv_example.mission import main
+
+    afile = tmp_path / "file"
+    afile.write_text("x")
+    assert main(['--out', str(afile)]) == 2
+    f = tmp_path / "dt.toml"
+    f.write_text("[mission]\ndt = 1e-6\n")
+    assert main(['--config', str(f), '--out', str(tmp_path / 'o')]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "exists and is not a directory" in err[0]
+    assert "output samples" in err[1] and "use dt >=" in err[1]
+
+
+def test_verdicts():
+    from auv_example.mission import EXIT_CODES, _verdict
+
+    assert _verdict(True, True, [0.0, 0.0])[0] == 'certified a priori'
+    assert _verdict(False, True, [0.0, 0.0])[0] == 'certified a posteriori'
+    assert _verdict(True, False, [0.0, 0.0])[0] == 'guarantee lost'
+    assert _verdict(True, True, [0.0, 1.5]) == ('guarantee lost', 'Fr saturated 1.5 s (the '
+                                                'design assumes unsaturated thrust)')
+    assert EXIT_CODES == {'certified a priori': 0, 'certified a posteriori': 0,
+                          'guarantee lost': 3}

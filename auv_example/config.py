@@ -1,0 +1,176 @@
+# config.py - the AUV mission file: defaults, loading, validation
+"""Mission configuration: the embedded defaults, TOML mission files, validation.
+
+A mission file (TOML, every key documented in ``auv_example/mission.toml``)
+overrides the embedded :data:`DEFAULT_CONFIG` key by key.  Every value is
+checked here, before any computation: numbers must be numbers (``"50"`` is
+refused, not converted), finite, of the right shape and sign; unknown
+sections and keys are errors naming them.
+
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from .vehicle import AUVParameters
+
+__all__ = ['DEFAULT_CONFIG', 'load_config', 'SIMULATION_METHODS', 'MAX_SAMPLES']
+
+#: Integration methods accepted in ``[simulation] method``.
+SIMULATION_METHODS = ('LSODA', 'RK45', 'RK23', 'DOP853', 'Radau', 'BDF')
+
+#: Most output samples a mission may ask for (duration / dt).
+MAX_SAMPLES = 1_000_000
+
+#: The embedded default mission (angles in degrees).
+DEFAULT_CONFIG = {
+    'mission': {
+        # five waypoints (x [m], y [m], heading [deg]): four legs
+        'waypoints': [[0.0, 0.0, 0.0], [350.0, 150.0, 60.0], [650.0, -50.0, -60.0],
+                      [950.0, 150.0, 45.0], [1250.0, 0.0, -30.0]],
+        'radii': [70.0, 50.0, 80.0, 60.0],      # minimum turning radius per leg [m]
+        'v_ref': 5.0,                           # path speed [m/s]
+        'dt': 0.1,                              # output sampling [s]
+    },
+    'vehicle': {},                              # overrides of AUVParameters
+    'error_box': {'re': [-0.5, 0.5], 'ue': [-1.5, 1.5], 'psie_deg': [-45.0, 45.0]},
+    'design': {
+        'alpha': 0.05,
+        'Q': [0.1] * 6,                         # diagonal, or a 6 x 6 matrix
+        'R': [0.03] * 2,                        # diagonal, or a 2 x 2 matrix
+        'input_fraction': 0.5,                  # share of each actuator for feedback
+        'relaxation': 'auto',
+        'contain_e0': False,                    # make the certified region contain e0
+    },
+    # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
+    'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
+    'simulation': {'method': 'LSODA', 'rtol': 1e-7, 'atol': 1e-9},
+}
+
+
+def load_config(path: str | Path | None = None) -> dict:
+    """The default configuration updated with a TOML mission file.
+
+    Unknown sections or keys and ill-shaped values raise ``ValueError``
+    naming them.
+
+    Examples
+    --------
+    >>> cfg = load_config()
+    >>> cfg['mission']['v_ref']
+    5.0
+
+    """
+    cfg = copy.deepcopy(DEFAULT_CONFIG)
+    if path is None:
+        return _validate(cfg)
+    try:
+        with open(path, 'rb') as f:
+            user = tomllib.load(f)
+    except tomllib.TOMLDecodeError as err:
+        raise ValueError(f"{path}: not valid TOML: {err}") from None
+    vehicle_keys = set(AUVParameters.__dataclass_fields__)
+    for section, values in user.items():
+        if section not in cfg:
+            raise ValueError(f"{path}: unknown section [{section}]; known: {sorted(cfg)}")
+        if not isinstance(values, dict):
+            raise ValueError(f"{path}: [{section}] must be a table")
+        known = vehicle_keys if section == 'vehicle' else set(cfg[section])
+        for key, value in values.items():
+            if key not in known:
+                raise ValueError(f"{path}: unknown key '{key}' in [{section}]; known: "
+                                 f"{sorted(known)}")
+            cfg[section][key] = value
+    return _validate(cfg, str(path))
+
+
+def _validate(cfg: dict, where: str = "config") -> dict:
+    m = cfg['mission']
+    wp = _numbers(m['waypoints'], f"{where}: mission.waypoints")
+    if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
+        raise ValueError(f"{where}: mission.waypoints must be a list of [x, y, heading_deg] "
+                         f"with at least two rows, got {m['waypoints']!r}")
+    radii = np.atleast_1d(_numbers(m['radii'], f"{where}: mission.radii"))
+    if radii.shape != (wp.shape[0] - 1,) or np.any(radii <= 0):
+        raise ValueError(f"{where}: mission.radii must hold {wp.shape[0] - 1} positive radii "
+                         f"(one per leg), got {m['radii']!r}")
+    for key in ('v_ref', 'dt'):
+        _positive(m[key], f"{where}: mission.{key}")
+    for key, value in cfg['vehicle'].items():
+        _positive(value, f"{where}: vehicle.{key}")
+    AUVParameters(**cfg['vehicle'])
+    box = cfg['error_box']
+    for key in ('re', 'ue', 'psie_deg'):
+        b = _numbers(box[key], f"{where}: error_box.{key}")
+        if not (b.shape == (2,) and b[0] < 0 < b[1]):
+            raise ValueError(f"{where}: error_box.{key} must be [lo, hi] with lo < 0 < hi, "
+                             f"got {box[key]!r}")
+    if not (-90 < box['psie_deg'][0] and box['psie_deg'][1] < 90):
+        raise ValueError(f"{where}: error_box.psie_deg must lie inside (-90, 90)")
+    d = cfg['design']
+    _positive(d['alpha'], f"{where}: design.alpha")
+    for key, n in (('Q', 6), ('R', 2)):
+        M = _numbers(d[key], f"{where}: design.{key}")
+        if M.shape not in ((n,), (n, n)):
+            raise ValueError(f"{where}: design.{key} must be {n} diagonal entries or a {n} x {n} "
+                             f"matrix, got {d[key]!r}")
+    _positive(d['input_fraction'], f"{where}: design.input_fraction")
+    if d['input_fraction'] > 1:
+        raise ValueError(f"{where}: design.input_fraction must be in (0, 1]")
+    if not isinstance(d['contain_e0'], bool):
+        raise ValueError(f"{where}: design.contain_e0 must be true or false")
+    if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):
+        raise ValueError(f"{where}: design.relaxation must be auto, single, pairwise or "
+                         f"tuan2001, got {d['relaxation']!r}")
+    e0 = _numbers(cfg['initial']['error'], f"{where}: initial.error")
+    if e0.shape != (6,):
+        raise ValueError(f"{where}: initial.error must be 6 numbers (xe, ye, psie_deg, ue, ve, "
+                         f"re), got {cfg['initial']['error']!r}")
+    names = {'re': 5, 'ue': 3, 'psie_deg': 2}
+    for key, i in names.items():
+        lo, hi = box[key]
+        if not lo < e0[i] < hi:
+            raise ValueError(f"{where}: initial.error[{i}] = {cfg['initial']['error'][i]} lies "
+                             f"outside error_box.{key} = {box[key]}")
+    sim = cfg['simulation']
+    if sim['method'] not in SIMULATION_METHODS:
+        raise ValueError(f"{where}: simulation.method must be one of {list(SIMULATION_METHODS)}, "
+                         f"got {sim['method']!r}")
+    for key in ('rtol', 'atol'):
+        _positive(sim[key], f"{where}: simulation.{key}")
+    return cfg
+
+
+def _numbers(value, what: str) -> np.ndarray:
+    """An array of finite numbers; strings and booleans are refused, not converted."""
+    flat = list(_leaves(value))
+    bad = [v for v in flat if isinstance(v, bool) or not isinstance(v, (int, float))]
+    if bad:
+        raise ValueError(f"{what} must hold numbers, got {bad[0]!r} in {value!r}")
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{what} is not finite: {value!r}")
+    return arr
+
+
+def _leaves(value):
+    if isinstance(value, (list, tuple)):
+        for v in value:
+            yield from _leaves(v)
+    else:
+        yield value
+
+
+def _positive(value, what: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{what} must be a positive number, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{what} is not finite: {value!r}")
+    if value <= 0:
+        raise ValueError(f"{what} must be a positive number, got {value!r}")
