@@ -166,7 +166,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
     normb = 1.0 + np.linalg.norm(b)
     normC = 1.0 + np.sqrt(sum(float(np.sum(g.C ** 2)) for g in data.groups))
     schur_time = 0.0
-    status, best = 'solver_error', None
+    status, best, history = 'solver_error', None, []
     for it in range(1, opts['max_iter'] + 1):
         Rp = b - _adjoint(data, state.X)
         Rd = [g.C - _apply(g, state.y) - S for g, S in zip(data.groups, state.S, strict=True)]
@@ -177,10 +177,14 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
         gap = abs(pobj - dobj) / (1.0 + abs(pobj) + abs(dobj))
         if opts.get('verbose'):
             print(f'{it:3d} primal {pres:.2e} dual {dres:.2e} gap {gap:.2e} mu {mu:.2e}')
-        if max(pres, dres, gap) < opts['tol']:
+        err = max(pres, dres, gap)
+        if err < opts['tol']:
             return state, 'optimal', it - 1, schur_time
-        if best is None or max(pres, dres, gap) < best[0]:
-            best = (max(pres, dres, gap), state)
+        if best is None or err < best[0]:
+            best = (err, state)
+        history.append(err)
+        if len(history) > 5 and best[0] < 1e-5 and min(history[-4:]) > 0.5 * history[-5]:
+            break                # stalled near the end: rounding, not the path, limits it
         try:
             t0 = time.perf_counter()
             Sinv = [np.linalg.inv(S) for S in state.S]
