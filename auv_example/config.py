@@ -18,9 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .vehicle import AUVParameters
+from .vehicle import PRESETS, AUVParameters
 
-__all__ = ['DEFAULT_CONFIG', 'load_config', 'SIMULATION_METHODS', 'MAX_SAMPLES']
+__all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'SIMULATION_METHODS',
+           'MAX_SAMPLES']
 
 #: Integration methods accepted in ``[simulation] method``.
 SIMULATION_METHODS = ('LSODA', 'RK45', 'RK23', 'DOP853', 'Radau', 'BDF')
@@ -75,7 +76,7 @@ def load_config(path: str | Path | None = None) -> dict:
             user = tomllib.load(f)
     except tomllib.TOMLDecodeError as err:
         raise ValueError(f"{path}: not valid TOML: {err}") from None
-    vehicle_keys = set(AUVParameters.__dataclass_fields__)
+    vehicle_keys = set(AUVParameters.__dataclass_fields__) | {'preset'}
     for section, values in user.items():
         if section not in cfg:
             raise ValueError(f"{path}: unknown section [{section}]; known: {sorted(cfg)}")
@@ -90,6 +91,18 @@ def load_config(path: str | Path | None = None) -> dict:
     return _validate(cfg, str(path))
 
 
+def vehicle_parameters(cfg: dict) -> AUVParameters:
+    """The vehicle of a configuration: its ``preset`` with the fields it overrides.
+
+    Examples
+    --------
+    >>> vehicle_parameters(load_config()).m11
+    215.0
+    """
+    vehicle = dict(cfg['vehicle'])
+    return AUVParameters.preset(vehicle.pop('preset', 'literature'), **vehicle)
+
+
 def _validate(cfg: dict, where: str = "config") -> dict:
     m = cfg['mission']
     wp = _numbers(m['waypoints'], f"{where}: mission.waypoints")
@@ -102,9 +115,14 @@ def _validate(cfg: dict, where: str = "config") -> dict:
                          f"(one per leg), got {m['radii']!r}")
     for key in ('v_ref', 'dt'):
         _positive(m[key], f"{where}: mission.{key}")
-    for key, value in cfg['vehicle'].items():
+    vehicle = dict(cfg['vehicle'])
+    preset = vehicle.pop('preset', 'literature')
+    if preset not in PRESETS:
+        raise ValueError(f"{where}: vehicle.preset must be one of {sorted(PRESETS)}, got "
+                         f"{preset!r}")
+    for key, value in vehicle.items():
         _positive(value, f"{where}: vehicle.{key}")
-    AUVParameters(**cfg['vehicle'])
+    vehicle_parameters(cfg)
     box = cfg['error_box']
     for key in ('re', 'ue', 'psie_deg'):
         b = _numbers(box[key], f"{where}: error_box.{key}")

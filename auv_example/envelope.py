@@ -20,10 +20,9 @@ import numpy as np
 
 import tsfuzzy
 
-from .mission import load_config
+from .config import load_config, vehicle_parameters
 from .reference import reference
 from .tracking import PAPER_ERROR_BOX, error_tssystem
-from .vehicle import AUVParameters
 
 __all__ = ['mission_envelope', 'main']
 
@@ -33,7 +32,7 @@ def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
     from .dubins import plan
 
     cfg = load_config() if cfg is None else cfg
-    params = AUVParameters(**cfg['vehicle'])
+    params = vehicle_parameters(cfg)
     wp = np.asarray(cfg['mission']['waypoints'], dtype=float)
     wp[:, 2] = np.deg2rad(wp[:, 2])
     env = reference(plan(wp, cfg['mission']['radii']), cfg['mission']['v_ref'],

@@ -31,7 +31,7 @@ import numpy as np
 
 import tsfuzzy
 
-from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config
+from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
 from .reference import Reference, reference
 from .tracking import (
@@ -199,7 +199,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         timings[name] = time.perf_counter() - t_start
         return time.perf_counter()
 
-    params = AUVParameters(**cfg['vehicle'])
+    params = vehicle_parameters(cfg)
     m = cfg['mission']
     wp = np.asarray(m['waypoints'], dtype=float)
     wp[:, 2] = np.deg2rad(wp[:, 2])

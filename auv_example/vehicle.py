@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, fields
 import control
 import numpy as np
 
-__all__ = ['AUVParameters', 'auv_iosys', 'auv_dynamics']
+__all__ = ['PRESETS', 'AUVParameters', 'auv_iosys', 'auv_dynamics']
 
 STATES = ('x', 'y', 'psi', 'u', 'v', 'r')
 INPUTS = ('Fu', 'Fr')
@@ -76,6 +76,41 @@ class AUVParameters:
     def as_dict(self) -> dict[str, float]:
         """The parameters as a plain dictionary."""
         return asdict(self)
+
+    @classmethod
+    def preset(cls, name: str = 'literature', **overrides: float) -> AUVParameters:
+        """A vehicle of :data:`PRESETS`, with some fields overridden.
+
+        Examples
+        --------
+        >>> AUVParameters.preset('cybership2').m11
+        25.8
+        >>> AUVParameters.preset('literature', Fu_max=1500.0).Fu_max
+        1500.0
+        """
+        if name not in PRESETS:
+            raise ValueError(f"unknown vehicle preset {name!r}; known: {sorted(PRESETS)}")
+        return cls(**{**PRESETS[name]['parameters'], **overrides})
+
+
+#: Vehicles with their sources.  Actuator limits are assumptions where the source
+#: gives none (said so in ``source``).
+PRESETS = {
+    'literature': {
+        'parameters': dict(m11=215.0, m22=265.0, m33=80.0, d11=70.0, d22=100.0, d33=50.0,
+                           Fu_max=2000.0, Fr_max=500.0),
+        'source': "inertia and damping: the set common in the AUV tracking literature (the "
+                  "paper prints none); Fu_max, Fr_max: this project's assumptions",
+    },
+    'cybership2': {
+        'parameters': dict(m11=25.8, m22=33.8, m33=2.76, d11=0.72, d22=0.89, d33=1.9,
+                           Fu_max=2.0, Fr_max=1.5),
+        'source': "CyberShip II, a 1:70 model ship of 1.255 m: diagonal inertia and linear "
+                  "damping of Skjetne, Fossen & Kokotovic, Automatica 41(2), 2004 (the "
+                  "off-diagonal inertia m23 = 1.0948 neglected); Fu_max = 2 N, Fr_max = "
+                  "1.5 N m: this project's assumptions",
+    },
+}
 
 
 def auv_dynamics(t: float, state: np.ndarray, inputs: np.ndarray,

@@ -57,7 +57,7 @@ def main():
     report = {}
     for label, kw in [('auv_single_eliminated', {}), ('auv_single_general',
                                                       {'formulation': 'general'})]:
-        row = {s or 'clarabel': run(auv, s, args.repeat, **kw) for s in (None, 'ipm')}
+        row = {s: run(auv, s, args.repeat, **kw) for s in ('clarabel', 'ipm')}
         row['speedup'] = row['clarabel']['total_s'] / row['ipm']['total_s']
         report[label] = row
     sizes, ipm_times = [], []
@@ -66,7 +66,7 @@ def main():
         rep = args.repeat if q < 4 else 1
         row = {'ipm': run(ts, 'ipm', rep, relaxation='pairwise')}
         if q < 5 or args.all:
-            row['clarabel'] = run(ts, None, rep, relaxation='pairwise')
+            row['clarabel'] = run(ts, 'clarabel', rep, relaxation='pairwise')
             row['speedup'] = row['clarabel']['total_s'] / row['ipm']['total_s']
         report[f'pairwise_r{2 ** q}'] = row
         sizes.append(2 ** q)

@@ -226,6 +226,8 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
      "mission.waypoints is not finite"),
     ("[mission]\nv_ref = inf\n", "mission.v_ref is not finite"),
     ("[vehicle]\nm11 = true\n", "vehicle.m11 must be a positive number"),
+    ('[vehicle]\npreset = "titanic"\n',
+     r"vehicle.preset must be one of \['cybership2', 'literature'\]"),
 ])
 def test_mission_file_errors(tmp_path, text, match):
     f = tmp_path / "m.toml"
@@ -365,3 +367,17 @@ def test_verdicts():
                                                 'design assumes unsaturated thrust)')
     assert EXIT_CODES == {'certified a priori': 0, 'certified a posteriori': 0,
                           'guarantee lost': 3}
+
+
+def test_vehicle_presets(tmp_path):
+    from auv_example.config import vehicle_parameters
+    from auv_example.vehicle import PRESETS, AUVParameters
+
+    f = tmp_path / "ship.toml"
+    f.write_text('[vehicle]\npreset = "cybership2"\nFr_max = 2.0\n')
+    par = vehicle_parameters(load_config(f))
+    assert (par.m11, par.m22, par.m33, par.d11, par.d22, par.d33) == \
+        (25.8, 33.8, 2.76, 0.72, 0.89, 1.9)                       # Skjetne et al. (2004)
+    assert par.Fr_max == 2.0 and par.Fu_max == PRESETS['cybership2']['parameters']['Fu_max']
+    assert vehicle_parameters(load_config()) == AUVParameters()
+    assert all('source' in p and 'assumption' in p['source'] for p in PRESETS.values())
