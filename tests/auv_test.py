@@ -236,14 +236,19 @@ def test_mission_file_errors(tmp_path, text, match):
         load_config(f)
 
 
-def test_short_mission_end_to_end(tmp_path):
-    f = tmp_path / "short.toml"
-    f.write_text("""
+#: A short two-leg mission (TOML), shared by the end-to-end tests.
+SHORT_MISSION = """
 [mission]
 waypoints = [[0, 0, 0], [150, 60, 90], [120, 220, 180]]
 radii = [50, 60]
 v_ref = 4.0
 dt = 0.2
+"""
+
+
+def test_short_mission_end_to_end(tmp_path):
+    f = tmp_path / "short.toml"
+    f.write_text(SHORT_MISSION + """
 [initial]
 error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
 """)
@@ -321,12 +326,7 @@ def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys):
     np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
                                         AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
     f = tmp_path / "weak.toml"
-    f.write_text("""
-[mission]
-waypoints = [[0, 0, 0], [150, 60, 90], [120, 220, 180]]
-radii = [50, 60]
-v_ref = 4.0
-dt = 0.2
+    f.write_text(SHORT_MISSION + """
 [vehicle]
 Fu_max = 500.0
 [design]
