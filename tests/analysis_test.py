@@ -160,3 +160,28 @@ def test_region_contains_by_design(design):
     assert ctrl.eta >= plain.eta * (1 - 1e-6)          # the price of the larger region
     with pytest.raises(ValueError, match="x0 must have 3 entries"):
         pdc(ts, tsfuzzy.RegionContains([1.0, 0.0]))
+
+
+def test_region_extents_and_short_reprs():
+    """Per-state extents are the ellipsoid's bounding box (checked by sampling its
+    boundary); reprs stay short; one x0 shared by two criteria is one initial state."""
+    z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
+    ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2))
+    region = tsfuzzy.certified_region(ctrl, box={'x0': (-1, 1), 'x1': (-1, 1)})
+    L = np.linalg.cholesky(np.linalg.inv(ctrl.P) * region.level)
+    theta = np.linspace(0, 2 * np.pi, 20001)
+    boundary = (L @ np.vstack([np.cos(theta), np.sin(theta)])).T
+    np.testing.assert_allclose(np.abs(boundary).max(axis=0), region.extents, rtol=1e-6)
+    assert "per-state extents" in repr(region)
+    t = np.linspace(0, 2, 401)
+    report = tsfuzzy.validity_report(ctrl, t, np.outer(np.exp(-t), [0.3, 0.0]))
+    assert len(repr(report)) < 200
+    x1, x2 = sp.symbols('x1 x2')
+    pend = tsfuzzy.tssys(sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]]),
+                         sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+    x0 = [0.95, 0.0]
+    with pytest.warns(UserWarning, match=r"^1 initial state\(s\)"):
+        tsfuzzy.pdc(pend, tsfuzzy.GuaranteedCost(np.eye(2), np.eye(1), x0),
+                    tsfuzzy.InputBound(1e4, x0, level=1e3))

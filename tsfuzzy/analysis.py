@@ -68,9 +68,15 @@ class CertifiedRegion:
         inside = np.einsum('...i,ij,...j->...', x, self.P, x) <= self.level
         return bool(inside) if x.ndim == 1 else inside
 
+    @property
+    def extents(self) -> np.ndarray:
+        """Largest ``|x_i|`` over the region, per state: ``sqrt(level (P^-1)_ii)``."""
+        return np.sqrt(self.level * np.diag(np.linalg.inv(self.P)))
+
     def __repr__(self) -> str:
         return (f"CertifiedRegion(level={self.level:.6g}, binding={self.binding}, "
-                f"semi_axes={np.round(self.semi_axes, 6).tolist()})")
+                f"per-state extents |x_i| <= {np.round(self.extents, 6).tolist()}, "
+                f"principal semi-axes={np.round(self.semi_axes, 6).tolist()})")
 
 
 def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
@@ -259,6 +265,12 @@ class ValidityReport:
     lyapunov: np.ndarray
     decay_bound: np.ndarray
     decay_respected: bool
+
+    def __repr__(self) -> str:
+        return (f"ValidityReport({len(self.lyapunov)} samples, max_premise_use="
+                f"{self.max_premise_use:.4g}, left_box_at={self.left_box_at}, "
+                f"left_region_at={self.left_region_at}, decay_respected="
+                f"{self.decay_respected})")
 
 
 def validity_report(ctrl, timepts, x, s=None, breakpoints: Sequence[float] = (),

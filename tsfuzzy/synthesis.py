@@ -883,7 +883,7 @@ def _warn_outside_region(ctrl) -> None:
     if not points or ctrl.ts._domain is None:
         return
     region = certified_region(ctrl)
-    outside = [x for x in np.vstack(points) if not region.contains(x)]
+    outside = [x for x in np.unique(np.vstack(points), axis=0) if not region.contains(x)]
     if outside:
         warnings.warn(
             f"{len(outside)} initial state(s) of the criteria lie outside the certified region "
