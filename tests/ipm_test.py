@@ -9,8 +9,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import tsfuzzy
-from tsfuzzy import DecayRate, GuaranteedCost, InfeasibleError, TSSystem, pdc, solve_ipm
-from tsfuzzy.conic import ConicProblem, _svec_block, solve_clarabel
+from tsfuzzy import (
+    DecayRate,
+    GuaranteedCost,
+    InfeasibleError,
+    TSSystem,
+    pdc,
+    solve_clarabel,
+    solve_ipm,
+)
+from tsfuzzy.conic import ConicProblem, _svec_block
 from tsfuzzy.lmi import LMIProblem
 
 
@@ -128,3 +136,18 @@ def test_default_solver_is_the_ipm_only_for_genuine_pair_conditions():
     assert auto.eta == pytest.approx(forced.eta, rel=1e-4)
     common = TSSystem.from_vertices(A, B[0], prem, scheduling=["s0", "s1", "s2"])
     assert pdc(common, *crit).solver_stats['backend'] == 'clarabel'
+
+
+@pytest.mark.parametrize("case", ["infeasible", "unbounded"])
+def test_ill_posed_problems_are_never_reported_optimal(case):
+    """No optimum exists: the IPM must not claim one (pdc then decides with Clarabel)."""
+    lmi = LMIProblem()
+    t = lmi.scalar()
+    lmi.psd(t - np.ones((1, 1)))                 # t >= 1
+    if case == "infeasible":
+        lmi.psd(-t)                              # t <= 0
+        lmi.minimize(t)
+    else:
+        lmi.minimize(-1.0 * t)                   # t unbounded above
+    res = solve_ipm(lmi.conic(), {'max_iter': 60})
+    assert not res.status.startswith('optimal')

@@ -6,7 +6,8 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.premise` -- bounded premises, sector memberships, automatic bounds;
 * :mod:`tsfuzzy.tsmodel` -- exact TS models from sympy (:class:`TSSystem`);
 * :mod:`tsfuzzy.lmi` -- affine matrix expressions and LMI problems;
-* :mod:`tsfuzzy.conic` -- conic form: equilibration, margins, solves, infeasibility proofs;
+* :mod:`tsfuzzy.conic` -- conic form: equilibration, margins, infeasibility proofs;
+* :mod:`tsfuzzy.backend_clarabel`, :mod:`tsfuzzy.backend_cvxpy` -- solver back ends;
 * :mod:`tsfuzzy.ipm` -- a structured primal-dual interior-point method (experimental);
 * :mod:`tsfuzzy.criteria` -- design criteria contributing LMI blocks;
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
@@ -20,6 +21,8 @@ The pipeline, one module each:
 """
 
 from . import analysis as _analysis
+from . import backend_clarabel as _backend_clarabel
+from . import backend_cvxpy as _backend_cvxpy
 from . import conic as _conic
 from . import controller as _controller
 from . import criteria as _criteria
@@ -33,6 +36,8 @@ from . import simulation as _simulation
 from . import synthesis as _synthesis
 from . import tsmodel as _tsmodel
 from .analysis import *  # noqa: F401,F403
+from .backend_clarabel import *  # noqa: F401,F403
+from .backend_cvxpy import *  # noqa: F401,F403
 from .conic import *  # noqa: F401,F403
 from .controller import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
@@ -47,6 +52,7 @@ from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
-_MODULES = (_premise, _tsmodel, _lmi, _conic, _ipm, _criteria, _relaxations, _synthesis,
-            _controller, _simulation, _analysis, _plotting, _exceptions)
+_MODULES = (_premise, _tsmodel, _lmi, _conic, _backend_clarabel, _backend_cvxpy, _ipm,
+            _criteria, _relaxations, _synthesis, _controller, _simulation, _analysis,
+            _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

@@ -1,4 +1,4 @@
-# conic.py - LMI problems in conic form: equilibration, margins, solves, infeasibility proofs
+# conic.py - LMI problems in conic form: equilibration, margins, infeasibility proofs
 """Conic form of an LMI problem and the numerics around its solution.
 
 An :class:`~tsfuzzy.lmi.LMIProblem` becomes the conic program
@@ -18,20 +18,21 @@ layout).  This module works on that form:
   margin with the objective capped just above its optimum).
 * :func:`verify_infeasibility` -- the numeric re-check of a dual
   infeasibility certificate, with numpy, independent of the solver.
-* :func:`solve_clarabel`, :func:`solve_cvxpy` -- one solve of a conic problem.
+
+The solvers are back ends of their own: :mod:`tsfuzzy.backend_clarabel`,
+:mod:`tsfuzzy.backend_cvxpy` and :mod:`tsfuzzy.ipm`.
 
 """
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sps
 
 __all__ = ['ConicProblem', 'ConicResult', 'InfeasibilityCertificate', 'equilibrate',
-           'verify_infeasibility', 'solve_clarabel', 'solve_cvxpy']
+           'verify_infeasibility']
 
 
 @dataclass(frozen=True)
@@ -67,6 +68,7 @@ class ConicProblem:
     >>> prob = lmi.conic()
     >>> prob.sizes, prob.A.shape
     ((1,), (1, 1))
+    >>> from tsfuzzy import solve_clarabel
     >>> res = solve_clarabel(prob)
     >>> res.status, round(float(prob.user_x(res.x)[0]), 6)
     ('optimal', 2.0)
@@ -232,6 +234,7 @@ class InfeasibilityCertificate:
     >>> lmi.psd(t - np.ones((1, 1)))          # t >= 1
     >>> lmi.psd(-t)                           # t <= 0
     >>> prob = lmi.conic()
+    >>> from tsfuzzy import solve_clarabel
     >>> res = solve_clarabel(prob)
     >>> res.status, verify_infeasibility(prob, res.z).valid
     ('infeasible', True)
@@ -375,127 +378,9 @@ def equilibrate(prob: ConicProblem, columns: bool = True, iterations: int = 12
                    row_scale=prob.row_scale * row_total, obj_scale=prob.obj_scale * obj)
 
 
-def solve_clarabel(prob: ConicProblem, settings: dict | None = None) -> ConicResult:
-    """Solve a conic problem with Clarabel, called directly on the sparse data.
-
-    Parameters
-    ----------
-    prob : ConicProblem
-    settings : dict, optional
-        Clarabel settings (``tol_gap_rel``, ``max_iter``, ...).
-
-    Returns
-    -------
-    ConicResult
-        ``status`` is 'optimal', 'optimal_inaccurate', 'infeasible',
-        'infeasible_inaccurate', 'unbounded', 'unbounded_inaccurate' or
-        'solver_error'; ``x`` and ``z`` are the solver's last iterates (in
-        the problem's scaled coordinates) whenever they are finite.
-
-    Examples
-    --------
-    See :class:`ConicProblem`.
-    """
-    import clarabel
-
-    t0 = time.perf_counter()
-    cones = _clarabel_cones(prob.sizes)
-    opts = clarabel.DefaultSettings()
-    opts.verbose = False
-    # the LMIs of TS synthesis gain nothing from chordal decomposition and
-    # it made Clarabel fail numerically on the AUV cost problem
-    opts.chordal_decomposition_enable = False
-    for key, val in (settings or {}).items():
-        if not hasattr(opts, key):
-            raise ValueError(f"unknown Clarabel setting {key!r}")
-        setattr(opts, key, val)
-    P = sps.csc_matrix((prob.nvar, prob.nvar))
-    solver = clarabel.DefaultSolver(P, prob.q, prob.A, prob.b, cones, opts)
-    t1 = time.perf_counter()
-    sol = solver.solve()
-    t2 = time.perf_counter()
-    status = _CLARABEL_STATUS.get(str(sol.status), 'solver_error')
-    x, z = np.array(sol.x), np.array(sol.z)
-    stats = dict(solver='CLARABEL', backend='clarabel', setup_time=t1 - t0,
-                 solve_time=t2 - t1, iterations=int(sol.iterations),
-                 raw_status=str(sol.status), n_variables=prob.nvar - prob.n_extra,
-                 n_rows=prob.A.shape[0], n_lmis=len(prob.sizes))
-    return ConicResult(status, x if np.all(np.isfinite(x)) and x.size else None,
-                       z if np.all(np.isfinite(z)) and z.size else None,
-                       float(prob.q @ x) if np.all(np.isfinite(x)) else None, stats)
-
-
-def solve_cvxpy(prob: ConicProblem, solver: str, settings: dict | None = None) -> ConicResult:
-    """Solve a conic problem with any cvxpy solver (the same scaled data).
-
-    Parameters
-    ----------
-    prob : ConicProblem
-    solver : str
-        cvxpy solver name ("CLARABEL", "SCS", ...).
-    settings : dict, optional
-        Keyword arguments of ``cvxpy.Problem.solve``.
-
-    Returns
-    -------
-    ConicResult
-        As :func:`solve_clarabel`; ``z`` is None (infeasibility is decided
-        by tsfuzzy with Clarabel's certificate).
-
-    Examples
-    --------
-    >>> from tsfuzzy.lmi import LMIProblem
-    >>> lmi = LMIProblem()
-    >>> X = lmi.symmetric(2)
-    >>> lmi.psd(X - np.eye(2))
-    >>> lmi.minimize(lmi.trace(X))
-    >>> res = solve_cvxpy(lmi.conic(), "CLARABEL")
-    >>> res.status, round(res.objective, 5)
-    ('optimal', 2.0)
-
-    """
-    import cvxpy as cp
-
-    t0 = time.perf_counter()
-    x = cp.Variable(prob.nvar)
-    s = prob.b - prob.A @ x
-    cons = []
-    for i, p in enumerate(prob.sizes):
-        rows = prob.block_rows(i)
-        if p == 1:
-            cons.append(s[rows] >= 0)
-        else:
-            cons.append(_smat(s[rows], p) >> 0)
-    problem = cp.Problem(cp.Minimize(prob.q @ x), cons)
-    t1 = time.perf_counter()
-    try:
-        problem.solve(solver=solver, **(settings or {}))
-        status, raw = problem.status, problem.status
-    except cp.error.SolverError as err:
-        status, raw = 'solver_error', str(err)
-    t2 = time.perf_counter()
-    xv = None if x.value is None else np.asarray(x.value, dtype=float)
-    st = problem.solver_stats
-    stats = dict(solver=solver, backend='cvxpy', setup_time=t1 - t0, solve_time=t2 - t1,
-                 iterations=getattr(st, 'num_iters', None) if st else None,
-                 compilation_time=getattr(problem, 'compilation_time', None),
-                 raw_status=raw, n_variables=prob.nvar - prob.n_extra,
-                 n_rows=prob.A.shape[0], n_lmis=len(prob.sizes))
-    status = status if status in _STATUSES else 'solver_error'
-    return ConicResult(status, xv, None, None if xv is None else float(prob.q @ xv), stats)
-
-
 #
 # Private helpers
 #
-
-_STATUSES = ('optimal', 'optimal_inaccurate', 'infeasible', 'infeasible_inaccurate',
-             'unbounded', 'unbounded_inaccurate', 'solver_error')
-_CLARABEL_STATUS = {
-    'Solved': 'optimal', 'AlmostSolved': 'optimal_inaccurate',
-    'PrimalInfeasible': 'infeasible', 'AlmostPrimalInfeasible': 'infeasible_inaccurate',
-    'DualInfeasible': 'unbounded', 'AlmostDualInfeasible': 'unbounded_inaccurate',
-}
 
 _SVEC_CACHE: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
@@ -539,21 +424,6 @@ def _svec_block(M: np.ndarray) -> np.ndarray:
     return np.where(i == j, 1.0, np.sqrt(2.0)) * M[i, j]
 
 
-def _smat(v, p: int):
-    """cvxpy: symmetric p x p matrix expression from an svec expression."""
-    import cvxpy as cp
-
-    i, j = svec_indices(p)
-    scale = np.where(i == j, 1.0, 1.0 / np.sqrt(2.0))
-    rows = np.concatenate([i * p + j, j * p + i])
-    cols = np.concatenate([np.arange(i.size)] * 2)
-    vals = np.concatenate([scale, scale])
-    keep = np.ones(rows.size, bool)
-    keep[i.size:] = i != j                 # diagonal entries once
-    S = sps.csc_matrix((vals[keep], (rows[keep], cols[keep])), shape=(p * p, i.size))
-    return cp.reshape(S @ v, (p, p), order='C')
-
-
 def _project_nullspace(A: sps.csc_matrix, z: np.ndarray) -> np.ndarray:
     """``z - A (A'A)^+ A'z``: the nearest point with ``A'z = 0``."""
     AtA = (A.T @ A).toarray()
@@ -580,20 +450,3 @@ def _block_min_eig(prob: ConicProblem, z: np.ndarray, i: int) -> float:
     if p == 1:
         return float(z[rows][0])
     return float(np.linalg.eigvalsh(_smat_block(z[rows], p))[0])
-
-
-def _clarabel_cones(sizes) -> list:
-    import clarabel
-
-    cones, run = [], 0
-    for p in sizes:
-        if p == 1:
-            run += 1
-            continue
-        if run:
-            cones.append(clarabel.NonnegativeConeT(run))
-            run = 0
-        cones.append(clarabel.PSDTriangleConeT(p))
-    if run:
-        cones.append(clarabel.NonnegativeConeT(run))
-    return cones

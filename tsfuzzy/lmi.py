@@ -22,7 +22,9 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sps
 
-from .conic import ConicProblem, equilibrate, solve_clarabel, solve_cvxpy, svec_indices
+from .backend_clarabel import solve_clarabel
+from .backend_cvxpy import solve_cvxpy
+from .conic import ConicProblem, equilibrate, svec_indices
 
 __all__ = ['Affine', 'bmat', 'LMIProblem', 'LMISolution']
 

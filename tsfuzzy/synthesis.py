@@ -19,7 +19,9 @@ from types import MappingProxyType
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
-from .conic import ConicProblem, equilibrate, solve_clarabel, solve_cvxpy, verify_infeasibility
+from .backend_clarabel import solve_clarabel
+from .backend_cvxpy import solve_cvxpy
+from .conic import ConicProblem, equilibrate, verify_infeasibility
 from .controller import PDCController
 from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability
 from .criteria import SynthesisVariables as _Vars
