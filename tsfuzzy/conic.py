@@ -29,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import scipy.linalg
 import scipy.sparse as sps
 
 __all__ = ['ConicProblem', 'ConicResult', 'InfeasibilityCertificate', 'equilibrate',
@@ -222,7 +223,7 @@ class InfeasibilityCertificate:
     radius : float
         No solution exists with ``|x| < radius`` (scaled coordinates).
     valid : bool
-        ``gap < -1e-9``, dual blocks PSD (to 1e-12) and ``radius >= 1e6``.
+        ``gap < -1e-9``, dual blocks PSD (to 1e-12) and ``radius >= 1e8``.
     z : ndarray
         The dual point, in the user's (unscaled) rows.
 
@@ -256,8 +257,15 @@ class InfeasibilityCertificate:
 
 
 #: A certificate is accepted only if it excludes every solution of norm below this
-#: (equilibrated coordinates, where solutions have entries of order 1).
-MIN_RADIUS = 1e6
+#: (equilibrated coordinates, where solutions have entries of order 1).  A strict
+#: solution with relative margin delta, normalised to margin 1, has a norm of about
+#: 1/delta, so 1e8 excludes every strictly feasible point with a margin above about
+#: 1e-8, the margin below which tsfuzzy takes no phase-I point as feasible either.
+#: (Measured: a false certificate on a feasible problem near its feasibility boundary,
+#: whose solutions have margins near 6e-5, reached 4.4e7; true ones 4e8 to 1e12.)
+MIN_RADIUS = 1e8
+#: Alternating projections onto A'z = 0 and the dual cone.
+_ALTERNATIONS = 20
 #: ``b'z`` must be this far below zero, and the dual blocks no further below PSD, for a
 #: unit-norm ``z`` (far above the rounding of the products, far below any real gap).
 _GAP_TOL = 1e-9
@@ -297,8 +305,9 @@ def verify_infeasibility(prob: ConicProblem, z: np.ndarray | None,
     b = prob.b if b is None else b
     A = prob.A
     z = np.asarray(z, dtype=float) / np.linalg.norm(z)
-    for _ in range(2):
-        z = _project_dual_cone(prob, _project_nullspace(A, z))
+    project = _nullspace_projector(A)
+    for _ in range(_ALTERNATIONS):          # alternate onto A'z = 0 and the dual cone
+        z = _project_dual_cone(prob, project(z))
     norm = np.linalg.norm(z)
     if norm == 0:
         return None
@@ -424,11 +433,19 @@ def _svec_block(M: np.ndarray) -> np.ndarray:
     return np.where(i == j, 1.0, np.sqrt(2.0)) * M[i, j]
 
 
-def _project_nullspace(A: sps.csc_matrix, z: np.ndarray) -> np.ndarray:
-    """``z - A (A'A)^+ A'z``: the nearest point with ``A'z = 0``."""
+def _nullspace_projector(A: sps.csc_matrix):
+    """``z -> z - A (A'A)^-1 A'z`` (the nearest point with ``A'z = 0``), with ``A'A``
+    factored once and the solve refined once (normal equations square the condition)."""
     AtA = (A.T @ A).toarray()
-    y, *_ = np.linalg.lstsq(AtA, A.T @ z, rcond=None)
-    return z - A @ y
+    AtA[np.diag_indices_from(AtA)] += 1e-14 * max(1.0, float(np.max(np.diag(AtA), initial=0)))
+    factor = scipy.linalg.cho_factor(AtA)
+
+    def project(z: np.ndarray) -> np.ndarray:
+        for _ in range(2):
+            z = z - A @ scipy.linalg.cho_solve(factor, A.T @ z)
+        return z
+
+    return project
 
 
 def _project_dual_cone(prob: ConicProblem, z: np.ndarray) -> np.ndarray:

@@ -264,10 +264,19 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     if not (np.isfinite(backoff) and backoff > 0):
         raise ValueError(f"backoff must be a finite positive number, got {backoff}")
     design = _Design.build(ts, criteria, name, relax, formulation)
-    run = _Run(design, _default_solver(ts, name) if solver is None else solver,
-               solver_settings or {}, margin or 0.0, backoff, verify)
+    solver = _default_solver(ts, name) if solver is None else solver
     try:
-        point, status = run.solve()
+        try:
+            run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
+            point, status = run.solve()
+        except CertificateError:
+            if not design.transform:
+                raise
+            # undecided in the surrogate's coordinates: the user's own may do (measured
+            # near the feasibility boundary of the AUV model)
+            design = _Design.build(ts, criteria, name, relax, formulation, transform=False)
+            run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
+            point, status = run.solve()
     except InfeasibleError as err:
         if hints:
             err.add_hints(_hints(design))
@@ -324,12 +333,23 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
 
 
 def _decide(design: _Design, settings: dict | None = None) -> bool | None:
-    """Feasible (a certified point), infeasible (a verified certificate), or None."""
+    """Feasible (a certified point), infeasible (a verified certificate), or None;
+    undecided in the surrogate's coordinates, decided again in the user's."""
     run = _Run(design, None, settings or {})
     point, cert, _ = run.phase_one(design)
-    if point is not None:
-        return True if run.accept(point) else None
-    return False if cert is not None and cert.valid else None
+    if point is not None and run.accept(point):
+        return True
+    if cert is not None and cert.valid:
+        return False
+    if design.transform:
+        return _decide(design.rebuilt(transform=False), settings)
+    try:                    # last resort: the whole pipeline (optimise, phase I, lift)
+        _Run(design, None, settings or {}).solve()
+        return True
+    except InfeasibleError:
+        return False
+    except CertificateError:
+        return None
 
 
 def _hints(design: _Design) -> list[str]:
@@ -454,15 +474,17 @@ class _Design:
 
     @classmethod
     def build(cls, ts, criteria, relaxation, relax, formulation,
-              gain_bound: bool = True) -> _Design:
-        """The LMIs, in the coordinates of :func:`_coordinates`.
+              gain_bound: bool = True, transform: bool = True) -> _Design:
+        """The LMIs, in the coordinates of :func:`_coordinates` (with `transform`) or
+        the user's.
 
         Without an objective of their own, homogeneous criteria minimise a
         bound on the gains (unless `gain_bound` is False, as for phase I).
         """
         t0 = time.perf_counter()
         user_ts, user_criteria = ts, criteria
-        L, T, ts, criteria = _coordinates(ts, criteria)
+        L, T, ts, criteria = _coordinates(ts, criteria) if transform else \
+            _identity(ts, criteria)
         n = ts.A.shape[1]
         lmi = LMIProblem()
         v = _Vars(lmi.symmetric(n), _gain_variables(lmi, ts, criteria, formulation))
@@ -493,6 +515,18 @@ class _Design:
         return self.formulation == 'eliminated'
 
     @property
+    def transform(self) -> bool:
+        """True if the design is solved in the surrogate's coordinates (not the user's)."""
+        return self.ts is not self.user_ts
+
+    def rebuilt(self, **kwargs) -> _Design:
+        """The same design built again (other coordinates, no gain bound, ...)."""
+        args = dict(gain_bound=(None, 'gain bound') in self.v.extra, transform=self.transform)
+        args.update(kwargs)
+        return _Design.build(self.user_ts, self.user_criteria, self.relaxation, self.relax,
+                             self.formulation, **args)
+
+    @property
     def strict(self) -> list[int]:
         return [i for i, s in enumerate(self.prob.strict) if s]
 
@@ -502,8 +536,7 @@ class _Design:
     def phase_one_design(self) -> _Design:
         """The design without the gain-bound objective, which phase I does not need."""
         if (None, 'gain bound') in self.v.extra:
-            return _Design.build(self.user_ts, self.user_criteria, self.relaxation,
-                                 self.relax, self.formulation, gain_bound=False)
+            return self.rebuilt(gain_bound=False)
         return self
 
     def pack(self, X: np.ndarray, Y: list, extra: dict) -> np.ndarray:
@@ -560,7 +593,8 @@ class _Design:
             return None
         kept = kept or (Stability(),)
         formulation = _formulation(self.user_ts, kept, self.relaxation, 'auto')
-        return _Design.build(self.user_ts, kept, self.relaxation, self.relax, formulation)
+        return _Design.build(self.user_ts, kept, self.relaxation, self.relax, formulation,
+                             transform=self.transform)
 
     def public_variables(self, extra: dict) -> tuple:
         """The criteria's own variables, one read-only dict per criterion."""
@@ -797,7 +831,7 @@ def _coordinates(ts, criteria):
 
     r, n, m = ts.B.shape
     T = np.eye(m)
-    identity = (np.eye(n), T, ts, criteria)
+    identity = _identity(ts, criteria)
     cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
     Q, R = (cost.Q, cost.R) if cost is not None else (np.eye(n), np.eye(m))
     A = ts.A.mean(axis=0) + _decay(criteria) * np.eye(n)
@@ -824,6 +858,11 @@ def _default_solver(ts, relaxation: str) -> str | None:
     measured 3-6x faster than Clarabel (benchmarks/ipm.py); Clarabel otherwise."""
     pairs = relaxation != 'single' and not ts.common_B
     return 'ipm' if pairs and ts.nrules >= IPM_MIN_RULES else None
+
+
+def _identity(ts, criteria):
+    """The user's own coordinates, in the form of :func:`_coordinates`."""
+    return np.eye(ts.A.shape[1]), np.eye(ts.B.shape[2]), ts, criteria
 
 
 def _normalised(prob: ConicProblem) -> ConicProblem:
