@@ -240,3 +240,27 @@ def test_known_infeasible_sdp_is_proven():
 def test_stability_only_design_has_a_comfortable_margin(cartpole):
     ctrl = pdc(cartpole, Stability())
     assert ctrl.certificate.passed and ctrl.certificate.min_margin > 1e-6
+
+
+@pytest.mark.parametrize("scale", [0.70, 0.74])
+def test_no_false_infeasibility_near_the_boundary_of_the_auv_model(scale):
+    """Near its feasibility edge (~0.75 of the paper's box, the default mission's reference
+    envelope) the AUV error model is stabilisable (Clarabel through cvxpy finds certified
+    points): pdc must certify too, not raise InfeasibleError (a false certificate there
+    reached radius 4.4e7)."""
+    from auv_example.config import load_config, vehicle_parameters
+    from auv_example.dubins import plan
+    from auv_example.reference import reference
+    from auv_example.tracking import PAPER_ERROR_BOX, error_tssystem
+
+    cfg = load_config()
+    params = vehicle_parameters(cfg)
+    wp = np.asarray(cfg['mission']['waypoints'], dtype=float)
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    env = reference(plan(wp, cfg['mission']['radii']), cfg['mission']['v_ref'],
+                    params).envelope()
+    box = {k: (scale * lo, scale * hi) for k, (lo, hi) in PAPER_ERROR_BOX.items()}
+    ts = error_tssystem(params, box, env)
+    ctrl = pdc(ts, Stability(), hints=False)
+    assert ctrl.certificate.passed
+    assert tsfuzzy.is_feasible(ts, Stability()) is True
