@@ -264,3 +264,13 @@ def test_no_false_infeasibility_near_the_boundary_of_the_auv_model(scale):
     ctrl = pdc(ts, Stability(), hints=False)
     assert ctrl.certificate.passed
     assert tsfuzzy.is_feasible(ts, Stability()) is True
+
+
+def test_hints_are_skipped_after_a_slow_refusal(monkeypatch):
+    from tsfuzzy import synthesis
+
+    monkeypatch.setattr(synthesis, 'HINT_BUDGET', 0.0)
+    ts = _one_rule(np.array([[1.0, 0.0], [0.0, -1.0]]), np.array([[0.0], [1.0]]))
+    with pytest.raises(InfeasibleError, match="no hints searched") as err:
+        pdc(ts, DecayRate(0.1))
+    assert err.value.certificate.valid

@@ -205,8 +205,9 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         ``(1 + backoff)`` times the optimum (default 1e-4).
     hints : bool
         On an infeasible problem, compute what would work (a few more
-        solves): the largest feasible decay rate, the input bound scaling
-        that works, the criterion that makes the difference.
+        solves, skipped when the refused design took more than
+        ``HINT_BUDGET`` = 5 s): the largest feasible decay rate, the input
+        bound scaling that works, the criterion that makes the difference.
 
     Returns
     -------
@@ -263,6 +264,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         raise ValueError(f"margin must be a finite non-negative number, got {margin}")
     if not (np.isfinite(backoff) and backoff > 0):
         raise ValueError(f"backoff must be a finite positive number, got {backoff}")
+    t_start = time.perf_counter()
     design = _Design.build(ts, criteria, name, relax, formulation)
     solver = _default_solver(ts, name) if solver is None else solver
     try:
@@ -278,8 +280,13 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
             run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
             point, status = run.solve()
     except InfeasibleError as err:
-        if hints:
+        spent = time.perf_counter() - t_start
+        if hints and spent <= HINT_BUDGET:
             err.add_hints(_hints(design))
+        elif hints:
+            err.add_hints([f"(no hints searched: the refused design took {spent:.3g} s, each "
+                           "hint takes a few more solves; use tsfuzzy.is_feasible to try "
+                           "variants)"])
         raise
     P, gains, X, extra = point.user()
     if not verify:
@@ -848,6 +855,10 @@ def _coordinates(ts, criteria):
     return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B), \
         tuple(new)
 
+
+#: Hints are searched only after a refusal that took at most this long [s]: each hint
+#: costs a few solves of the same size.
+HINT_BUDGET = 5.0
 
 #: Rules from which genuine pairwise problems go to the structured IPM by default.
 IPM_MIN_RULES = 8
