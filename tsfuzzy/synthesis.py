@@ -268,17 +268,8 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     design = _Design.build(ts, criteria, name, relax, formulation)
     solver = _default_solver(ts, name) if solver is None else solver
     try:
-        try:
-            run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
-            point, status = run.solve()
-        except CertificateError:
-            if not design.transform:
-                raise
-            # undecided in the surrogate's coordinates: the user's own may do (measured
-            # near the feasibility boundary of the AUV model)
-            design = _Design.build(ts, criteria, name, relax, formulation, transform=False)
-            run = _Run(design, solver, solver_settings or {}, margin or 0.0, backoff, verify)
-            point, status = run.solve()
+        point, status, run = _synthesise(design, solver, solver_settings or {},
+                                         margin or 0.0, backoff, verify)
     except InfeasibleError as err:
         spent = time.perf_counter() - t_start
         if hints and spent <= HINT_BUDGET:
@@ -340,23 +331,35 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
 
 
 def _decide(design: _Design, settings: dict | None = None) -> bool | None:
-    """Feasible (a certified point), infeasible (a verified certificate), or None;
-    undecided in the surrogate's coordinates, decided again in the user's."""
+    """Feasible (a certified point), infeasible (a verified certificate), or None."""
     run = _Run(design, None, settings or {})
     point, cert, _ = run.phase_one(design)
     if point is not None and run.accept(point):
         return True
     if cert is not None and cert.valid:
         return False
-    if design.transform:
-        return _decide(design.rebuilt(transform=False), settings)
-    try:                    # last resort: the whole pipeline (optimise, phase I, lift)
-        _Run(design, None, settings or {}).solve()
+    try:                    # last resort: the whole pipeline, in both coordinates
+        _synthesise(design, None, settings or {})
         return True
     except InfeasibleError:
         return False
     except CertificateError:
         return None
+
+
+def _synthesise(design: _Design, solver, settings: dict, margin: float = 0.0,
+                backoff: float = DEFAULT_BACKOFF, verify: bool = True):
+    """``(point, status, run)`` of a design; undecided in the surrogate's coordinates,
+    the design is solved again in the user's (measured necessary near the feasibility
+    boundary of the AUV model)."""
+    try:
+        run = _Run(design, solver, settings, margin, backoff, verify)
+        return (*run.solve(), run)
+    except CertificateError:
+        if not design.transform:
+            raise
+    run = _Run(design.rebuilt(transform=False), solver, settings, margin, backoff, verify)
+    return (*run.solve(), run)
 
 
 def _hints(design: _Design) -> list[str]:
