@@ -289,7 +289,16 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 
 
 def summary(result: MissionResult) -> dict:
-    """The figures of merit written to ``summary.json``."""
+    """The figures of merit written to ``summary.json``.
+
+    Among them: ``verdict`` ('certified a priori': e0 in the certified
+    region and no saturation; 'certified a posteriori': the tracking error
+    stayed in the validity box and no thruster saturated; 'guarantee lost'
+    otherwise) and ``verdict_reason``; under ``actuators`` the applied peaks
+    ``peak_Fu_N``, ``peak_Fr_Nm`` (after saturation), the commanded ones
+    ``peak_commanded_Fu_N``, ``peak_commanded_Fr_Nm`` and the time spent
+    saturated, ``saturated_Fu_s``, ``saturated_Fr_s``.
+    """
     r = result
     ctrl = r.controller
     pos = np.hypot(r.errors[0], r.errors[1])
