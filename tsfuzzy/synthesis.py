@@ -564,6 +564,22 @@ class _Design:
             x[offsets[k]:offsets[k + 1]] = sol
         return x
 
+    def pack_gains(self, X: np.ndarray, gains: np.ndarray, extra: dict | None = None
+                   ) -> np.ndarray:
+        """The variable vector of ``X``, ``Y_k = F_k X``, the criteria's variables and the
+        gain bound ``max_k |F_k X F_k'|`` (where the design has one)."""
+        extra = dict(extra or {})
+        extra[(None, 'gain bound')] = np.eye(gains.shape[1]) * max(
+            float(np.linalg.eigvalsh(F @ X @ F.T)[-1]) for F in gains)
+        return self.pack(X, [F @ X for F in gains], extra)
+
+    def scaled_at(self, x: np.ndarray) -> ConicProblem:
+        """The problem with its variables scaled by the magnitudes of ``x`` and its rows
+        equilibrated (the coordinates of a solve started from ``x``)."""
+        return equilibrate(self.prob.scaled(_magnitudes(self.lmi, x),
+                                            np.ones(self.prob.A.shape[0]), 1.0),
+                           columns=False)
+
     def lift(self, point: _Point) -> _Point | None:
         """A certified point of this design from one of its feasibility design.
 
@@ -581,11 +597,7 @@ class _Design:
                      for key, val in crit.certified_values(Pc).items()}
             cert = certify(self.ts, self.criteria, self.relax, Pc, Fc, extra, self.fold)
             if cert.passed:
-                Xc = c * X
-                Y = [F @ Xc for F in Fc]
-                extra[(None, 'gain bound')] = np.eye(Fc.shape[1]) * max(
-                    float(np.linalg.eigvalsh(F @ Xc @ F.T)[-1]) for F in Fc)
-                lifted = self.point(self.pack(Xc, Y, extra), 0.0)
+                lifted = self.point(self.pack_gains(c * X, Fc, extra), 0.0)
                 lifted.certificate = cert
                 return lifted
         return None
@@ -629,6 +641,7 @@ class _Run:
         self.stages: list[dict] = []
         self.eta_solver = None
         self.backoff_used = None
+        self._phase_one: dict[int, tuple] = {}
 
     def accept(self, point: _Point) -> bool:
         """Certify a candidate point (always accepted without verification)."""
@@ -667,11 +680,8 @@ class _Run:
                 "smaller decay rate or validity box, or another solver (solver='SCS')")
         if start.design is not d:
             _, gains, X = d.from_user(*start.user()[:2])
-            extra = {(None, 'gain bound'): np.eye(gains.shape[1]) * max(
-                float(np.linalg.eigvalsh(F @ X @ F.T)[-1]) for F in gains)}
-            start = d.point(d.pack(X, [F @ X for F in gains], extra), start.margin)
-        rescaled = equilibrate(d.prob.scaled(_magnitudes(d.lmi, start.x_user),
-                                             *_ones(d.prob)), columns=False)
+            start = d.point(d.pack_gains(X, gains), start.margin)
+        rescaled = d.scaled_at(start.x_user)
         if self.solver == 'ipm':          # the retry goes to Clarabel, the robust one
             self.solver, self.settings = None, {}
         point, _, _ = self.optimise(rescaled)
@@ -732,7 +742,7 @@ class _Run:
     def back_off(self, x: np.ndarray, obj: float, backoff: float) -> _Point | None:
         """Largest smallest margin of all LMIs with the objective at most (1 + backoff) obj."""
         d = self.design
-        probS = equilibrate(d.prob.scaled(_magnitudes(d.lmi, x), *_ones(d.prob)), columns=False)
+        probS = d.scaled_at(x)
         cap = probS.obj_scale * (obj + backoff * max(abs(obj), np.finfo(float).tiny))
         prob = probS.with_margin(range(len(d.prob.sizes)), cap=1.0, objective_cap=cap)
         res = self._solve('back-off', prob, _LOOSE)
@@ -746,8 +756,14 @@ class _Run:
 
         Returns ``(point, certificate, design)``: the point if the margin is
         positive, else the verified certificate (of this design or of its
-        feasibility design without the cost) and the design it proves.
+        feasibility design without the cost) and the design it proves.  The
+        answer is kept: the blend and the failure path may both ask for it.
         """
+        if id(design) not in self._phase_one:
+            self._phase_one[id(design)] = (design, self._phase_one_solve(design))
+        return self._phase_one[id(design)][1]
+
+    def _phase_one_solve(self, design: _Design):
         design = design.phase_one_design()
         scaled = equilibrate(design.prob)
         prob = scaled.with_margin(design.strict, cap=1.0)
@@ -884,10 +900,6 @@ def _normalised(prob: ConicProblem) -> ConicProblem:
     top = float(np.max(np.abs(prob.q), initial=0.0))
     return prob.scaled(np.ones(prob.nvar), np.ones(prob.A.shape[0]), 1.0 / top) if top \
         else prob
-
-
-def _ones(prob: ConicProblem):
-    return np.ones(prob.A.shape[0]), 1.0
 
 
 def _magnitudes(lmi: LMIProblem, x: np.ndarray) -> np.ndarray:
