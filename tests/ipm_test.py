@@ -122,7 +122,7 @@ def test_unknown_setting():
         solve_ipm(lmi.conic(), {'tolerance': 1e-6})
 
 
-def test_default_solver_is_the_ipm_only_for_genuine_pair_conditions():
+def test_default_solver_is_the_ipm_from_eight_rules():
     rng = np.random.default_rng(2)
     prem = [tsfuzzy.Premise(f"s{i}", bounds=(-1, 1)) for i in range(3)]
     A = -2 * np.eye(2) + 0.3 * rng.normal(size=(8, 2, 2))
@@ -135,7 +135,9 @@ def test_default_solver_is_the_ipm_only_for_genuine_pair_conditions():
     assert forced.solver_stats['backend'] == 'clarabel'
     assert auto.eta == pytest.approx(forced.eta, rel=1e-4)
     common = TSSystem.from_vertices(A, B[0], prem, scheduling=["s0", "s1", "s2"])
-    assert pdc(common, *crit).solver_stats['backend'] == 'clarabel'
+    assert pdc(common, *crit).solver_stats['backend'] == 'ipm'
+    small = TSSystem.from_vertices(A[:4], B[:4], prem[:2], scheduling=["s0", "s1"])
+    assert pdc(small, *crit).solver_stats['backend'] == 'clarabel'
 
 
 @pytest.mark.parametrize("case", ["infeasible", "unbounded"])

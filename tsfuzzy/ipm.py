@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
+import scipy.sparse
 
 from .conic import ConicProblem, ConicResult, _smat_block, _svec_block
 
@@ -107,6 +108,8 @@ class _Group:
     A: np.ndarray          # (nb, nv, p, p): A_iv for the touched variables (padded with 0)
     idx: np.ndarray        # (nb, nv): variable index of each slot (nvar for padding)
     C: np.ndarray          # (nb, p, p): constants
+    G: scipy.sparse.csr_matrix    # (nb p p, nvar): y -> the stacked sum_v y_v A_iv
+    GT: scipy.sparse.csr_matrix   # its transpose, for the adjoint
 
 
 @dataclass
@@ -140,7 +143,15 @@ class _Structure:
                 idx[b, :cols.size] = cols
                 Cs[b] = _smat_block(prob.b[sl], p)
                 rows.append(np.arange(sl.start, sl.stop))
-            groups.append(_Group(p, As, idx, Cs))
+            nb, nv = idx.shape
+            rows_g = np.broadcast_to((np.arange(nb)[:, None, None] * p * p
+                                      + np.arange(p * p)[None, None, :]), (nb, nv, p * p))
+            cols_g = np.broadcast_to(idx[:, :, None], (nb, nv, p * p))
+            vals = As.reshape(nb, nv, p * p)
+            keep = vals != 0
+            G = scipy.sparse.csr_matrix((vals[keep], (rows_g[keep], cols_g[keep])),
+                                        shape=(nb * p * p, nvar))
+            groups.append(_Group(p, As, idx, Cs, G, G.T.tocsr()))
         order = np.concatenate(rows) if rows else np.zeros(0, int)
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
@@ -187,12 +198,13 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
             break                # stalled near the end: rounding, not the path, limits it
         try:
             t0 = time.perf_counter()
-            Sinv = [np.linalg.inv(S) for S in state.S]
+            LX, LS = _inverse_factors(state.X), _inverse_factors(state.S)
+            Sinv = [_sym(np.swapaxes(L, -1, -2) @ L) for L in LS]
             chol = _schur_factor(data, state.X, Sinv)
             schur_time += time.perf_counter() - t0
             # predictor (sigma = 0), then Mehrotra's corrector with the same factor
             dX, dy, dS = _direction(data, state, Sinv, chol, Rp, Rd, 0.0, None)
-            ap, ad = min(1.0, _step(state.X, dX)), min(1.0, _step(state.S, dS))
+            ap, ad = min(1.0, _step(LX, dX)), min(1.0, _step(LS, dS))
             mu_aff = _inner([X + ap * D for X, D in zip(state.X, dX, strict=True)],
                             [S + ad * D for S, D in zip(state.S, dS, strict=True)]) / nu
             sigma = min(1.0, (mu_aff / mu) ** 3)
@@ -200,7 +212,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
         except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError):
             status = 'solver_error'
             break
-        ap0, ad0 = _step(state.X, dX), _step(state.S, dS)
+        ap0, ad0 = _step(LX, dX), _step(LS, dS)
         gamma = 0.9 + 0.09 * min(1.0, ap0, ad0)
         ap, ad = min(1.0, gamma * ap0), min(1.0, gamma * ad0)
         if opts.get('verbose'):
@@ -277,12 +289,16 @@ def _direction(data, state, Sinv, chol, Rp, Rd, target, corrector):
     return dX, dy, dS
 
 
-def _step(V: list, D: list) -> float:
-    """Largest alpha with V + alpha D >= 0 (V > 0), over all blocks."""
+def _inverse_factors(V: list) -> list:
+    """``L^-1`` of the Cholesky factors ``V = L L'`` of every block (``V^-1 = L^-T L^-1``)."""
+    return [np.linalg.inv(np.linalg.cholesky(Vg)) for Vg in V]
+
+
+def _step(Linv: list, D: list) -> float:
+    """Largest alpha with V + alpha D >= 0 over all blocks, from ``Linv`` of V > 0."""
     alpha = np.inf
-    for Vg, Dg in zip(V, D, strict=True):
-        L = np.linalg.cholesky(Vg)
-        W = np.linalg.solve(L, np.linalg.solve(L, Dg).transpose(0, 2, 1))
+    for Lg, Dg in zip(Linv, D, strict=True):
+        W = Lg @ Dg @ np.swapaxes(Lg, -1, -2)
         lam = np.linalg.eigvalsh(_sym(W))[:, 0].min(initial=np.inf)
         if lam < 0:
             alpha = min(alpha, -1.0 / lam)
@@ -294,18 +310,16 @@ def _step(V: list, D: list) -> float:
 #
 
 def _apply(g: _Group, y: np.ndarray) -> np.ndarray:
-    """``sum_v y_v A_iv`` for every block of a group."""
-    yy = np.concatenate([y, [0.0]])[g.idx]                  # (nb, nv), padding -> 0
-    return np.einsum('bvpq,bv->bpq', g.A, yy)
+    """``sum_v y_v A_iv`` for every block of a group (one sparse product)."""
+    return (g.G @ y).reshape(g.C.shape)
 
 
 def _adjoint(data: _Structure, W: list) -> np.ndarray:
     """``(sum_i <A_iv, W_i>)_v``."""
-    out = np.zeros(data.nvar + 1)
+    out = np.zeros(data.nvar)
     for g, Wg in zip(data.groups, W, strict=True):
-        vals = np.einsum('bvpq,bpq->bv', g.A, Wg)
-        out += np.bincount(g.idx.ravel(), weights=vals.ravel(), minlength=data.nvar + 1)
-    return out[:data.nvar]
+        out += g.GT @ Wg.ravel()
+    return out
 
 
 def _is_pd(S: np.ndarray) -> bool:

@@ -174,12 +174,13 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         :mod:`tsfuzzy.relaxations`).
     solver : str, optional
         None chooses: tsfuzzy's structured interior-point method
-        (:func:`tsfuzzy.solve_ipm`) for genuine pair conditions (the B_k
-        differ, relaxation other than "single") with 8 rules or more, where
-        it measured 3-6x faster, and Clarabel called directly otherwise.
+        (:func:`tsfuzzy.solve_ipm`) for models with 8 rules or more, where
+        it measured faster (1.5x on the AUV's 32 rules, 3x at 128 rules,
+        5-30x on genuine pair conditions), and Clarabel called directly for
+        smaller ones.
         ``"clarabel"`` or ``"ipm"`` force one of them; any other name is a
         cvxpy solver (``"CLARABEL"``, ``"SCS"``, ...), through cvxpy.  A
-        failed IPM solve is retried with Clarabel; feasibility and
+        failed or undecided IPM solve is retried with Clarabel; feasibility and
         infeasibility are always decided with Clarabel's phase-I problem and
         certificate.
     verify : bool
@@ -351,13 +352,15 @@ def _synthesise(design: _Design, solver, settings: dict, margin: float = 0.0,
                 backoff: float = DEFAULT_BACKOFF, verify: bool = True):
     """``(point, status, run)`` of a design; undecided in the surrogate's coordinates,
     the design is solved again in the user's (measured necessary near the feasibility
-    boundary of the AUV model)."""
+    boundary of the AUV model), by Clarabel if the IPM was the one undecided."""
     try:
         run = _Run(design, solver, settings, margin, backoff, verify)
         return (*run.solve(), run)
     except CertificateError:
         if not design.transform:
             raise
+    if solver == 'ipm':
+        solver, settings = None, {}
     run = _Run(design.rebuilt(transform=False), solver, settings, margin, backoff, verify)
     return (*run.solve(), run)
 
@@ -879,15 +882,16 @@ def _coordinates(ts, criteria):
 #: costs a few solves of the same size.
 HINT_BUDGET = 5.0
 
-#: Rules from which genuine pairwise problems go to the structured IPM by default.
+#: Rules from which designs go to the structured IPM by default.
 IPM_MIN_RULES = 8
 
 
 def _default_solver(ts, relaxation: str) -> str | None:
-    """The IPM for genuine pair conditions (B_k differ) with many rules, where it
-    measured 3-6x faster than Clarabel (benchmarks/ipm.py); Clarabel otherwise."""
-    pairs = relaxation != 'single' and not ts.common_B
-    return 'ipm' if pairs and ts.nrules >= IPM_MIN_RULES else None
+    """The IPM from IPM_MIN_RULES rules, where it measured faster than Clarabel
+    (benchmarks/ipm.py: 1.5x on the AUV's 32 rules, 3x at 128, 5-30x on genuine
+    pair conditions); Clarabel for smaller models, where its compiled iterations
+    win (one-rule designs: 15 ms against 46 ms)."""
+    return 'ipm' if ts.nrules >= IPM_MIN_RULES else None
 
 
 def _identity(ts, criteria):
