@@ -20,11 +20,14 @@ import numpy as np
 
 from .vehicle import PRESETS, AUVParameters
 
-__all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'SIMULATION_METHODS',
+__all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'SIMULATION_METHODS', 'BOX_KEYS',
            'MAX_SAMPLES']
 
 #: Integration methods accepted in ``[simulation] method``.
 SIMULATION_METHODS = ('LSODA', 'RK45', 'RK23', 'DOP853', 'Radau', 'BDF')
+
+#: Keys of ``[error_box]``: each given one fixes that dimension of the validity box.
+BOX_KEYS = ('re', 'ue', 'psie_deg')
 
 #: Most output samples a mission may ask for (duration / dt).
 MAX_SAMPLES = 1_000_000
@@ -40,12 +43,12 @@ DEFAULT_CONFIG = {
         'dt': 0.1,                              # output sampling [s]
     },
     'vehicle': {},                              # overrides of AUVParameters
-    'error_box': {'re': [-0.5, 0.5], 'ue': [-1.5, 1.5], 'psie_deg': [-45.0, 45.0]},
+    'error_box': {},                            # chosen for the mission (auv_example.sizing)
     'design': {
-        'alpha': 0.05,
+        'alpha': 'auto',                        # min(0.05, d22 / (2 m22)): sizing.decay_rate
         'Q': [0.1] * 6,                         # diagonal, or a 6 x 6 matrix
         'R': [0.03] * 2,                        # diagonal, or a 2 x 2 matrix
-        'input_fraction': 0.5,                  # share of each actuator for feedback
+        'input_fraction': 0.9,                  # share of the actuator headroom for feedback
         'relaxation': 'auto',
         'contain_e0': False,                    # make the certified region contain e0
     },
@@ -82,7 +85,8 @@ def load_config(path: str | Path | None = None) -> dict:
             raise ValueError(f"{path}: unknown section [{section}]; known: {sorted(cfg)}")
         if not isinstance(values, dict):
             raise ValueError(f"{path}: [{section}] must be a table")
-        known = vehicle_keys if section == 'vehicle' else set(cfg[section])
+        known = {'vehicle': vehicle_keys, 'error_box': set(BOX_KEYS)}.get(section,
+                                                                        set(cfg[section]))
         for key, value in values.items():
             if key not in known:
                 raise ValueError(f"{path}: unknown key '{key}' in [{section}]; known: "
@@ -124,15 +128,16 @@ def _validate(cfg: dict, where: str = "config") -> dict:
         _positive(value, f"{where}: vehicle.{key}")
     vehicle_parameters(cfg)
     box = cfg['error_box']
-    for key in ('re', 'ue', 'psie_deg'):
+    for key in (k for k in BOX_KEYS if k in box):
         b = _numbers(box[key], f"{where}: error_box.{key}")
         if not (b.shape == (2,) and b[0] < 0 < b[1]):
             raise ValueError(f"{where}: error_box.{key} must be [lo, hi] with lo < 0 < hi, "
                              f"got {box[key]!r}")
-    if not (-90 < box['psie_deg'][0] and box['psie_deg'][1] < 90):
+    if 'psie_deg' in box and not (-90 < box['psie_deg'][0] and box['psie_deg'][1] < 90):
         raise ValueError(f"{where}: error_box.psie_deg must lie inside (-90, 90)")
     d = cfg['design']
-    _positive(d['alpha'], f"{where}: design.alpha")
+    if d['alpha'] != 'auto':
+        _positive(d['alpha'], f"{where}: design.alpha (or \"auto\")")
     for key, n in (('Q', 6), ('R', 2)):
         M = _numbers(d[key], f"{where}: design.{key}")
         if M.shape not in ((n,), (n, n)):
@@ -151,7 +156,7 @@ def _validate(cfg: dict, where: str = "config") -> dict:
         raise ValueError(f"{where}: initial.error must be 6 numbers (xe, ye, psie_deg, ue, ve, "
                          f"re), got {cfg['initial']['error']!r}")
     names = {'re': 5, 'ue': 3, 'psie_deg': 2}
-    for key, i in names.items():
+    for key, i in ((k, i) for k, i in names.items() if k in box):
         lo, hi = box[key]
         if not lo < e0[i] < hi:
             raise ValueError(f"{where}: initial.error[{i}] = {cfg['initial']['error'][i]} lies "

@@ -22,6 +22,7 @@ import tsfuzzy
 
 from .config import load_config, vehicle_parameters
 from .reference import reference
+from .sizing import decay_rate
 from .tracking import PAPER_ERROR_BOX, error_tssystem
 
 __all__ = ['mission_envelope', 'main']
@@ -48,7 +49,8 @@ def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
         return error_tssystem(params, box, env)
 
     d = cfg['design']
-    cost = (tsfuzzy.DecayRate(float(d['alpha'])),
+    alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
+    cost = (tsfuzzy.DecayRate(alpha),
             tsfuzzy.GuaranteedCost(0.1 * np.eye(6), 0.03 * np.eye(2), e0))
     out = {'paper_box': {k: list(v) for k, v in PAPER_ERROR_BOX.items()},
            'default_box': {k: list(v) for k, v in default.items()}, 'envelope': env}

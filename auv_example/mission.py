@@ -34,12 +34,8 @@ import tsfuzzy
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
 from .reference import Reference, reference
-from .tracking import (
-    design_controller,
-    error_tssystem,
-    feedforward,
-    tracking_error,
-)
+from .sizing import SHRINK, decay_rate, feedforward_peaks, size_design
+from .tracking import feedforward, tracking_error
 from .vehicle import AUVParameters, auv_dynamics
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
@@ -58,6 +54,7 @@ class MissionResult:
     path_samples: np.ndarray
     ts: tsfuzzy.TSSystem
     design: object
+    sizing: object                 # the MissionDesign: headroom, input bound, box search
     controller: tsfuzzy.PDCController
     error_box: dict
     timepts: np.ndarray
@@ -90,18 +87,6 @@ def saturate(F: np.ndarray, params: AUVParameters) -> np.ndarray:
     """
     lim = np.array([params.Fu_max, params.Fr_max]).reshape((2,) + (1,) * (np.ndim(F) - 1))
     return np.clip(F, -lim, lim)
-
-
-def feedforward_peaks(ref: Reference) -> np.ndarray:
-    """Largest ``|Fu_d|``, ``|Fr_d|`` of every reference segment, ends included, shape
-    (segments, 2): the thrust the reference alone needs (Eqs. 5-7), with the jumps at the
-    junctions seen from both sides."""
-    out = []
-    for j in range(len(ref.breakpoints) - 1):
-        t = np.linspace(ref.breakpoints[j], ref.breakpoints[j + 1], 64)
-        d = ref.at(t, segment=j)
-        out.append([np.max(np.abs(d['Fu_d'])), np.max(np.abs(d['Fr_d']))])
-    return np.array(out)
 
 
 def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> None:
@@ -196,7 +181,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     clock = time.perf_counter()
 
     def stage(name, t_start):
-        timings[name] = time.perf_counter() - t_start
+        timings[name] = timings.get(name, 0.0) + time.perf_counter() - t_start
         return time.perf_counter()
 
     params = vehicle_parameters(cfg)
@@ -221,52 +206,71 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     log(f"      duration {ref.duration:.1f} s; envelope " +
         ", ".join(f"{k} in [{lo:.4g}, {hi:.4g}]" for k, (lo, hi) in env.items()))
 
-    box_cfg = cfg['error_box']
-    box = {'re': tuple(box_cfg['re']), 'ue': tuple(box_cfg['ue']),
-           'psie': tuple(np.deg2rad(box_cfg['psie_deg']))}
-    log("[3/6] TS model of the error dynamics (sector nonlinearity) ...")
-    ts = error_tssystem(params, box, env)
-    t = stage('ts_model', t)
-    log(f"      {len(ts.premises)} premises, {ts.nrules} rules, "
-        f"exactness {ts.check_exact(samples=500).A:.1e}")
-
     d = cfg['design']
     Q, R = _weight(d['Q']), _weight(d['R'])
     e0 = np.asarray(cfg['initial']['error'], dtype=float)
     e0[2] = np.deg2rad(e0[2])
-    log(f"[4/6] certified PDC synthesis: DecayRate({d['alpha']}) + GuaranteedCost + "
-        "InputBound ...")
-    with warnings.catch_warnings():
-        # whether e0 lies in the certified region is reported below and in summary.json
-        warnings.filterwarnings('ignore', message='.*outside the certified region')
-        design = design_controller(ts, params, e0, alpha=float(d['alpha']), Q=Q, R=R,
-                                   input_fraction=float(d['input_fraction']),
-                                   relaxation=d['relaxation'],
-                                   contain_e0=bool(d['contain_e0']))
-    ctrl = design.controller
-    t = stage('synthesis', t)
-    log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
-        f"{design.eta_unconstrained:.4g}); spectral radius {ctrl.spectral_radius:.3g}")
-    region = tsfuzzy.certified_region(ctrl)
-    inside = region.contains(e0)
-    log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
-        f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
-        + ("inside: guaranteed a priori" if inside else
-           "outside: the guarantee holds while the trajectory stays in the box (checked "
-           "on the simulation)"))
-
-    log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
-    rd0 = ref.at(0.0)
-    x0 = _initial_state(e0, rd0)
+    box_cfg = cfg['error_box']
+    fixed = {key: tuple(np.deg2rad(box_cfg[cfg_key]) if key == 'psie' else box_cfg[cfg_key])
+             for key, cfg_key in (('re', 're'), ('ue', 'ue'), ('psie', 'psie_deg'))
+             if cfg_key in box_cfg}
+    log("[3/6] error box and input bound for this mission, TS model (sector nonlinearity);")
+    alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
+    log(f"[4/6] certified PDC synthesis: DecayRate({alpha:.4g}) + GuaranteedCost + "
+        "InputBound, on the mission's box or a shrunk one ...")
+    sim = cfg['simulation']
     grid = np.arange(0.0, ref.duration, float(m['dt']))
     timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
-    sim = cfg['simulation']
-    resp = tsfuzzy.simulate(
-        closed_loop(ref, ctrl, params, Q, R), timepts, np.concatenate([x0, [0.0]]),
-        breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
-        atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
-    t = stage('simulation', t)
-    log(f"      {resp.nfev} right-hand-side evaluations")
+    x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+    observed, sized = {}, None
+    for rounds in range(1 + REGROW):
+        try:
+            with warnings.catch_warnings():
+                # whether e0 lies in the certified region is reported in summary.json
+                warnings.filterwarnings('ignore', message='.*outside the certified region')
+                candidate = size_design(
+                    ref, params, e0, fixed, floor=observed, shrink=SHRINK if not observed
+                    else (1.0,),
+                    input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
+                    R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']))
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            if sized is None:
+                raise
+            log(f"      no certified design on the grown box ({type(err).__name__}); the "
+                "previous design is kept")
+            break
+        sized = candidate
+        box, ctrl = sized.error_box, sized.design.controller
+        log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
+            f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
+            f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
+            f"deg (scales tried: {[a for a, _ in sized.attempts]})")
+        log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
+            f"{sized.design.eta_unconstrained:.4g}); spectral radius "
+            f"{ctrl.spectral_radius:.3g}")
+        t = stage('synthesis', t)
+        log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
+        resp = tsfuzzy.simulate(
+            closed_loop(ref, ctrl, params, Q, R), timepts, x0,
+            breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
+            atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
+        t = stage('simulation', t)
+        grown = _outside(tracking_error(resp.states[:6], ref.at(timepts)), box, fixed)
+        if not grown or rounds == REGROW:
+            break
+        observed = {**observed, **{k: max(observed.get(k, 0.0), v) for k, v in grown.items()}}
+        log("      the tracking error left the box (" + ", ".join(
+            f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
+            "cover it and the design made again")
+    ts, design = sized.ts, sized.design
+    log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
+        f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
+    region = tsfuzzy.certified_region(ctrl)
+    t = time.perf_counter()
+    log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
+        f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
+        + ("inside: guaranteed a priori" if region.contains(e0) else
+           "outside: the guarantee holds while the trajectory stays in the box"))
 
     states = resp.states[:6]
     refd = ref.at(timepts)
@@ -279,7 +283,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     stage('evaluation', t)
     return MissionResult(
         config=cfg, params=params, waypoints=wp, plan=mission, reference=ref,
-        path_samples=mission.sample(1.0), ts=ts, design=design, controller=ctrl,
+        path_samples=mission.sample(1.0), ts=ts, design=design, sizing=sized, controller=ctrl,
         error_box=box, timepts=timepts, states=states, ref_states=ref_states,
         ref_thrusts=np.array([refd['Fu_d'], refd['Fr_d']]), errors=errors, thrusts=thrusts,
         commanded=commanded,
@@ -297,7 +301,11 @@ def summary(result: MissionResult) -> dict:
     otherwise) and ``verdict_reason``; under ``actuators`` the applied peaks
     ``peak_Fu_N``, ``peak_Fr_Nm`` (after saturation), the commanded ones
     ``peak_commanded_Fu_N``, ``peak_commanded_Fr_Nm`` and the time spent
-    saturated, ``saturated_Fu_s``, ``saturated_Fr_s``.
+    saturated, ``saturated_Fu_s``, ``saturated_Fr_s``; under ``sizing`` the
+    actuator headroom left by the feed-forward (``headroom_Fu_N``,
+    ``headroom_Fr_Nm``), the input bound sized from it (``input_bound_mu``,
+    m/s^2 and rad/s^2), the scale of the mission's error box that was
+    certified (``box_scale``) and every scale tried (``attempts``).
     """
     r = result
     ctrl = r.controller
@@ -333,6 +341,11 @@ def summary(result: MissionResult) -> dict:
                 'synthesis_time_s': r.timings['synthesis'],
                 'spectral_radius': ctrl.spectral_radius, 'n_rules': r.ts.nrules,
                 'certificate_min_margin': ctrl.certificate.min_margin},
+        'sizing': {'headroom_Fu_N': float(r.sizing.headroom[0]),
+                   'headroom_Fr_Nm': float(r.sizing.headroom[1]),
+                   'input_bound_mu': r.sizing.mu.tolist(),
+                   'box_scale': r.sizing.attempts[-1][0],
+                   'attempts': [{'scale': s, 'outcome': o} for s, o in r.sizing.attempts]},
         'tracking': {'rms_position_error_m': float(np.sqrt(np.mean(pos ** 2))),
                      'max_position_error_m': float(np.max(pos)),
                      'final_position_error_m': float(pos[-1]),
@@ -366,6 +379,9 @@ def summary(result: MissionResult) -> dict:
         'vehicle': r.params.as_dict(),
     }
 
+
+#: Times the error box may be grown to cover a simulated trajectory that left it.
+REGROW = 1
 
 #: Exit code of the command by verdict.
 EXIT_CODES = {'certified a priori': 0, 'certified a posteriori': 0, 'guarantee lost': 3}
@@ -441,6 +457,16 @@ def main(argv: list[str] | None = None) -> int:
     print(f"done in {time.perf_counter() - t0:.2f} s")
     print(f"verdict: {summ['verdict']} ({summ['verdict_reason']})")
     return EXIT_CODES[summ['verdict']]
+
+
+def _outside(errors: np.ndarray, box: dict, fixed: dict) -> dict:
+    """Largest |error| of every automatic box dimension the trajectory left."""
+    out = {}
+    for key, i in (('psie', 2), ('ue', 3), ('re', 5)):
+        lo, hi = box[key]
+        if key not in fixed and (errors[i].min() < lo or errors[i].max() > hi):
+            out[key] = float(np.max(np.abs(errors[i])))
+    return out
 
 
 def _weight(value) -> np.ndarray:

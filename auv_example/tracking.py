@@ -206,17 +206,20 @@ class TrackingDesign:
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
                       level_factors=(2.0, 4.0, 8.0, 1.5, 16.0),
-                      contain_e0: bool = False) -> TrackingDesign:
+                      contain_e0: bool = False, mu=None, hints: bool = True) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
     cost bound ``eta0`` without input bound (its gains are typically huge);
     then ``InputBound(mu, e0, level)`` with ``mu`` from :func:`input_bounds`
-    is added, for levels ``level = factor * eta0`` tried in order until one is
-    feasible.  Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
+    is added (or the given `mu`, e.g. sized from the mission's actuator
+    headroom by :func:`auv_example.sizing.size_design`), for levels
+    ``level = factor * eta0`` tried in order until one is feasible.
+    Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
     With `contain_e0`, ``RegionContains(e0, level)`` is added too, so that the
     certified region contains ``e0`` (an a-priori guarantee, at a price in
-    cost and feasibility).
+    cost and feasibility).  `hints` is passed to the first :func:`tsfuzzy.pdc`
+    (what would work, if that design is refused).
 
     Returns
     -------
@@ -230,9 +233,9 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
     R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
     e0 = np.asarray(e0, dtype=float)
-    mu = input_bounds(params, input_fraction)
+    mu = input_bounds(params, input_fraction) if mu is None else np.asarray(mu, dtype=float)
     decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
-    base = tsfuzzy.pdc(ts, decay, cost, relaxation=relaxation)
+    base = tsfuzzy.pdc(ts, decay, cost, relaxation=relaxation, hints=hints)
     attempts = []
     for factor in level_factors:
         level = factor * base.eta

@@ -216,7 +216,8 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
     ("[vehicle]\nmass = 3\n", "unknown key 'mass'"),
     ("[error_box]\nre = [0.1, 0.5]\n", "error_box.re must be"),
     ("[design]\nQ = [1, 2]\n", "design.Q must be 6"),
-    ("[initial]\nerror = [0, 0, 0, 5, 0, 0]\n", r"initial.error\[3\] = 5 lies outside"),
+    ("[error_box]\nue = [-1.5, 1.5]\n[initial]\nerror = [0, 0, 0, 5, 0, 0]\n",
+     r"initial.error\[3\] = 5 lies outside"),
     ("not toml = = \n", "not valid TOML"),
     ('[mission]\nradii = [70.0, "50", 80.0, 60.0]\n', "mission.radii must hold numbers, got '50'"),
     ('[error_box]\nre = ["-0.5", "0.5"]\n', "error_box.re must hold numbers"),
@@ -317,11 +318,16 @@ def test_precheck_refuses_what_the_actuators_cannot_fly_and_says_what_fits():
     precheck(mission, wp, radii, 5.0, par)            # the default passes
 
 
-def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys):
-    """Actuator limits the feedback of a large initial error exceeds: the plant gets the
-    clipped thrust, the verdict is 'guarantee lost' and the exit code 3."""
+def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeypatch):
+    """A design given more thrust than the actuators have (the headroom overstated
+    threefold): the plant gets the clipped thrust, the verdict is 'guarantee lost' and
+    the exit code 3."""
+    from auv_example import sizing
     from auv_example.mission import main, saturate
     from auv_example.vehicle import AUVParameters
+
+    real = sizing.headroom
+    monkeypatch.setattr(sizing, 'headroom', lambda ref, params: 3.0 * real(ref, params))
 
     np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
                                         AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
@@ -381,3 +387,51 @@ def test_vehicle_presets(tmp_path):
     assert par.Fr_max == 2.0 and par.Fu_max == PRESETS['cybership2']['parameters']['Fu_max']
     assert vehicle_parameters(load_config()) == AUVParameters()
     assert all('source' in p and 'assumption' in p['source'] for p in PRESETS.values())
+
+
+GRID = [   # (vehicle, v_ref, radii, waypoints, e0): user-style missions, both vehicles
+    ('literature', 2.0, [150.0], [[0, 0, 0], [800, 300, 0]], [-2, 2, 5, -0.3, 0, 0]),
+    ('literature', 5.0, [150.0] * 3, [[0, 0, 0], [250, 200, 90], [0, 400, 180],
+                                      [-200, 200, -90]], [-3, 3, 5, -0.5, 0, 0]),
+    ('literature', 0.5, [30.0] * 2, [[0, 0, 0], [300, 120, 45], [600, -80, -30]],
+     [-3, 3, 5, -0.5, 0, 0]),
+    ('literature', 8.0, [50.0] * 2, [[0, 0, 0], [300, 120, 45], [600, -80, -30]],
+     [-3, 3, 5, -0.5, 0, 0]),
+    ('cybership2', 1.0, [3.0] * 2, [[0, 0, 0], [15, 6, 45], [30, -4, -30]],
+     [-0.3, 0.3, 5, -0.05, 0, 0]),
+]
+
+
+@pytest.mark.parametrize("vehicle, v_ref, radii, waypoints, e0", GRID,
+                         ids=[f"{g[0]}-{g[1]}mps-R{g[2][0]:g}" for g in GRID])
+def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v_ref, radii,
+                                                                      waypoints, e0):
+    """Each mission either completes with an honest verdict (certified ones stayed in the
+    box without saturation; every completed one converged: final position error below half
+    the initial offset, no saturation), or is refused by the pre-check in under 5 s."""
+    import copy
+    import time
+
+    from auv_example.config import load_config
+    from auv_example.mission import MissionRefused, run_mission, summary
+
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(waypoints=waypoints, radii=radii, v_ref=v_ref, dt=0.5)
+    cfg['vehicle'] = {'preset': vehicle}
+    cfg['initial']['error'] = e0
+    t0 = time.perf_counter()
+    try:
+        s = summary(run_mission(cfg, log=lambda *a: None))
+    except MissionRefused as err:
+        assert time.perf_counter() - t0 < 5.0
+        assert "what fits is v_ref <=" in str(err)
+        return
+    act, val = s['actuators'], s['validity']
+    saturated = act['saturated_Fu_s'] + act['saturated_Fr_s'] > 0
+    if s['verdict'].startswith('certified'):
+        assert val['error_box_respected'] and not saturated
+    else:
+        assert s['verdict'] == 'guarantee lost'
+        assert saturated or not val['error_box_respected']
+    assert not saturated
+    assert s['tracking']['final_position_error_m'] < 0.5 * np.hypot(e0[0], e0[1])

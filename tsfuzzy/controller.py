@@ -141,6 +141,15 @@ class PDCController:
             return -(w @ self.gains.reshape(r, m * n)).reshape(m, n) @ x
         return -np.einsum('nk,kij,nj->ni', w, self.gains, x)
 
+    @property
+    def gamma(self) -> float | None:
+        """The certified L2 gain of an :class:`~tsfuzzy.HInfinity` criterion (None
+        without one): the enforced level, or ``sqrt(g)`` of the minimised one."""
+        for crit, values in zip(self.criteria, self.variables, strict=False):
+            if hasattr(crit, 'gain_bound'):
+                return crit.gain_bound(values)
+        return None
+
     def lyapunov(self, x) -> np.ndarray:
         """``V(x) = x' P x`` at one point or N points."""
         x = np.asarray(x, dtype=float)

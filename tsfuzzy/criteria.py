@@ -32,7 +32,7 @@ import numpy as np
 from .lmi import LMIProblem, bmat
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'InputBound',
-           'RegionContains', 'SynthesisVariables']
+           'RegionContains', 'HInfinity', 'PoleRegion', 'SynthesisVariables']
 
 
 @dataclass
@@ -119,6 +119,12 @@ class Criterion:
 
     def constraints(self, ts, v: SynthesisVariables) -> list:
         """Own constraints ``(name, M)`` meaning ``M >= 0``."""
+        return []
+
+    def pair_lmis(self, ts, v: SynthesisVariables, k: int, m: int) -> list:
+        """Further pair blocks ``(name, M_km)`` of their own size: each family must
+        satisfy ``sum_km w_k w_m M_km < 0``, and the relaxation turns it into
+        constraints exactly as it does the ``T_km`` (see :class:`PoleRegion`)."""
         return []
 
     def objective(self, v: SynthesisVariables):
@@ -434,9 +440,240 @@ class RegionContains(Criterion):
         return f"RegionContains(x0: {pts}, level={self.level:g})"
 
 
+class HInfinity(Criterion):
+    """Disturbance attenuation: an L2 gain from ``w`` to ``z`` below ``gamma``.
+
+    For ``xdot = A x + B u + E w`` and ``z = C x + D u`` under ``u = -F x``
+    (E, C, D constant or one per rule), the bounded-real lemma in the
+    synthesis variables ``X = P^-1``, ``Y = F X`` adds two Schur columns to
+    every pair block::
+
+        [[Ups_km,         E_k,      X C_k' - Y_m' D_k'],
+         [E_k',          -g I,      0                 ],
+         [C_k X - D_k Y_m, 0,      -I                 ]] < 0,
+
+    i.e. ``A_cl' P + P A_cl + P E E' P / g + C_cl' C_cl < 0``: then
+    ``V = x'Px`` satisfies ``Vdot + |z|^2 - g |w|^2 < 0`` and the L2 gain is
+    below ``gamma = sqrt(g)`` for every membership (and ``x(0) = 0``).
+    With ``gamma=None``, ``g`` is a variable and is minimised (``ctrl.gamma``
+    the certified bound); with a given ``gamma`` it is enforced.  One rule:
+    the optimal state-feedback H-infinity level (the Riccati bisection's
+    answer; Gahinet & Apkarian 1994, Boyd et al. 1994, sec. 7.5).  With a
+    per-rule E the ``E_k E_k'`` of a pair block bounds ``E(w) E(w)'`` from
+    above (convexity), so every relaxation stays sufficient.
+
+    Parameters
+    ----------
+    E : array_like, shape (n, nw) or (r, n, nw)
+        Disturbance input matrix.
+    C : array_like, shape (nz, n) or (r, nz, n)
+        Performance output matrix.
+    D : array_like, shape (nz, m) or (r, nz, m), optional
+        Feed-through of the input into z (default zero).
+    gamma : float, optional
+        Enforce this L2 gain instead of minimising it.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[0.0, 1.0], [-1.0, 0.0]]]),
+    ...                                     np.array([[0.0], [1.0]]), [])
+    >>> hinf = HInfinity(E=[[0.0], [1.0]], C=[[1.0, 0.0], [0.0, 0.0]], D=[[0.0], [1.0]])
+    >>> ctrl = tsfuzzy.pdc(ts, hinf)
+    >>> round(ctrl.gamma, 3)          # the Riccati bisection gives 1.0 for this plant
+    1.0
+
+    """
+
+    eliminable = False
+
+    def __init__(self, E, C, D=None, gamma: float | None = None) -> None:
+        self.E = _per_rule(E, "HInfinity: E")
+        self.C = _per_rule(C, "HInfinity: C")
+        nz = self.C.shape[1]
+        self.D = None if D is None else _per_rule(D, "HInfinity: D")
+        if self.D is not None and self.D.shape[1] != nz:
+            raise ValueError(f"HInfinity: D must have {nz} rows (one per output of C), got "
+                             f"shape {self.D.shape[1:]}")
+        if gamma is not None:
+            gamma = float(gamma)
+            if not np.isfinite(gamma) or gamma <= 0:
+                raise ValueError(f"HInfinity: gamma must be a finite positive number, got "
+                                 f"{gamma}")
+        self.gamma = gamma
+
+    def check(self, ts) -> None:
+        r, n, m = ts.A.shape[0], ts.A.shape[1], ts.B.shape[2]
+        for name, M, cols in (('E', self.E, None), ('C', self.C, n), ('D', self.D, m)):
+            if M is None:
+                continue
+            if M.shape[0] not in (1, r):
+                raise ValueError(f"HInfinity: {name} holds {M.shape[0]} matrices but the "
+                                 f"model has {r} rules")
+            if name == 'E' and M.shape[1] != n:
+                raise ValueError(f"HInfinity: E must have {n} rows (one per state), got "
+                                 f"shape {M.shape[1:]}")
+            if cols is not None and M.shape[2] != cols:
+                raise ValueError(f"HInfinity: {name} must have {cols} columns, got shape "
+                                 f"{M.shape[1:]}")
+
+    def transformed(self, L):
+        new = HInfinity(np.linalg.solve(L, self.E), self.C @ L, self.D, self.gamma)
+        return new
+
+    def setup(self, lmi, ts, v):
+        if self.gamma is None:
+            v.extra[(id(self), 'gamma2')] = lmi.scalar()
+
+    def _g(self, v):
+        return self.gamma ** 2 * np.ones((1, 1)) if self.gamma is not None else \
+            self._var(v, 'gamma2')
+
+    def pair_columns(self, ts, v, k, m):
+        E, C = self.E[k % self.E.shape[0]], self.C[k % self.C.shape[0]]
+        nw, nz = E.shape[1], C.shape[0]
+        g = self._g(v)
+        Dw = sum((np.eye(nw)[:, [i]] @ g @ np.eye(nw)[[i]] for i in range(nw)),
+                 np.zeros((nw, nw)))
+        Cz = v.X @ C.T
+        if self.D is not None:
+            Cz = Cz - v.Y[m].T @ self.D[k % self.D.shape[0]].T
+        return [(E, Dw), (Cz, np.eye(nz))]
+
+    def objective(self, v):
+        return self._var(v, 'gamma2') if self.gamma is None else None
+
+    def gain_bound(self, variables) -> float:
+        """The certified L2 gain: ``gamma`` if given, else ``sqrt(g)``."""
+        if self.gamma is not None:
+            return self.gamma
+        return float(np.sqrt(np.asarray(variables['gamma2']).item()))
+
+    def __repr__(self) -> str:
+        g = "minimised" if self.gamma is None else f"{self.gamma:g}"
+        return (f"HInfinity(nw={self.E.shape[2]}, nz={self.C.shape[1]}, gamma={g})")
+
+
+class PoleRegion(Criterion):
+    """Closed-loop eigenvalues in an LMI region (Chilali & Gahinet 1996).
+
+    The intersection of the regions given: the half-plane ``Re s < -alpha``,
+    the disk ``|s - center| < radius``, the conic sector ``|Im s| < tan(angle)
+    (-Re s)`` (damping ratio at least ``cos(angle)``).  With ``M_km = A_k X -
+    B_k Y_m`` (the closed loop times ``X``), their pair blocks are::
+
+        half-plane:  M + M' + 2 alpha X < 0,
+        disk:        [[-radius X, M - center X], [M' - center X, -radius X]] < 0,
+        sector:      [[sin(angle) (M + M'), cos(angle) (M - M')],
+                      [cos(angle) (M' - M), sin(angle) (M + M')]] < 0,
+
+    relaxed like the ``T_km`` (:meth:`Criterion.pair_lmis`), with the common
+    ``X``: every vertex closed loop ``A_k - B_k F_k`` (and, under the
+    relaxation, every blend) has its eigenvalues in the region, certified by
+    one Lyapunov matrix (D-stability).  A cure for high-gain designs: a
+    disk bounds the spectral radius.  Homogeneous in ``(X, Y)``; invariant
+    under a change of state coordinates.
+
+    Parameters
+    ----------
+    alpha : float, optional
+        Half-plane ``Re s < -alpha`` (alpha may be 0 or negative).
+    radius : float, optional
+        Disk of this radius about ``center``.
+    center : float
+        Centre of the disk on the real axis (default 0).
+    angle : float, optional
+        Half-angle of the sector about the negative real axis, in radians,
+        in (0, pi/2).
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[0.0, 1.0], [2.0, 0.0]]]),
+    ...                                     np.array([[0.0], [1.0]]), [])
+    >>> ctrl = tsfuzzy.pdc(ts, PoleRegion(alpha=1.0, radius=5.0, angle=np.pi / 4))
+    >>> eig = np.linalg.eigvals(ctrl.ts.A[0] - ctrl.ts.B[0] @ ctrl.gains[0])
+    >>> bool(np.all(eig.real < -1) and np.all(np.abs(eig) < 5)
+    ...      and np.all(np.abs(eig.imag) < -eig.real))
+    True
+
+    """
+
+    homogeneous = True
+    eliminable = False
+
+    def __init__(self, alpha: float | None = None, radius: float | None = None,
+                 center: float = 0.0, angle: float | None = None) -> None:
+        if alpha is None and radius is None and angle is None:
+            raise ValueError("PoleRegion: give at least one of alpha, radius, angle")
+        for name, val in (('alpha', alpha), ('radius', radius), ('center', center),
+                          ('angle', angle)):
+            if val is not None and not np.isfinite(float(val)):
+                raise ValueError(f"PoleRegion: {name} must be finite, got {val}")
+        if radius is not None and float(radius) <= 0:
+            raise ValueError(f"PoleRegion: radius must be positive, got {radius}")
+        if angle is not None and not 0 < float(angle) < np.pi / 2:
+            raise ValueError(f"PoleRegion: angle must lie in (0, pi/2) rad, got {angle}")
+        self.alpha = None if alpha is None else float(alpha)
+        self.radius = None if radius is None else float(radius)
+        self.center = float(center)
+        self.angle = None if angle is None else float(angle)
+
+    def transformed(self, L):
+        return self
+
+    def contains(self, s) -> np.ndarray:
+        """Whether the points ``s`` (complex) lie strictly inside the region."""
+        s = np.asarray(s, dtype=complex)
+        ok = np.ones(s.shape, bool)
+        if self.alpha is not None:
+            ok &= s.real < -self.alpha
+        if self.radius is not None:
+            ok &= np.abs(s - self.center) < self.radius
+        if self.angle is not None:
+            ok &= np.abs(s.imag) < np.tan(self.angle) * (-s.real)
+        return ok
+
+    def pair_lmis(self, ts, v, k, m):
+        X = v.X
+        M = ts.A[k] @ X - ts.B[k] @ v.Y[m]
+        out = []
+        if self.alpha is not None:
+            out.append(("Re s < -alpha", M + M.T + 2.0 * self.alpha * X))
+        if self.radius is not None:
+            N = M - self.center * X
+            out.append(("|s - center| < radius", bmat([[-self.radius * X, N],
+                                                       [N.T, -self.radius * X]])))
+        if self.angle is not None:
+            sn, cs = np.sin(self.angle), np.cos(self.angle)
+            out.append(("sector", bmat([[sn * (M + M.T), cs * (M - M.T)],
+                                        [cs * (M.T - M), sn * (M + M.T)]])))
+        return out
+
+    def __repr__(self) -> str:
+        parts = [f"{k}={getattr(self, k):g}" for k in ('alpha', 'radius', 'angle')
+                 if getattr(self, k) is not None]
+        if self.radius is not None and self.center:
+            parts.append(f"center={self.center:g}")
+        return f"PoleRegion({', '.join(parts)})"
+
+
 #
 # Private helpers
 #
+
+def _per_rule(M, what: str) -> np.ndarray:
+    """A matrix or a stack of per-rule matrices as an (r, a, b) array."""
+    M = np.asarray(M, dtype=float)
+    if M.ndim == 2:
+        M = M[None]
+    if M.ndim != 3 or 0 in M.shape:
+        raise ValueError(f"{what} must be a matrix or a stack of one matrix per rule, got "
+                         f"shape {M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise ValueError(f"{what} must be finite")
+    return M
+
 
 def _check_shape(M: np.ndarray, shape, what: str) -> None:
     if M.shape != shape:

@@ -514,8 +514,8 @@ class _Design:
         else:
             lmi.psd(v.X, "X > 0", strict=True)
         objectives = [obj for c in criteria if (obj := c.objective(v)) is not None]
-        if objectives:
-            lmi.minimize(objectives[0])
+        if objectives:                  # several (a cost and an L2 gain): their sum
+            lmi.minimize(sum(objectives[1:], objectives[0]))
         elif gain_bound:
             v.extra[(None, 'gain bound')] = _gain_bound(lmi, v)
             lmi.minimize((1.0 / v.Y[0].shape[0]) * LMIProblem.trace(v.extra[(None, 'gain bound')]))
@@ -1064,6 +1064,17 @@ def _constraints(ts, criteria, relax, v, fold: bool = False) -> list:
 
     out = [(name, M, '<0' if strict else '<=0')
            for name, M, strict in relax(T, ts.nrules, ts.overlap)]
+    for c in criteria:                  # a criterion's own pair families, relaxed alike
+        blocks: dict = {}
+
+        def family(k, m, c=c, blocks=blocks):
+            if (k, m) not in blocks:
+                blocks[(k, m)] = c.pair_lmis(ts, v, k, m)
+            return blocks[(k, m)]
+        for j, (label, _) in enumerate(family(0, 0)):
+            out += [(f"{label}: {name}", M, '<0' if strict else '<=0')
+                    for name, M, strict in relax(lambda k, m, j=j: family(k, m)[j][1],
+                                                 ts.nrules, ts.overlap)]
     out += [(name, M, '>=0') for c in criteria for name, M in c.constraints(ts, v)]
     return out
 

@@ -1,0 +1,254 @@
+# sizing.py - the error box and the input bound chosen for the mission
+"""Mission-driven sizing of the tracking design: error box and input bound.
+
+The TS model of the error dynamics is exact only inside a validity box of the
+errors ``re``, ``ue``, ``psie``, and the input bound shares the actuators
+with the feed-forward of the reference.  Neither is a constant of the
+vehicle: a 0.2 m/s model ship needs a box a hundred times smaller than a
+5 m/s AUV, and a mission with tight turns leaves less yaw moment to the
+feedback.  This module chooses both from the mission:
+
+* **headroom** (:func:`headroom`): per actuator, the limit minus the largest
+  thrust the reference alone needs (Eqs. 5-7, the jumps at the junctions
+  included), in N and N m;
+* **input bound**: the virtual inputs may use ``input_fraction`` of that
+  headroom, ``|Fu_bar| <= fraction (Fu_max - max|Fu_d|) / m11`` and
+  ``|Fr_bar| <= fraction (Fr_max - max|Fr_d|) / m33``; the terms of Eqs. 5-7
+  that couple the errors are not part of the bound (saturation is checked
+  on the simulation, and reported);
+* **candidate box** (:func:`mission_box`): half-widths ``ue: max(0.3 v_ref,
+  2 |ue0|)``, ``re: max(5 max|r_d|, 0.05 v_ref, 2 |re0|)`` (five times the
+  largest turn rate of the reference; the second term for straight
+  missions), ``psie: max(45 deg, 2 |psie0|)`` (at most 80 deg); on the
+  default mission this is the box that was tuned for it (re +-0.5, ue +-1.5, psie +-45 deg);
+* **search** (:func:`size_design`): the design (decay rate, cost, input bound
+  on a Lyapunov level, :func:`~auv_example.tracking.design_controller`) is
+  tried on the candidate box, then on the box shrunk by the factors of
+  ``SHRINK`` (never below 1.25 |e0| per dimension): a smaller box makes the
+  LMIs easier (the feasibility envelope, ``python -m auv_example.envelope``)
+  but the guarantee then asks the trajectory to stay in less room, which the
+  mission's verdict checks.  The first certified design is taken; every
+  attempt is recorded.
+
+The mission command then simulates the design; if the tracking error left an
+automatic dimension of the box, that dimension is grown to 1.2 times the peak
+seen and the design made again on that box alone, without shrinking
+(``auv_example.mission.REGROW`` = once); if the grown box has no certified
+design, the previous one is kept and the verdict says the guarantee was
+lost.
+
+Dimensions given in the mission file's ``[error_box]`` are kept as given.
+
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import tsfuzzy
+
+from .reference import Reference
+from .tracking import TrackingDesign, design_controller, error_tssystem
+from .vehicle import AUVParameters
+
+__all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'mission_box', 'size_design',
+           'MissionDesign',
+           'SHRINK']
+
+#: Scales of the candidate box tried in turn by :func:`size_design`.
+SHRINK = (1.0, 0.7, 0.5, 0.35, 0.25)
+
+#: Index of ``psie``, ``ue``, ``re`` in the error ``e = (xe, ye, psie, ue, ve, re)``.
+_INDEX = {'psie': 2, 'ue': 3, 're': 5}
+
+
+#: The paper's decay rate, used where the vehicle allows it.
+PAPER_ALPHA = 0.05
+
+
+def decay_rate(params: AUVParameters) -> float:
+    """The decay rate of ``design.alpha = "auto"``: ``min(0.05, d22 / (2 m22))``.
+
+    The sway error is not actuated: it decays through its own damping,
+    ``d22 / m22``, and through couplings with the surge and yaw errors whose
+    signs vary over the error box, which a common Lyapunov function cannot
+    rely on.  A decay rate above ``d22 / m22`` is then out of reach (measured:
+    CyberShip II, ``d22 / m22 = 0.026``, has no design at the paper's 0.05);
+    half of it leaves room for the cost and the input bound.  The paper's
+    0.05 is kept where the vehicle allows it (the default vehicle: 0.19).
+
+    Examples
+    --------
+    >>> decay_rate(AUVParameters())
+    0.05
+    >>> round(decay_rate(AUVParameters.preset('cybership2')), 4)
+    0.0132
+    """
+    return float(min(PAPER_ALPHA, 0.5 * params.d22 / params.m22))
+
+
+def feedforward_peaks(ref: Reference) -> np.ndarray:
+    """Largest ``|Fu_d|``, ``|Fr_d|`` of every reference segment, ends included, shape
+    (segments, 2): the thrust the reference alone needs (Eqs. 5-7), with the jumps at the
+    junctions seen from both sides."""
+    out = []
+    for j in range(len(ref.breakpoints) - 1):
+        t = np.linspace(ref.breakpoints[j], ref.breakpoints[j + 1], 64)
+        d = ref.at(t, segment=j)
+        out.append([np.max(np.abs(d['Fu_d'])), np.max(np.abs(d['Fr_d']))])
+    return np.array(out)
+
+
+def headroom(ref: Reference, params: AUVParameters) -> np.ndarray:
+    """``(Fu_max - max|Fu_d|, Fr_max - max|Fr_d|)`` in N and N m: what the feedback may
+    add to the reference's feed-forward before an actuator saturates.
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> from auv_example.reference import reference
+    >>> mission = plan(np.array([[0.0, 0.0, 0.0], [200.0, 0.0, 0.0]]), [50.0])
+    >>> headroom(reference(mission, 5.0, AUVParameters()), AUVParameters()).round(1).tolist()
+    [1650.0, 500.0]
+    """
+    peaks = feedforward_peaks(ref).max(axis=0)
+    return np.array([params.Fu_max, params.Fr_max]) - peaks
+
+
+def mission_box(ref: Reference, e0, fixed: dict | None = None, scale: float = 1.0,
+                floor: dict | None = None) -> dict:
+    """The candidate error box of a mission (rules in the module docstring), scaled.
+
+    Parameters
+    ----------
+    ref : Reference
+        The mission's reference.
+    e0 : array_like
+        Initial error (psie in rad).
+    fixed : dict, optional
+        Dimensions kept as given (``re``, ``ue``, ``psie`` bounds).
+    scale : float
+        Factor on the automatic half-widths, floored at 1.25 |e0_i|.
+    floor : dict, optional
+        Observed peaks of |error| per dimension: the half-width is at least
+        1.2 times them (the box grown to cover a simulated trajectory).
+
+    Examples
+    --------
+    >>> from auv_example.config import load_config
+    >>> from auv_example.dubins import plan
+    >>> from auv_example.reference import reference
+    >>> cfg = load_config()
+    >>> wp = np.array(cfg['mission']['waypoints']); wp[:, 2] = np.deg2rad(wp[:, 2])
+    >>> ref = reference(plan(wp, cfg['mission']['radii']), 5.0, AUVParameters())
+    >>> e0 = np.array([-3.0, 3.0, np.deg2rad(5.0), -0.5, 0.0, 0.0])
+    >>> {k: round(v[1], 4) for k, v in mission_box(ref, e0).items()}
+    {'re': 0.5, 'ue': 1.5, 'psie': 0.7854}
+    """
+    e0 = np.abs(np.asarray(e0, dtype=float))
+    env = ref.envelope()
+    rmax = max(abs(env['r_d'][0]), abs(env['r_d'][1]))
+    speed = max(abs(env['u_d'][0]), abs(env['u_d'][1]))
+    half = {'re': max(5.0 * rmax, 0.05 * speed), 'ue': 0.3 * speed, 'psie': np.pi / 4}
+    box = {}
+    for key, h in half.items():
+        if fixed and key in fixed:
+            box[key] = tuple(float(v) for v in fixed[key])
+            continue
+        h = max(scale * max(h, 2.0 * e0[_INDEX[key]]), 1.25 * e0[_INDEX[key]],
+                1.2 * (floor or {}).get(key, 0.0))
+        if key == 'psie':
+            h = min(h, np.deg2rad(80.0))
+        box[key] = (-float(h), float(h))
+    return box
+
+
+@dataclass
+class MissionDesign:
+    """Result of :func:`size_design`.
+
+    Attributes
+    ----------
+    ts : tsfuzzy.TSSystem
+        The TS model of the error dynamics on the chosen box.
+    design : TrackingDesign
+        The certified design.
+    error_box : dict
+        The chosen box (rad/s, m/s, rad).
+    headroom : ndarray
+        Actuator headroom (N, N m).
+    mu : ndarray
+        Bounds of the virtual inputs (m/s^2, rad/s^2).
+    attempts : list of (float, str)
+        Box scales tried and their outcome.
+    """
+
+    ts: tsfuzzy.TSSystem
+    design: TrackingDesign
+    error_box: dict
+    headroom: np.ndarray
+    mu: np.ndarray
+    attempts: list
+
+
+def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = None,
+                input_fraction: float = 0.9, shrink=SHRINK, floor: dict | None = None,
+                **design_kw) -> MissionDesign:
+    """The first certified design over the candidate box and its shrunk versions.
+
+    Parameters
+    ----------
+    ref : Reference
+        The mission's reference.
+    params : AUVParameters
+        The vehicle (masses and actuator limits).
+    e0 : array_like
+        Initial error (psie in rad).
+    fixed : dict, optional
+        Error-box dimensions kept as given.
+    input_fraction : float
+        Share of the actuator headroom given to the feedback.
+    shrink : sequence of float
+        Box scales tried in turn.
+    floor : dict, optional
+        Smallest half-widths, as for :func:`mission_box`.
+    **design_kw
+        Passed to :func:`~auv_example.tracking.design_controller` (alpha,
+        Q, R, relaxation, contain_e0).
+
+    Returns
+    -------
+    MissionDesign
+
+    Raises
+    ------
+    tsfuzzy.InfeasibleError
+        If no scale gives a certified design (the message lists them).
+    """
+    if not 0 < input_fraction <= 1:
+        raise ValueError(f"input_fraction must be in (0, 1], got {input_fraction}")
+    room = headroom(ref, params)
+    mu = input_fraction * room / np.array([params.m11, params.m33])
+    attempts, boxes = [], []
+    for scale in shrink:
+        box = mission_box(ref, e0, fixed, scale, floor)
+        if all(box != b for _, b in boxes):
+            boxes.append((scale, box))
+    for i, (scale, box) in enumerate(boxes):
+        ts = error_tssystem(params, box, ref.envelope())
+        try:
+            design = design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
+                                       **design_kw)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            attempts.append((scale, f"{type(err).__name__}: {err}"))
+            continue
+        attempts.append((scale, 'certified'))
+        return MissionDesign(ts, design, box, room, mu, attempts)
+    raise tsfuzzy.InfeasibleError(
+        f"no certified design on the mission's error box at scales {list(shrink)} (headroom "
+        f"{room[0]:.4g} N, {room[1]:.4g} N m; input bound mu = {np.round(mu, 4).tolist()}): "
+        f"{attempts[-1][1] if attempts else ''}; try a smaller initial error, a smaller "
+        "decay rate (design.alpha), a larger input_fraction, or actuators with more "
+        "headroom")
