@@ -167,3 +167,34 @@ def test_pole_region_input_errors():
         PoleRegion(angle=2.0)
     with pytest.raises(ValueError, match="radius must be positive"):
         PoleRegion(radius=-2.0)
+
+
+def test_integral_action_rejects_a_constant_disturbance():
+    """Pendulum with a constant torque d: without integrators x1 settles off zero, with
+    an integrator of x1 in the certified design it returns to zero."""
+    import scipy.integrate
+    import sympy as sp
+
+    x1, x2 = sp.symbols('x1 x2')
+    A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1.0, 1.0)})
+    aug = ts.augment_integrators(['x1'])
+    assert [str(s) for s in aug.states] == ['x1', 'x2', 'int_x1']
+    d = 3.0
+    plain = pdc(ts, tsfuzzy.DecayRate(0.5), GuaranteedCost(np.eye(2), np.eye(1)))
+    integral = pdc(aug, tsfuzzy.DecayRate(0.5), GuaranteedCost(np.eye(3), np.eye(1)))
+    assert integral.certificate.passed
+
+    def run(ctrl, n):
+        def f(t, q):
+            u = ctrl.control(q[:n])[0]
+            dx = [q[1], 9.81 * np.sin(q[0]) - 0.5 * q[1] + u + d]
+            return dx + ([q[0]] if n == 3 else [])
+        sol = scipy.integrate.solve_ivp(f, (0, 30), [0.3, 0.0] + [0.0] * (n - 2), rtol=1e-9,
+                                        atol=1e-11)
+        return sol.y
+    y_plain, y_int = run(plain, 2), run(integral, 3)
+    assert abs(y_plain[0, -1]) > 1e-2                 # the disturbance's offset
+    assert abs(y_int[0, -1]) < 1e-4 and np.max(np.abs(y_int[0])) < 1.0
+    with pytest.raises(ValueError, match=r"\['x9'\] are not states"):
+        ts.augment_integrators(['x9'])

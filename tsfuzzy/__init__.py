@@ -13,6 +13,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, certified synthesis;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
+* :mod:`tsfuzzy.observer` -- fuzzy observers and observer-based output feedback;
 * :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
 * :mod:`tsfuzzy.analysis` -- certified region, feasibility envelope, validity monitor;
 * :mod:`tsfuzzy.plotting` -- one function per figure;
@@ -29,6 +30,7 @@ from . import criteria as _criteria
 from . import exceptions as _exceptions
 from . import ipm as _ipm
 from . import lmi as _lmi
+from . import observer as _observer
 from . import plotting as _plotting
 from . import premise as _premise
 from . import relaxations as _relaxations
@@ -44,6 +46,7 @@ from .criteria import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
 from .ipm import *  # noqa: F401,F403
 from .lmi import *  # noqa: F401,F403
+from .observer import *  # noqa: F401,F403
 from .plotting import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
@@ -53,6 +56,6 @@ from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
 _MODULES = (_premise, _tsmodel, _lmi, _conic, _backend_clarabel, _backend_cvxpy, _ipm,
-            _criteria, _relaxations, _synthesis, _controller, _simulation, _analysis,
+            _criteria, _relaxations, _synthesis, _controller, _observer, _simulation, _analysis,
             _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

@@ -12,6 +12,13 @@ TWO_RULE_EXAMPLE = """    >>> import numpy as np, tsfuzzy
     >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[1.0], [0]]), [z])
 """
 
+#: Opening lines of Examples sections on the pendulum, sin(x1)/x1 in |x1| <= 1.
+PENDULUM_EXAMPLE = """    >>> import numpy as np, sympy as sp, control, tsfuzzy
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    >>> ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+"""
+
 
 def insert_at_examples(text: str, before: bool = True) -> Callable:
     """Decorator inserting `text` before the Examples section, or at its start.

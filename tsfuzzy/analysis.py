@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._doc import PENDULUM_EXAMPLE, insert_at_examples
 from .exceptions import CertificateError, InfeasibleError
 
 __all__ = ['CertifiedRegion', 'certified_region', 'feasibility_envelope', 'FeasibilityEnvelope',
@@ -79,6 +80,7 @@ class CertifiedRegion:
                 f"principal semi-axes={np.round(self.semi_axes, 6).tolist()})")
 
 
+@insert_at_examples(PENDULUM_EXAMPLE, before=False)
 def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     """Largest Lyapunov level set of a PDC design inside its validity box.
 
@@ -107,10 +109,6 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
 
     Examples
     --------
-    >>> import numpy as np, sympy as sp, tsfuzzy
-    >>> x1, x2 = sp.symbols('x1 x2')
-    >>> A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
-    >>> ts = tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
     >>> region = certified_region(tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5)))
     >>> region.binding, region.contains([0.0, 0.0])
     ('x1', True)

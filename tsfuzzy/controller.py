@@ -159,7 +159,7 @@ class PDCController:
         """The controller as a static :class:`control.NonlinearIOSystem`.
 
         Inputs are the states then the scheduling signals; outputs are the
-        control inputs of the model.
+        control inputs of the model.  Its time base is the model's (``dt``).
         """
         ts = self.ts
         n = len(ts.states)
@@ -170,7 +170,7 @@ class PDCController:
         return control.nlsys(
             None, output, name=name or f"{ts.name}_pdc",
             inputs=[str(s) for s in ts.states + ts.scheduling],
-            outputs=[str(s) for s in ts.inputs])
+            outputs=[str(s) for s in ts.inputs], dt=ts.dt)
 
     def __repr__(self) -> str:
         eta = "" if self.eta is None else f", eta={self.eta:.6g}"

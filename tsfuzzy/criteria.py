@@ -17,7 +17,18 @@ The pair block is then
             [C_2',                0,  -D_2, ...]]
 
 and a relaxation (:mod:`tsfuzzy.relaxations`) turns the ``T_km`` into
-constraints.  Criteria are written with plain operators, so the same code
+constraints.  In discrete time (a model with ``dt > 0``), with
+``M_km = A_k X - B_k Y_m``, the pair block is
+
+    T_km = [[-X + sum(terms), M_km',  C_1, ...,  0,   ...],
+            [M_km,            -X,      0,  ...,  N_1, ...],
+            [C_1',             0,    -D_1, ...            ],
+            [0,               N_1',          ...,  -G_1, ...]]
+
+(``A_cl' P A_cl - P + ... < 0`` by Schur complements): the columns ``C`` of
+:meth:`Criterion.pair_columns` attach to the row of ``x[k]``, those ``N`` of
+:meth:`Criterion.pair_columns_next` to the row of ``x[k+1]``.  Criteria are
+written with plain operators, so the same code
 builds the LMIs (on :class:`~tsfuzzy.lmi.Affine` variables) and evaluates them
 numerically for the certificate (on numpy arrays).
 
@@ -117,6 +128,10 @@ class Criterion:
         """Schur columns ``(C, D)``: ``C`` is n x p, ``D`` a constant p x p matrix > 0."""
         return []
 
+    def pair_columns_next(self, ts, v: SynthesisVariables, k: int, m: int) -> list:
+        """Discrete time only: Schur columns ``(N, G)`` on the row of ``x[k+1]``."""
+        return []
+
     def constraints(self, ts, v: SynthesisVariables) -> list:
         """Own constraints ``(name, M)`` meaning ``M >= 0``."""
         return []
@@ -175,6 +190,12 @@ class Stability(Criterion):
 class DecayRate(Criterion):
     """Decay rate: ``V' <= -2 alpha V``, adding ``2 alpha X`` to every block.
 
+    In discrete time (sampling period ``dt``), ``V(x[k+1]) <= rho^2 V(x[k])``
+    with ``rho = exp(-alpha dt)`` (the same ``V(t) <= V(0) exp(-2 alpha t)``
+    at the samples): ``(1 - rho^2) X`` is added to the ``-X`` block, i.e.
+    the closed-loop eigenvalues lie in the disk of radius ``rho``.
+    :meth:`from_rho` gives the decay rate of a radius.
+
     Parameters
     ----------
     alpha : float
@@ -196,7 +217,23 @@ class DecayRate(Criterion):
             raise ValueError(f"DecayRate: alpha must be a finite positive number, got {alpha}")
         self.alpha = alpha
 
+    @classmethod
+    def from_rho(cls, rho: float, dt: float) -> DecayRate:
+        """The decay rate of a discrete-time contraction ``rho`` per sample of ``dt``.
+
+        Examples
+        --------
+        >>> round(DecayRate.from_rho(0.9, 0.1).alpha, 4)
+        1.0536
+        """
+        if not 0 < rho < 1 or not dt > 0:
+            raise ValueError(f"DecayRate.from_rho: need 0 < rho < 1 and dt > 0, got rho={rho}, "
+                             f"dt={dt}")
+        return cls(-np.log(rho) / dt)
+
     def pair_terms(self, ts, v, k, m):
+        if _is_discrete(ts):
+            return [(1.0 - np.exp(-2.0 * self.alpha * ts.dt)) * v.X]
         return [2.0 * self.alpha * v.X]
 
     def __repr__(self) -> str:
@@ -208,7 +245,10 @@ class GuaranteedCost(Criterion):
 
     Adds the Schur columns ``[X Q^1/2, -Y_m' R^1/2]`` (diagonal ``-I``) to every
     pair block, i.e. ``Ups_km + X Q X + Y_m' R Y_m < 0`` in the double sum,
-    so that ``J <= x0' P x0``.
+    so that ``J <= x0' P x0``.  In discrete time the same columns on the row
+    of ``x[k]`` bound the summed cost ``J = sum_k x[k]'Q x[k] + u[k]'R u[k]``
+    (``A_cl' P A_cl - P + Q + F'RF < 0``); one rule, unit ball: the
+    solution of the discrete Riccati equation (``control.dlqr``).
 
     Parameters
     ----------
@@ -460,7 +500,10 @@ class HInfinity(Criterion):
     the optimal state-feedback H-infinity level (the Riccati bisection's
     answer; Gahinet & Apkarian 1994, Boyd et al. 1994, sec. 7.5).  With a
     per-rule E the ``E_k E_k'`` of a pair block bounds ``E(w) E(w)'`` from
-    above (convexity), so every relaxation stays sufficient.
+    above (convexity), so every relaxation stays sufficient.  In discrete
+    time (``x[k+1] = A x + B u + E w``) the column ``E`` (diagonal ``-g I``)
+    attaches to the row of ``x[k+1]`` and ``X C' - Y' D'`` to that of
+    ``x[k]``: the discrete bounded-real lemma, an l2 gain below ``gamma``.
 
     Parameters
     ----------
@@ -525,20 +568,28 @@ class HInfinity(Criterion):
         if self.gamma is None:
             v.extra[(id(self), 'gamma2')] = lmi.scalar()
 
-    def _g(self, v):
-        return self.gamma ** 2 * np.ones((1, 1)) if self.gamma is not None else \
-            self._var(v, 'gamma2')
+    def _gI(self, v, nw: int):
+        """``g I`` of size nw (``g = gamma^2``, a variable or the given level)."""
+        if self.gamma is not None:
+            return self.gamma ** 2 * np.eye(nw)
+        g, e = self._var(v, 'gamma2'), np.eye(nw)
+        return sum((e[:, [i]] @ g @ e[[i]] for i in range(nw)), np.zeros((nw, nw)))
 
     def pair_columns(self, ts, v, k, m):
         E, C = self.E[k % self.E.shape[0]], self.C[k % self.C.shape[0]]
-        nw, nz = E.shape[1], C.shape[0]
-        g = self._g(v)
-        Dw = sum((np.eye(nw)[:, [i]] @ g @ np.eye(nw)[[i]] for i in range(nw)),
-                 np.zeros((nw, nw)))
+        nz = C.shape[0]
         Cz = v.X @ C.T
         if self.D is not None:
             Cz = Cz - v.Y[m].T @ self.D[k % self.D.shape[0]].T
-        return [(E, Dw), (Cz, np.eye(nz))]
+        if _is_discrete(ts):
+            return [(Cz, np.eye(nz))]
+        return [(E, self._gI(v, E.shape[1])), (Cz, np.eye(nz))]
+
+    def pair_columns_next(self, ts, v, k, m):
+        if not _is_discrete(ts):
+            return []
+        E = self.E[k % self.E.shape[0]]
+        return [(E, self._gI(v, E.shape[1]))]
 
     def objective(self, v):
         return self._var(v, 'gamma2') if self.gamma is None else None
@@ -622,6 +673,12 @@ class PoleRegion(Criterion):
     def transformed(self, L):
         return self
 
+    def check(self, ts) -> None:
+        if _is_discrete(ts) and (self.alpha is not None or self.angle is not None):
+            raise ValueError("PoleRegion: for a discrete-time model give a disk of the z-plane "
+                             "(radius=, center=); alpha= and angle= describe s-plane regions "
+                             "(use DecayRate for a contraction rate)")
+
     def contains(self, s) -> np.ndarray:
         """Whether the points ``s`` (complex) lie strictly inside the region."""
         s = np.asarray(s, dtype=complex)
@@ -661,6 +718,11 @@ class PoleRegion(Criterion):
 #
 # Private helpers
 #
+
+def _is_discrete(ts) -> bool:
+    """True for a discrete-time model (sampling period ``dt > 0``)."""
+    return bool(getattr(ts, 'dt', 0))
+
 
 def _per_rule(M, what: str) -> np.ndarray:
     """A matrix or a stack of per-rule matrices as an (r, a, b) array."""

@@ -23,7 +23,7 @@ from .backend_clarabel import solve_clarabel
 from .backend_cvxpy import solve_cvxpy
 from .conic import ConicProblem, equilibrate, verify_infeasibility
 from .controller import PDCController
-from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability
+from .criteria import Criterion, DecayRate, GuaranteedCost, InputBound, Stability, _is_discrete
 from .criteria import SynthesisVariables as _Vars
 from .exceptions import CertificateError, InfeasibleError
 from .ipm import solve_ipm
@@ -134,7 +134,9 @@ def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Af
 
     """
     X, Y = v.X, v.Y
-    H = ts.A[k] @ X + X @ ts.A[k].T - ts.B[k] @ Y[m] - Y[m].T @ ts.B[k].T
+    M = ts.A[k] @ X - ts.B[k] @ Y[m]
+    discrete = _is_discrete(ts)
+    H = -X if discrete else M + M.T
     for c in criteria:
         for term in c.pair_terms(ts, v, k, m):
             H = H + term
@@ -145,6 +147,14 @@ def pair_block(ts, criteria, v: _Vars, k: int, m: int, fold: bool = False) -> Af
                 cols.append((C, D))
             else:
                 H = H + C @ np.linalg.solve(D, C.T)
+    if discrete:        # [[H, M'], [M, -X]]: x[k] and x[k+1] rows, then the columns
+        nxt = [col for c in criteria for col in c.pair_columns_next(ts, v, k, m)]
+        cols = [(C, D, 0) for C, D in cols] + [(C, D, 1) for C, D in nxt]
+        head = [[H, M.T] + [C if r == 0 else None for C, _, r in cols],
+                [M, -X] + [C if r == 1 else None for C, _, r in cols]]
+        return bmat(head + [[C.T if r == 0 else None, C.T if r == 1 else None]
+                            + [-D if j == i else None for j in range(len(cols))]
+                            for i, (C, D, r) in enumerate(cols)])
     if not cols:
         return H
     rows = [[H] + [C for C, _ in cols]]
@@ -841,6 +851,7 @@ class _Vertices:
     nrules: int
     overlap: np.ndarray
     common_B: bool
+    dt: float = 0.0
 
 
 def _coordinates(ts, criteria):
@@ -856,17 +867,21 @@ def _coordinates(ts, criteria):
     ``T = I``; the identity and the user's model where the surrogate or a
     criterion does not allow the change.
     """
-    from scipy.linalg import solve_continuous_are
+    from scipy.linalg import solve_continuous_are, solve_discrete_are
 
     r, n, m = ts.B.shape
     T = np.eye(m)
     identity = _identity(ts, criteria)
     cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
     Q, R = (cost.Q, cost.R) if cost is not None else (np.eye(n), np.eye(m))
-    A = ts.A.mean(axis=0) + _decay(criteria) * np.eye(n)
+    A, B = ts.A.mean(axis=0), ts.B.mean(axis=0)
     try:
         with np.errstate(all='ignore'):
-            P = _sym(solve_continuous_are(A, ts.B.mean(axis=0), Q, R))
+            if _is_discrete(ts):          # V[k+1] <= rho^2 V[k]: A / rho stable
+                rho = np.exp(-_decay(criteria) * ts.dt)
+                P = _sym(solve_discrete_are(A / rho, B / rho, Q, R))
+            else:
+                P = _sym(solve_continuous_are(A + _decay(criteria) * np.eye(n), B, Q, R))
         L = np.linalg.inv(np.linalg.cholesky(P)).T
     except (np.linalg.LinAlgError, ValueError):
         return identity
@@ -874,7 +889,8 @@ def _coordinates(ts, criteria):
     if not np.all(np.isfinite(L)) or any(c is None for c in new):
         return identity
     Li = np.linalg.inv(L)
-    return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B), \
+    return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B,
+                           getattr(ts, 'dt', 0.0)), \
         tuple(new)
 
 
@@ -1080,7 +1096,8 @@ def _constraints(ts, criteria, relax, v, fold: bool = False) -> list:
 
 
 def _formulation(ts, criteria, relaxation: str, formulation: str) -> str:
-    exact = ts.common_B and relaxation == 'single' and all(c.eliminable for c in criteria)
+    exact = ts.common_B and relaxation == 'single' and not _is_discrete(ts) and \
+        all(c.eliminable for c in criteria)
     if formulation == 'auto':
         return 'eliminated' if exact else 'general'
     if formulation == 'eliminated' and not exact:

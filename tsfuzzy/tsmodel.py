@@ -100,6 +100,11 @@ class TSSystem(control.NonlinearIOSystem):
         ``overlap[k, m]`` is False if rules k and m can never fire together
         (used by pairwise relaxations).  Default: all pairs overlap, as for
         every sector-nonlinearity model.
+    dt : float, optional
+        Sampling period: 0 (the default) for ``xdot = ...``, a positive
+        number for the discrete-time model ``x[k+1] = sum_k w_k (A_k x[k] +
+        B_k u[k])`` (python-control's convention; every criterion then takes
+        its discrete form).
 
     Attributes
     ----------
@@ -133,8 +138,9 @@ class TSSystem(control.NonlinearIOSystem):
     def __init__(self, A, B, premises: Sequence[Premise], states, inputs,
                  scheduling=(), name: str | None = None, overlap=None, *,
                  model: tuple[sp.Matrix, sp.Matrix] | None = None,
-                 domain: Mapping | None = None, weights=None) -> None:
+                 domain: Mapping | None = None, weights=None, dt: float = 0) -> None:
         self.states = _symbols(states, "states")
+        dt = _sampling_period(dt)
         self.inputs = _symbols(inputs, "inputs")
         self.scheduling = _symbols(scheduling, "scheduling")
         n, m, q = len(self.states), len(self.inputs), len(premises)
@@ -188,15 +194,17 @@ class TSSystem(control.NonlinearIOSystem):
         state_names = [str(s) for s in self.states]
         super().__init__(
             self._ts_update, self._ts_output, name=name, states=state_names,
-            inputs=[str(s) for s in self.inputs + self.scheduling], outputs=state_names)
+            inputs=[str(s) for s in self.inputs + self.scheduling], outputs=state_names,
+            dt=dt)
 
     # --- construction -------------------------------------------------
 
     @classmethod
     def from_sympy(cls, A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
                    premises: Sequence | None = None, scheduling=(),
-                   name: str | None = None) -> TSSystem:
-        """Exact TS model of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity.
+                   name: str | None = None, dt: float = 0) -> TSSystem:
+        """Exact TS model of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity
+        (or of ``x[k+1] = A x[k] + B u[k]`` with a sampling period `dt`).
 
         Parameters
         ----------
@@ -222,6 +230,8 @@ class TSSystem(control.NonlinearIOSystem):
             Scheduling symbols (known at run time, bounded by `domain`).
         name : str, optional
             System name.
+        dt : float, optional
+            Sampling period (0, the default: continuous time; see :class:`TSSystem`).
 
         Returns
         -------
@@ -305,12 +315,12 @@ class TSSystem(control.NonlinearIOSystem):
                            for row in ends]).reshape(len(ends), len(prem))
         vertices = const[None] + np.einsum('ki,iab->kab', values, coef)
         return cls(vertices[:, :, :n], vertices[:, :, n:], prem, states, inputs,
-                   scheduling, name=name, model=(A, B), domain=box)
+                   scheduling, name=name, model=(A, B), domain=box, dt=dt)
 
     @classmethod
     def from_vector_field(cls, f, states, inputs, domain: Mapping, scheduling=(),
                           premises: Sequence | None = None,
-                          name: str | None = None) -> TSSystem:
+                          name: str | None = None, dt: float = 0) -> TSSystem:
         """Exact TS model of ``xdot = f(x, s, u)``, factored as ``A(x, s) x + B(x, s) u``.
 
         `f` must be affine in the inputs (``B = df/du`` free of them) and
@@ -392,7 +402,7 @@ class TSSystem(control.NonlinearIOSystem):
                 "(x_e, u_e) with f(x_e, u_e) = 0: write f in x~ = x - x_e, u~ = u - u_e")
         A = _factor_drift(drift, states, B)
         ts = cls.from_sympy(A, B, states, inputs, domain, premises=premises,
-                            scheduling=scheduling, name=name)
+                            scheduling=scheduling, name=name, dt=dt)
         return ts
 
     @property
@@ -403,7 +413,7 @@ class TSSystem(control.NonlinearIOSystem):
     @classmethod
     def from_vertices(cls, A, B, premises: Sequence[Premise] = (), states=None, inputs=None,
                       scheduling=(), name: str | None = None, overlap=None,
-                      weights=None) -> TSSystem:
+                      weights=None, dt: float = 0) -> TSSystem:
         """TS system from vertex matrices and bounded premises.
 
         Parameters
@@ -424,6 +434,8 @@ class TSSystem(control.NonlinearIOSystem):
             Scheduling symbols.
         name : str, optional
             System name.
+        dt : float, optional
+            Sampling period (0, the default: continuous time; see :class:`TSSystem`).
         overlap : array_like of bool, shape (r, r), optional
             Which rule pairs can fire together (default: all).
         weights : callable, optional
@@ -461,7 +473,7 @@ class TSSystem(control.NonlinearIOSystem):
         states = [f"x{i}" for i in range(n)] if states is None else states
         inputs = [f"u{i}" for i in range(m)] if inputs is None else inputs
         return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap,
-                   weights=weights)
+                   weights=weights, dt=dt)
 
     # --- evaluation ---------------------------------------------------
 
@@ -589,13 +601,74 @@ class TSSystem(control.NonlinearIOSystem):
             errs.append(float(np.max(np.abs(ts - exact))) if exact.size else 0.0)
         return ExactnessCheck(errs[0], errs[1], samples)
 
+    def augment_integrators(self, outputs, name: str | None = None) -> TSSystem:
+        """The model with integrators of chosen outputs, for integral action.
+
+        New states ``xi' = C x`` (``xi[k+1] = xi[k] + C x[k]`` in discrete
+        time) are appended: ``A_k -> [[A_k, 0], [C, 0]]`` (or ``[[A_k, 0],
+        [C, I]]``), ``B_k -> [[B_k], [0]]``, the premises unchanged.  A PDC
+        design that stabilises the augmented model drives the integrated
+        outputs to rest, so constant disturbances entering with the input
+        leave no steady-state error in ``C x`` (the states of the
+        integrators are part of the feedback: ``u = -F [x; xi]``).
+
+        Parameters
+        ----------
+        outputs : sequence of str or sympy.Symbol, or array_like (p, n)
+            State names to integrate, or the rows of ``C``.
+        name : str, optional
+            Name of the new system.
+
+        Returns
+        -------
+        TSSystem
+            States ``x`` then ``int_<output>`` (or ``int_y<i>``).
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x1, x2 = sp.symbols('x1 x2')
+        >>> A = sp.Matrix([[0, 1], [-1 - x1**2, -1]])
+        >>> ts = tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1, 1)})
+        >>> aug = ts.augment_integrators(['x1'])
+        >>> aug.nrules, [str(s) for s in aug.states], aug.A[0][2].tolist()
+        (2, ['x1', 'x2', 'int_x1'], [1.0, 0.0, 0.0])
+
+        """
+        n = len(self.states)
+        names = [str(s) for s in self.states]
+        if isinstance(outputs, (list, tuple)) and all(isinstance(o, (str, sp.Symbol))
+                                                      for o in outputs):
+            unknown = [str(o) for o in outputs if str(o) not in names]
+            if unknown or not outputs:
+                raise ValueError(f"augment_integrators: {unknown or 'no outputs'} are not "
+                                 f"states of the model ({names})")
+            C = np.eye(n)[[names.index(str(o)) for o in outputs]]
+            labels = [f"int_{o}" for o in outputs]
+        else:
+            C = np.atleast_2d(np.asarray(outputs, dtype=float))
+            if C.ndim != 2 or C.shape[1] != n or not np.all(np.isfinite(C)):
+                raise ValueError(f"augment_integrators: C must have shape (p, {n}), got "
+                                 f"{np.shape(outputs)}")
+            labels = [f"int_y{i}" for i in range(C.shape[0])]
+        p, r, m = C.shape[0], self.nrules, self.B.shape[2]
+        tail = np.eye(p) if self.dt else np.zeros((p, p))
+        A = np.array([np.block([[Ak, np.zeros((n, p))], [C, tail]]) for Ak in self.A])
+        B = np.concatenate([self.B, np.zeros((r, p, m))], axis=1)
+        weights = None if self._weight_fn is None else \
+            (lambda x, s, f=self._weight_fn: f(np.asarray(x)[..., :n], s))
+        return TSSystem(A, B, [] if weights else self.premises,
+                        list(self.states) + [sp.Symbol(lab) for lab in labels], self.inputs,
+                        self.scheduling, name=name or f"{self.name}_integral",
+                        overlap=self.overlap, domain=self._domain, weights=weights, dt=self.dt)
+
     def local_models(self) -> list[control.StateSpace]:
         """The r vertex models ``(A_k, B_k, I, 0)`` as :class:`control.StateSpace`."""
         n, m = len(self.states), len(self.inputs)
         names = dict(states=[str(s) for s in self.states],
                      inputs=[str(s) for s in self.inputs],
                      outputs=[str(s) for s in self.states])
-        return [control.ss(self.A[k], self.B[k], np.eye(n), np.zeros((n, m)),
+        return [control.ss(self.A[k], self.B[k], np.eye(n), np.zeros((n, m)), self.dt,
                            name=f"{self.name}_rule{k}", **names)
                 for k in range(self.nrules)]
 
@@ -670,7 +743,7 @@ class TSSystem(control.NonlinearIOSystem):
 
 def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inputs=(),
           domain: Mapping | None = None, premises: Sequence | None = None, scheduling=(),
-          name: str | None = None, *, f=None) -> TSSystem:
+          name: str | None = None, *, f=None, dt: float = 0) -> TSSystem:
     """Create a TS system from a symbolic model (:meth:`TSSystem.from_sympy`), or with
     ``f=`` from a vector field (:meth:`TSSystem.from_vector_field`).
 
@@ -681,8 +754,8 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
     states, inputs : sequence of sympy.Symbol
     domain : dict
         Validity box ``{symbol: (lo, hi)}``.
-    premises, scheduling, name
-        As for :meth:`TSSystem.from_sympy`.
+    premises, scheduling, name, dt
+        As for :meth:`TSSystem.from_sympy` (``dt > 0``: a discrete-time model).
     f : sympy.Matrix or sequence, optional
         A vector field ``xdot = f(x, s, u)`` instead of ``A, B``.
 
@@ -711,16 +784,30 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
         if A is not None or B is not None:
             raise ValueError("give either f= (a vector field) or A and B, not both")
         return TSSystem.from_vector_field(f, states, inputs, domain, scheduling=scheduling,
-                                          premises=premises, name=name)
+                                          premises=premises, name=name, dt=dt)
     if A is None or B is None:
         raise ValueError("tssys needs A and B, or a vector field f=")
     return TSSystem.from_sympy(A, B, states, inputs, domain, premises=premises,
-                               scheduling=scheduling, name=name)
+                               scheduling=scheduling, name=name, dt=dt)
 
 
 #
 # Private helpers
 #
+
+def _sampling_period(dt) -> float:
+    """0 (continuous time) or a positive finite sampling period."""
+    if dt is True or isinstance(dt, bool) or dt is None:
+        raise ValueError(f"dt must be 0 (continuous time) or the sampling period in "
+                         f"seconds, got {dt!r}: the discrete criteria need its value")
+    try:
+        dt = float(dt)
+    except (TypeError, ValueError):
+        raise ValueError(f"dt must be a number, got {dt!r}") from None
+    if not np.isfinite(dt) or dt < 0:
+        raise ValueError(f"dt must be 0 or a positive finite number, got {dt}")
+    return dt
+
 
 def _symbols(seq, what: str) -> tuple[sp.Symbol, ...]:
     if isinstance(seq, (str, sp.Symbol)):

@@ -1,0 +1,92 @@
+"""Fuzzy observers and observer-based output feedback, checked on the simulated
+nonlinear plant (the estimation error's Lyapunov function against its certified decay)
+and on eigenvalues."""
+
+import control
+import numpy as np
+import pytest
+import sympy as sp
+
+import tsfuzzy
+from tsfuzzy import DecayRate, PoleRegion, TSSystem, observer, output_feedback, pdc
+
+x1, x2 = sp.symbols('x1 x2')
+
+
+@pytest.fixture(scope="module")
+def pendulum_ts():
+    A = sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]])
+    return tsfuzzy.tssys(A, sp.Matrix([[0], [1]]), [x1, x2], ['u'], {x1: (-1.0, 1.0)})
+
+
+def _plant():
+    def f(t, x, u, params):
+        return np.array([x[1], 9.81 * np.sin(x[0]) - 0.5 * x[1] + u[0]])
+    return control.nlsys(f, lambda t, x, u, p: x, states=2, inputs=['u'],
+                         outputs=['x1', 'x2'], name='plant')
+
+
+@pytest.mark.parametrize("alpha", [0.5, 1.0, 2.0])
+def test_estimation_error_decays_at_the_certified_rate_in_output_feedback(pendulum_ts, alpha):
+    """Only x1 is measured (the premise's state); x2 is estimated. The nonlinear plant
+    under observer-based PDC output feedback: V(e) = e'Pe below V(e0) exp(-2 alpha t)."""
+    ts = pendulum_ts
+    obs = observer(ts, [[1.0, 0.0]], DecayRate(alpha))
+    assert obs.certificate.passed and obs.alpha == alpha
+    K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
+    plant = _plant()
+    cl = control.interconnect([plant, K], connections=[['plant.u', f'{K.name}.u'],
+                                                       [f'{K.name}.y0', 'plant.x1']],
+                              outlist=['plant.x1', 'plant.x2'])
+    T = np.linspace(0, 6, 601)
+    resp = control.input_output_response(cl, T, 0, [0.4, 0.0, 0.0, 0.0],
+                                         solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
+    x, xhat = resp.states[:2], resp.states[2:]
+    assert np.all(np.abs(x[0]) <= 1.0)                     # stayed where the model is exact
+    e = x - xhat
+    V = np.einsum('it,ij,jt->t', e, obs.P, e)
+    assert np.all(V <= V[0] * np.exp(-2 * alpha * T) * (1 + 1e-6) + 1e-12)
+    assert np.linalg.norm(x[:, -1]) < 0.05 * np.linalg.norm(x[:, 0])
+
+
+def test_observer_error_eigenvalues_lie_in_the_region(pendulum_ts):
+    region = PoleRegion(alpha=1.0, radius=8.0)
+    obs = observer(pendulum_ts, [[1.0, 0.0]], region)
+    for k in range(pendulum_ts.nrules):
+        eig = np.linalg.eigvals(pendulum_ts.A[k] - obs.gains[k] @ obs.C[k])
+        assert np.all(region.contains(eig))
+
+
+def test_discrete_observer_contracts_the_error_every_sample():
+    T = 0.05
+    A = sp.Matrix([[1, T], [T * 9.81 * sp.sin(x1) / x1, 1 - 0.5 * T]])
+    ts = tsfuzzy.tssys(A, sp.Matrix([[0], [T]]), [x1, x2], ['u'], {x1: (-1.0, 1.0)}, dt=T)
+    obs = observer(ts, [[1.0, 0.0]], DecayRate(2.0))
+    ctrl = pdc(ts, DecayRate(0.5))
+    rng = np.random.default_rng(0)
+    x, xhat = np.array([0.5, -0.2]), np.zeros(2)
+    for _ in range(60):                 # state feedback (true state) plus a random input
+        u = ctrl.control(x) + 0.5 * rng.normal(size=1)
+        w = ts.weights(x)
+        x_next = np.tensordot(w, ts.A, 1) @ x + np.tensordot(w, ts.B, 1) @ u
+        xhat_next = obs.update(xhat, u, x[:1])
+        e, e_next = x - xhat, x_next - xhat_next
+        assert e_next @ obs.P @ e_next <= np.exp(-2 * 2.0 * T) * (e @ obs.P @ e) * (1 + 1e-9)
+        x, xhat = x_next, xhat_next
+        assert abs(x[0]) <= 1.0
+
+
+def test_unmeasured_premise_is_named(pendulum_ts):
+    with pytest.raises(ValueError, match=r"premise .* depends on \['x1'\], which 1 output"):
+        observer(pendulum_ts, [[0.0, 1.0]])
+
+
+def test_observer_input_errors(pendulum_ts):
+    with pytest.raises(ValueError, match=r"C must have shape \(p, 2\)"):
+        observer(pendulum_ts, [[1.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="no meaning for the estimation error"):
+        observer(pendulum_ts, [[1.0, 0.0]],
+                 tsfuzzy.GuaranteedCost(np.eye(2), np.eye(1)))
+    ctrl3 = pdc(TSSystem.from_vertices(-np.eye(3)[None], np.ones((3, 1)), []), DecayRate(0.1))
+    with pytest.raises(ValueError, match="must be designed for this model"):
+        output_feedback(pendulum_ts, ctrl3, observer(pendulum_ts, [[1.0, 0.0]]))
