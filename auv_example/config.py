@@ -55,6 +55,17 @@ DEFAULT_CONFIG = {
     # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
     'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
     'simulation': {'method': 'LSODA', 'rtol': 1e-7, 'atol': 1e-9},
+    # Monte Carlo ranges of python -m auv_example.campaign: each run draws uniformly
+    'campaign': {
+        'mass_scale': [0.8, 1.2],               # factor on each of m11, m22, m33
+        'damping_scale': [0.8, 1.2],            # factor on each of d11, d22, d33
+        'current_speed': [0.0, 0.3],            # [m/s], earth frame
+        'current_direction_deg': [0.0, 360.0],  # direction the current flows towards
+        'initial_error_low': [-5.0, -5.0, -10.0, -1.0, 0.0, 0.0],   # like initial.error
+        'initial_error_high': [5.0, 5.0, 10.0, 0.5, 0.0, 0.0],
+        'noise_std': [0.0, 0.0, 0.0, 0.0, 0.0, 0.0],  # x, y [m], psi [deg], u, v, r
+        'noise_dt': 1.0,                        # [s] between independent noise samples
+    },
 }
 
 
@@ -161,6 +172,7 @@ def _validate(cfg: dict, where: str = "config") -> dict:
         if not lo < e0[i] < hi:
             raise ValueError(f"{where}: initial.error[{i}] = {cfg['initial']['error'][i]} lies "
                              f"outside error_box.{key} = {box[key]}")
+    _validate_campaign(cfg['campaign'], where)
     sim = cfg['simulation']
     if sim['method'] not in SIMULATION_METHODS:
         raise ValueError(f"{where}: simulation.method must be one of {list(SIMULATION_METHODS)}, "
@@ -168,6 +180,27 @@ def _validate(cfg: dict, where: str = "config") -> dict:
     for key in ('rtol', 'atol'):
         _positive(sim[key], f"{where}: simulation.{key}")
     return cfg
+
+
+def _validate_campaign(camp: dict, where: str) -> None:
+    for key in ('mass_scale', 'damping_scale', 'current_speed', 'current_direction_deg'):
+        b = _numbers(camp[key], f"{where}: campaign.{key}")
+        if b.shape != (2,) or b[0] > b[1]:
+            raise ValueError(f"{where}: campaign.{key} must be [lo, hi] with lo <= hi, got "
+                             f"{camp[key]!r}")
+        if key != 'current_direction_deg' and (b[0] < 0 or (key != 'current_speed'
+                                                              and b[0] <= 0)):
+            raise ValueError(f"{where}: campaign.{key} must be positive, got {camp[key]!r}")
+    lo = _numbers(camp['initial_error_low'], f"{where}: campaign.initial_error_low")
+    hi = _numbers(camp['initial_error_high'], f"{where}: campaign.initial_error_high")
+    if lo.shape != (6,) or hi.shape != (6,) or np.any(lo > hi):
+        raise ValueError(f"{where}: campaign.initial_error_low and _high must be 6 numbers "
+                         "each, low <= high")
+    noise = _numbers(camp['noise_std'], f"{where}: campaign.noise_std")
+    if noise.shape != (6,) or np.any(noise < 0):
+        raise ValueError(f"{where}: campaign.noise_std must be 6 numbers >= 0, got "
+                         f"{camp['noise_std']!r}")
+    _positive(camp['noise_dt'], f"{where}: campaign.noise_dt")
 
 
 def _numbers(value, what: str) -> np.ndarray:

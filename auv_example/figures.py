@@ -15,7 +15,8 @@ from matplotlib.figure import Figure
 import tsfuzzy
 
 __all__ = ['plot_reference_states', 'plot_reference_thrusts', 'plot_track', 'plot_controls',
-           'plot_tracking_error', 'mission_figures', 'FIGURE_NAMES']
+           'plot_tracking_error', 'mission_figures', 'FIGURE_NAMES', 'plot_campaign_tracks',
+           'plot_campaign_ecdf', 'plot_error_vs_current', 'campaign_figures']
 
 FIGURE_NAMES = ('fig01_reference_states', 'fig02_reference_thrusts', 'fig03_track',
                 'fig04_controls', 'fig05_eigenvalues', 'fig06_tracking_error',
@@ -140,3 +141,65 @@ def mission_figures(result) -> dict[str, Figure]:
         'fig10_membership': tsfuzzy.plot_memberships(r.ts),
     }
     return figs
+
+
+def plot_campaign_tracks(result: dict, path: np.ndarray | None = None) -> Figure:
+    """The tube of a campaign's tracks over the planned path (``path``: (N, 2) samples)."""
+    fig, ax = plt.subplots(figsize=(9, 6))
+    for r in result['runs']:
+        x, y = r['track']
+        ok = r['verdict'].startswith('certified')
+        ax.plot(x, y, color='tab:blue' if ok else 'tab:red', lw=0.6, alpha=0.35)
+    if path is not None:
+        ax.plot(path[:, 0], path[:, 1], 'k--', lw=1.2, label='planned path')
+    ax.plot([], [], color='tab:blue', label='certified runs')
+    ax.plot([], [], color='tab:red', label='guarantee lost')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_aspect('equal', adjustable='datalim')
+    ax.legend(loc='best')
+    s = result['summary']
+    ax.set_title(f"{len(result['runs'])} runs: certified {s['share_certified']:.0%}, "
+                 f"converged {s['share_converged']:.0%}")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def plot_campaign_ecdf(result: dict) -> Figure:
+    """Empirical distribution functions of the final and rms position errors."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for key, label in (('final_position_error_m', 'final position error'),
+                       ('rms_position_error_m', 'rms position error')):
+        vals = np.sort([r[key] for r in result['runs']])
+        ax.step(vals, np.arange(1, vals.size + 1) / vals.size, where='post', label=label)
+    ax.set_xscale('log')
+    return _finish(fig, ax, 'position error [m]', 'share of runs (ECDF)')
+
+
+def plot_error_vs_current(result: dict) -> Figure:
+    """Final and rms position errors against the sampled current speed."""
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    speed = [r['sample']['current_speed'] for r in result['runs']]
+    for key, label, mark in (('final_position_error_m', 'final', 'o'),
+                             ('rms_position_error_m', 'rms', 's')):
+        ax.semilogy(speed, [r[key] for r in result['runs']], mark, ms=4, alpha=0.7,
+                    label=f'{label} position error')
+    return _finish(fig, ax, 'ocean current speed [m/s]', 'position error [m]')
+
+
+def _finish(fig: Figure, ax, xlabel: str, ylabel: str) -> Figure:
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.legend()
+    ax.grid(alpha=0.3, which='both')
+    fig.tight_layout()
+    return fig
+
+
+def campaign_figures(result: dict, design=None) -> dict[str, Figure]:
+    """The campaign's three figures by file name (the path from `design`, if given)."""
+    path = None if design is None else design.reference.path.sample(1.0)[:, 1:3]
+    return {'campaign_tracks': plot_campaign_tracks(result, path),
+            'campaign_ecdf': plot_campaign_ecdf(result),
+            'campaign_error_vs_current': plot_error_vs_current(result)}

@@ -36,7 +36,7 @@ from .dubins import plan
 from .reference import Reference, reference
 from .sizing import SHRINK, decay_rate, feedforward_peaks, size_design
 from .tracking import feedforward, tracking_error
-from .vehicle import AUVParameters, auv_dynamics
+from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
@@ -141,23 +141,32 @@ def _radius_scale(waypoints, radii, v_ref, fits) -> float | None:
     return hi
 
 
-def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParameters, Q, R):
+def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParameters, Q, R,
+                plant: AUVParameters | None = None, current: OceanCurrent | None = None,
+                noise=None):
     """Right-hand side of vehicle + feed-forward + PDC feedback, and the cost.
 
     The commanded thrusts are clipped at ``Fu_max`` and ``Fr_max`` before they
-    reach the vehicle, as real thrusters saturate (:func:`saturate`).
+    reach the vehicle, as real thrusters saturate (:func:`saturate`).  The
+    simulated vehicle may differ from the design's `params` (`plant`: other
+    masses and damping), drift in a `current`, and the controller may see
+    the state with measurement `noise` (a function ``noise(t) -> (6,)`` added
+    to the measured state).
     Returns ``updfcn(t, x, u, p)`` for :func:`tsfuzzy.simulate` with the
     state ``(x, y, psi, u, v, r, J)``; ``p['segment']`` selects the reference
     segment so that the integration never crosses a junction.
     """
+    true = params if plant is None else plant
+
     def update(t, q, u, p):
         rd = ref.at(t, segment=p.get('segment'))
         e = tracking_error(q[:6], rd)
+        seen = e if noise is None else tracking_error(q[:6] + noise(t), rd)
         s = np.array([rd['u_d'], rd['v_d'], rd['r_d']])
-        uc = ctrl.control(e, s)
-        F = saturate(feedforward(e, rd, uc, params), params)
+        uc = ctrl.control(seen, s)
+        F = saturate(feedforward(seen, rd, uc, params), true)
         Jdot = e @ Q @ e + uc @ R @ uc
-        return np.concatenate([auv_dynamics(t, q[:6], F, params), [Jdot]])
+        return np.concatenate([auv_dynamics(t, q[:6], F, true, current), [Jdot]])
 
     return update
 

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, fields
 import control
 import numpy as np
 
-__all__ = ['PRESETS', 'AUVParameters', 'auv_iosys', 'auv_dynamics']
+__all__ = ['PRESETS', 'AUVParameters', 'OceanCurrent', 'auv_iosys', 'auv_dynamics']
 
 STATES = ('x', 'y', 'psi', 'u', 'v', 'r')
 INPUTS = ('Fu', 'Fr')
@@ -113,15 +113,50 @@ PRESETS = {
 }
 
 
+@dataclass(frozen=True)
+class OceanCurrent:
+    """An irrotational ocean current in the earth frame, constant or slowly varying.
+
+    The current flows *towards* `direction` (rad, from the x axis) at
+    ``speed * (1 + variation * sin(2 pi t / period))`` m/s.  In the model
+    (Fossen, *Handbook of Marine Craft Hydrodynamics and Motion Control*,
+    2011, sec. 10.3, for an irrotational current slowly varying in the earth
+    frame) the kinetics of Eq. (1) hold for the velocities relative to the
+    water, ``u_r, v_r, r``, which are the states; the position moves with
+    them plus the current: ``x' = u_r cos psi - v_r sin psi + V_x``,
+    ``y' = u_r sin psi + v_r cos psi + V_y``.
+
+    Examples
+    --------
+    >>> OceanCurrent(0.3, np.pi / 2).velocity(0.0).round(3).tolist()
+    [0.0, 0.3]
+    """
+
+    speed: float = 0.0
+    direction: float = 0.0
+    variation: float = 0.0
+    period: float = 600.0
+
+    def velocity(self, t: float) -> np.ndarray:
+        """Earth-frame current ``(V_x, V_y)`` at time `t` [m/s]."""
+        s = self.speed * (1.0 + self.variation * np.sin(2 * np.pi * t / self.period))
+        return s * np.array([np.cos(self.direction), np.sin(self.direction)])
+
+
 def auv_dynamics(t: float, state: np.ndarray, inputs: np.ndarray,
-                 params: AUVParameters) -> np.ndarray:
-    """Right-hand side of Eq. (1); `state` may be (6,) or (6, N)."""
+                 params: AUVParameters, current: OceanCurrent | None = None) -> np.ndarray:
+    """Right-hand side of Eq. (1); `state` may be (6,) or (6, N).
+
+    With a `current`, ``u, v`` are the velocities relative to the water and
+    the position drifts with the current (:class:`OceanCurrent`).
+    """
     x, y, psi, u, v, r = state
     Fu, Fr = inputs
     p = params
+    Vx, Vy = (0.0, 0.0) if current is None else current.velocity(t)
     return np.array([
-        u * np.cos(psi) - v * np.sin(psi),
-        u * np.sin(psi) + v * np.cos(psi),
+        u * np.cos(psi) - v * np.sin(psi) + Vx,
+        u * np.sin(psi) + v * np.cos(psi) + Vy,
         r,
         (p.m22 * v * r - p.d11 * u + Fu) / p.m11,
         (-p.m11 * u * r - p.d22 * v) / p.m22,

@@ -102,6 +102,19 @@ class PDCController:
         if not self.variables:
             object.__setattr__(self, 'variables', tuple({} for _ in self.criteria))
 
+    def __getstate__(self) -> dict:
+        # read-only views do not pickle: plain dicts, made read-only again on loading
+        state = dict(self.__dict__)
+        state['variables'] = tuple(dict(v) for v in self.variables)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        from types import MappingProxyType
+        state = dict(state, variables=tuple(MappingProxyType(v) for v in state['variables']))
+        for key, val in state.items():
+            object.__setattr__(self, key, val)
+        self.__post_init__()
+
     def certify(self):
         """Re-check every LMI and the cost bound from the public fields (a new Certificate).
 

@@ -93,6 +93,14 @@ class Premise:
         self.bounds = None if bounds is None else _widen(_check_bounds(bounds, self.name))
         self._fun = numeric_function(self.expr, self.symbols)
 
+    def __getstate__(self) -> dict:
+        # the compiled function is rebuilt from the expression (pickling for processes)
+        return {k: v for k, v in self.__dict__.items() if k != '_fun'}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._fun = numeric_function(self.expr, self.symbols)
+
     def __call__(self, *args: np.ndarray | float) -> np.ndarray:
         """Evaluate the premise at values of :attr:`symbols` (broadcast)."""
         if len(args) != len(self.symbols):

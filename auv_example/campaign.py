@@ -1,0 +1,397 @@
+# campaign.py - Monte Carlo robustness of one design, locally or on a Dask cluster
+"""Monte Carlo campaign: how one certified design does off its nominal mission.
+
+``python -m auv_example.campaign --runs N --seed S [--config FILE]
+[--scheduler ADDRESS] [--workers K] [--out DIR]``
+
+The mission of the configuration is designed and flown once, nominally
+(:func:`auv_example.mission.run_mission`); the same controller then flies
+``N`` missions under conditions drawn from the ``[campaign]`` table of the
+mission file (uniformly, independently): the simulated vehicle's masses and
+damping scaled per axis (parameter mismatch), an irrotational ocean current
+of random speed and direction (:class:`~auv_example.vehicle.OceanCurrent`),
+a random initial error, and optional measurement noise on the state the
+controller sees.  Each run records its ``sample`` and, with the key names of
+``summary.json``, its position errors, whether the error stayed in the
+validity box, the verdict, thrust peaks and time in saturation, and the
+``worker`` that ran it.
+
+Runs are independent tasks on a :class:`concurrent.futures.Executor`: a local
+process pool by default, the executor of a ``distributed.Client(ADDRESS)``
+with ``--scheduler``.  Per-run random streams come from
+``numpy.random.SeedSequence(S).spawn(N)``, and every run is a deterministic
+function of the design and its sample, so the same seed gives the same
+samples and results on any executor.
+
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import sys
+import time
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+import tsfuzzy
+
+from .config import load_config
+from .mission import _initial_state, _verdict, _weight, closed_loop, run_mission, saturate
+from .reference import Reference
+from .tracking import feedforward, tracking_error
+from .vehicle import AUVParameters, OceanCurrent
+
+__all__ = ['CampaignDesign', 'prepare', 'sample_conditions', 'run_one', 'run_campaign',
+           'campaign_summary', 'write_campaign', 'main']
+
+#: Percentiles reported for the position errors.
+PERCENTILES = (5, 50, 95)
+
+
+@dataclass
+class CampaignDesign:
+    """What every run needs: the nominal mission's reference and certified design."""
+
+    reference: Reference
+    controller: tsfuzzy.PDCController
+    params: AUVParameters
+    Q: np.ndarray
+    R: np.ndarray
+    timepts: np.ndarray
+    simulation: dict
+    error_box: dict
+    region_level: float
+    campaign: dict
+    nominal: dict
+
+
+def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
+    """Design and fly the nominal mission once; the design every run will use.
+
+    Examples
+    --------
+    >>> cfg = load_config()
+    >>> sorted(cfg['campaign'])[:3]
+    ['current_direction_deg', 'current_speed', 'damping_scale']
+    """
+    from .mission import summary
+
+    cfg = load_config() if cfg is None else cfg
+    result = run_mission(cfg, log=log)
+    nominal = summary(result)
+    d = cfg['design']
+    return CampaignDesign(
+        reference=result.reference, controller=result.controller, params=result.params,
+        Q=_weight(d['Q']), R=_weight(d['R']), timepts=result.timepts,
+        simulation=dict(cfg['simulation']), error_box=result.error_box,
+        region_level=tsfuzzy.certified_region(result.controller).level,
+        campaign=dict(cfg['campaign']),
+        nominal={'verdict': nominal['verdict'], 'eta': nominal['lmi']['eta'],
+                 'final_position_error_m': nominal['tracking']['final_position_error_m']})
+
+
+def sample_conditions(camp: dict, rng: np.random.Generator) -> dict:
+    """One run's conditions drawn from the ``[campaign]`` ranges.
+
+    Examples
+    --------
+    >>> s = sample_conditions(load_config()['campaign'], np.random.default_rng(0))
+    >>> sorted(s)
+    ['current_direction_deg', 'current_speed', 'damping_scale', 'initial_error', \
+'mass_scale', 'noise_seed']
+    """
+    return {
+        'mass_scale': rng.uniform(*camp['mass_scale'], size=3).tolist(),
+        'damping_scale': rng.uniform(*camp['damping_scale'], size=3).tolist(),
+        'current_speed': float(rng.uniform(*camp['current_speed'])),
+        'current_direction_deg': float(rng.uniform(*camp['current_direction_deg'])),
+        'initial_error': rng.uniform(camp['initial_error_low'],
+                                     camp['initial_error_high']).tolist(),
+        'noise_seed': int(rng.integers(2 ** 31)),
+    }
+
+
+def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
+    """Fly the design once under the sampled conditions; the run's record."""
+    p, ref = design.params, design.reference
+    ms, ds = sample['mass_scale'], sample['damping_scale']
+    plant = AUVParameters(**{**p.as_dict(), 'm11': p.m11 * ms[0], 'm22': p.m22 * ms[1],
+                             'm33': p.m33 * ms[2], 'd11': p.d11 * ds[0], 'd22': p.d22 * ds[1],
+                             'd33': p.d33 * ds[2]})
+    current = OceanCurrent(sample['current_speed'], np.deg2rad(sample['current_direction_deg']))
+    noise = _noise(design, sample['noise_seed'])
+    e0 = np.array(sample['initial_error'], dtype=float)
+    e0[2] = np.deg2rad(e0[2])
+    x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+    sim, t = design.simulation, design.timepts
+    resp = tsfuzzy.simulate(
+        closed_loop(ref, design.controller, p, design.Q, design.R, plant, current, noise), t,
+        x0, breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
+        atol=sim['atol'])
+    refd = ref.at(t)
+    errors = tracking_error(resp.states[:6], refd)
+    seen = errors if noise is None else tracking_error(resp.states[:6] + noise(t), refd)
+    sched = np.array([refd['u_d'], refd['v_d'], refd['r_d']]).T
+    commanded = feedforward(seen, refd, design.controller.control(seen.T, sched).T, p)
+    applied = saturate(commanded, plant)
+    limits = np.array([plant.Fu_max, plant.Fr_max])
+    dt = np.diff(t, append=t[-1])
+    saturated = [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
+                                                                        strict=True)]
+    box = design.error_box
+    inside = all(bool(np.all((errors[i] >= box[k][0]) & (errors[i] <= box[k][1])))
+                 for k, i in (('psie', 2), ('ue', 3), ('re', 5)))
+    in_region = float(e0 @ design.controller.P @ e0) <= design.region_level
+    verdict, _ = _verdict(in_region, inside, saturated)
+    pos = np.hypot(errors[0], errors[1])
+    return {
+        'index': index, 'sample': sample,
+        'final_position_error_m': float(pos[-1]),
+        'rms_position_error_m': float(np.sqrt(np.mean(pos ** 2))),
+        'max_position_error_m': float(np.max(pos)),
+        'error_box_respected': inside, 'verdict': verdict,
+        'converged': bool(pos[-1] < 0.5 * np.hypot(e0[0], e0[1])),
+        'peak_Fu_N': float(np.max(np.abs(applied[0]))),
+        'peak_Fr_Nm': float(np.max(np.abs(applied[1]))),
+        'peak_commanded_Fu_N': float(np.max(np.abs(commanded[0]))),
+        'peak_commanded_Fr_Nm': float(np.max(np.abs(commanded[1]))),
+        'saturated_Fu_s': saturated[0], 'saturated_Fr_s': saturated[1],
+        'worker': _worker_name(),
+        'track': resp.states[:2, ::max(1, len(t) // 400)].tolist(),
+    }
+
+
+def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
+                 scheduler: str | None = None, workers: int | None = None, log=print,
+                 progress: bool = True, design: CampaignDesign | None = None) -> dict:
+    """The whole campaign: design once, ``runs`` missions on an executor.
+
+    Parameters
+    ----------
+    cfg : dict, optional
+        Configuration (:func:`~auv_example.config.load_config`).
+    runs : int
+        Number of simulated missions.
+    seed : int
+        Seed of ``numpy.random.SeedSequence``; the same seed gives the same
+        samples and results on any executor.
+    scheduler : str, optional
+        Address of a Dask scheduler (``tcp://host:8786``); default a local
+        process pool.
+    workers : int, optional
+        Processes of the local pool (default: the CPUs).
+    log : callable
+        Progress messages.
+    progress : bool
+        A progress bar on stderr.
+    design : CampaignDesign, optional
+        A design from :func:`prepare` (made here otherwise).
+
+    Returns
+    -------
+    dict
+        ``runs`` (records by index), ``summary`` and ``timing``.
+    """
+    if runs < 1:
+        raise ValueError(f"--runs must be at least 1, got {runs}")
+    cfg = load_config() if cfg is None else cfg
+    t0 = time.perf_counter()
+    design = prepare(cfg, log=lambda *a: None) if design is None else design
+    t1 = time.perf_counter()
+    log(f"design: {design.controller}; nominal verdict {design.nominal['verdict']} "
+        f"({t1 - t0:.1f} s)")
+    samples = [sample_conditions(design.campaign, np.random.default_rng(s))
+               for s in np.random.SeedSequence(seed).spawn(runs)]
+    records = []
+    with _executor(scheduler, workers) as (executor, shared):
+        futures = [executor.submit(run_one, shared(design), s, i) for i, s in enumerate(samples)]
+        for done, fut in enumerate(as_completed(futures), start=1):
+            records.append(fut.result())
+            if progress:
+                _progress(done, runs)
+    records.sort(key=lambda r: r['index'])
+    t2 = time.perf_counter()
+    return {'runs': records, 'summary': campaign_summary(records),
+            'timing': {'design_s': t1 - t0, 'runs_s': t2 - t1,
+                       'runs_per_second': runs / (t2 - t1)},
+            'seed': seed, 'scheduler': scheduler or 'local process pool',
+            'nominal': design.nominal}
+
+
+def campaign_summary(records: list) -> dict:
+    """Shares (certified, converged, ...) and percentiles of the errors.
+
+    Examples
+    --------
+    >>> r = {'verdict': 'certified a posteriori', 'converged': True,
+    ...      'error_box_respected': True, 'saturated_Fu_s': 0.0, 'saturated_Fr_s': 0.0,
+    ...      'final_position_error_m': 0.1, 'rms_position_error_m': 0.5,
+    ...      'max_position_error_m': 4.0}
+    >>> campaign_summary([r])['share_certified']
+    1.0
+    """
+    n = len(records)
+
+    def share(pred) -> float:
+        return sum(1 for r in records if pred(r)) / n
+
+    out = {'runs': n,
+           'share_certified': share(lambda r: r['verdict'].startswith('certified')),
+           'share_converged': share(lambda r: r['converged']),
+           'share_error_box_respected': share(lambda r: r['error_box_respected']),
+           'share_saturated': share(lambda r: r['saturated_Fu_s'] + r['saturated_Fr_s'] > 0)}
+    for key in ('final_position_error_m', 'rms_position_error_m', 'max_position_error_m'):
+        vals = np.array([r[key] for r in records])
+        out[key] = {f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}
+    return out
+
+
+def write_campaign(result: dict, out: str | Path, design: CampaignDesign | None = None) -> None:
+    """``campaign.json``, ``campaign.csv`` and the three figures into `out`."""
+    import matplotlib.pyplot as plt
+
+    from .figures import campaign_figures
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    slim = dict(result, runs=[{k: v for k, v in r.items() if k != 'track'}
+                              for r in result['runs']])
+    (out / 'campaign.json').write_text(json.dumps(slim, indent=1))
+    flat = [_flatten(r) for r in slim['runs']]
+    with open(out / 'campaign.csv', 'w', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=list(flat[0]))
+        writer.writeheader()
+        writer.writerows(flat)
+    for name, fig in campaign_figures(result, design).items():
+        fig.savefig(out / f"{name}.png", dpi=110)
+        plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m auv_example.campaign",
+        description="Monte Carlo robustness of the certified AUV design: parameter mismatch, "
+                    "ocean current, initial errors, measurement noise.",
+        epilog="Ranges: the [campaign] table of the mission file (auv_example/mission.toml "
+               "documents it). Exit code 2 on bad input, 0 otherwise.")
+    parser.add_argument('--runs', type=int, default=20, help="simulated missions (default 20)")
+    parser.add_argument('--seed', type=int, default=0, help="random seed (default 0)")
+    parser.add_argument('--config', help="TOML mission file (default: embedded mission)")
+    parser.add_argument('--scheduler', help="Dask scheduler address (default: local processes)")
+    parser.add_argument('--workers', type=int, help="local processes (default: the CPUs)")
+    parser.add_argument('--out', default='results/campaign', help="output directory")
+    args = parser.parse_args(argv)
+    try:
+        out = Path(args.out)
+        if out.exists() and not out.is_dir():
+            raise ValueError(f"--out {args.out}: exists and is not a directory")
+        cfg = load_config(args.config)
+        design = prepare(cfg, log=lambda *a: None)
+        result = run_campaign(cfg, args.runs, args.seed, args.scheduler, args.workers,
+                              design=design)
+        write_campaign(result, out, design)
+    except (ValueError, OSError, ImportError, tsfuzzy.CertificateError) as err:
+        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
+        return 2
+    s, tm = result['summary'], result['timing']
+    print(f"{s['runs']} runs in {tm['runs_s']:.1f} s ({tm['runs_per_second']:.2f} runs/s, "
+          f"{result['scheduler']}): certified {s['share_certified']:.0%}, converged "
+          f"{s['share_converged']:.0%}, saturated {s['share_saturated']:.0%}; final position "
+          f"error median {s['final_position_error_m']['p50']:.3g} m, p95 "
+          f"{s['final_position_error_m']['p95']:.3g} m -> {args.out}/")
+    return 0
+
+
+#
+# Private helpers
+#
+
+class _executor:
+    """``with _executor(scheduler, workers) as (executor, shared)``: a local process pool
+    or a Dask client's executor; ``shared(obj)`` is what to pass for a large argument
+    sent to every task (scattered once on a Dask cluster)."""
+
+    def __init__(self, scheduler: str | None, workers: int | None) -> None:
+        self.scheduler, self.workers = scheduler, workers
+        self.client = None
+
+    def __enter__(self) -> tuple[Executor, object]:
+        if self.scheduler is None:
+            self.pool = ProcessPoolExecutor(max_workers=self.workers or os.cpu_count())
+            return self.pool, lambda obj: obj
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ImportError("--scheduler needs Dask: python -m pip install -e '.[dask]'") \
+                from None
+        try:
+            self.client = Client(self.scheduler, timeout=10)
+        except OSError as err:
+            raise OSError(f"cannot reach the Dask scheduler at {self.scheduler}: {err}") \
+                from None
+        self.pool = self.client.get_executor()
+        return self.pool, lambda obj: self.client.scatter(obj, broadcast=True)
+
+    def __exit__(self, *exc) -> None:
+        self.pool.shutdown(wait=True)
+        if self.client is not None:
+            self.client.close()
+
+
+def _worker_name() -> str:
+    """The Dask worker's address, or ``local:<pid>``."""
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except (ImportError, ValueError):
+        return f"local:{os.getpid()}"
+
+
+def _noise(design: CampaignDesign, seed: int):
+    """Measurement noise ``n(t)`` (6,) or (6, N): independent normal samples every
+    ``noise_dt`` seconds, linearly interpolated (None if all deviations are 0)."""
+    std = np.array(design.campaign['noise_std'], dtype=float)
+    if not np.any(std):
+        return None
+    std[2] = np.deg2rad(std[2])
+    step = float(design.campaign['noise_dt'])
+    grid = np.arange(0.0, design.reference.duration + 2 * step, step)
+    vals = np.random.default_rng(seed).normal(size=(6, grid.size)) * std[:, None]
+
+    def noise(t):
+        return np.array([np.interp(t, grid, v) for v in vals])
+    return noise
+
+
+def _progress(done: int, total: int) -> None:
+    width = 30
+    filled = int(width * done / total)
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {done}/{total} runs")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def _flatten(record: dict) -> dict:
+    out = {}
+    for key, val in record.items():
+        if key == 'sample':
+            for k, v in val.items():
+                if isinstance(v, list):
+                    out.update({f"{k}_{i}": x for i, x in enumerate(v)})
+                else:
+                    out[k] = v
+        else:
+            out[key] = val
+    return out
+
+
+if __name__ == '__main__':
+    sys.exit(main())

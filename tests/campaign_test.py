@@ -1,0 +1,90 @@
+"""Monte Carlo campaign: plant effects, reproducibility across executors (a real Dask
+LocalCluster with two worker processes against the local process pool), outputs."""
+
+import copy
+import json
+
+import numpy as np
+import pytest
+
+from auv_example.campaign import main, prepare, run_campaign, write_campaign
+from auv_example.config import load_config
+from auv_example.vehicle import AUVParameters, OceanCurrent, auv_dynamics
+
+SHORT = {'waypoints': [[0, 0, 0], [150, 60, 90], [120, 220, 180]], 'radii': [50, 60],
+         'v_ref': 4.0, 'dt': 0.5}
+
+
+@pytest.fixture(scope="module")
+def short_design():
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(SHORT)
+    cfg['campaign'].update(current_speed=[0.0, 0.15], noise_std=[0.2, 0.2, 0.5, 0.0, 0.0, 0.0],
+                           initial_error_low=[-2, -2, -5, -0.5, 0, 0],
+                           initial_error_high=[2, 2, 5, 0.2, 0, 0])
+    return cfg, prepare(cfg, log=lambda *a: None)
+
+
+def test_current_moves_the_vehicle_with_the_water():
+    """At rest relative to the water with no thrust, the vehicle drifts at the current's
+    velocity and the relative kinetics are those of still water."""
+    cur = OceanCurrent(0.3, np.deg2rad(30.0))
+    p = AUVParameters()
+    still = auv_dynamics(0.0, np.array([1.0, 2.0, 0.7, 0.0, 0.0, 0.0]), [0.0, 0.0], p)
+    moving = auv_dynamics(0.0, np.array([1.0, 2.0, 0.7, 0.0, 0.0, 0.0]), [0.0, 0.0], p, cur)
+    np.testing.assert_allclose(moving[:2], 0.3 * np.array([np.cos(np.pi / 6),
+                                                           np.sin(np.pi / 6)]))
+    np.testing.assert_allclose(moving[2:], still[2:])
+    assert OceanCurrent(0.2, 0.0, variation=0.5, period=100.0).velocity(25.0)[0] == \
+        pytest.approx(0.3)
+
+
+def test_same_seed_same_runs_on_a_dask_cluster_and_locally(short_design):
+    distributed = pytest.importorskip("distributed")
+    cfg, design = short_design
+    local = run_campaign(cfg, runs=4, seed=7, workers=2, design=design, progress=False,
+                         log=lambda *a: None)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        workers = set(cluster.scheduler_info['workers'])
+        remote = run_campaign(cfg, runs=4, seed=7, scheduler=cluster.scheduler_address,
+                              design=design, progress=False, log=lambda *a: None)
+    assert {r['worker'] for r in remote['runs']} <= workers
+    assert all(r['worker'].startswith('local:') for r in local['runs'])
+    for a, b in zip(local['runs'], remote['runs'], strict=True):
+        assert a['sample'] == b['sample']
+        for key in ('final_position_error_m', 'rms_position_error_m', 'max_position_error_m',
+                    'peak_commanded_Fu_N', 'saturated_Fr_s'):
+            assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12)
+        assert a['verdict'] == b['verdict']
+    other = run_campaign(cfg, runs=4, seed=8, workers=1, design=design, progress=False,
+                         log=lambda *a: None)
+    assert other['runs'][0]['sample'] != local['runs'][0]['sample']
+
+
+def test_outputs_and_summary(short_design, tmp_path):
+    cfg, design = short_design
+    res = run_campaign(cfg, runs=3, seed=1, workers=1, design=design, progress=False,
+                       log=lambda *a: None)
+    write_campaign(res, tmp_path, design)
+    data = json.loads((tmp_path / 'campaign.json').read_text())
+    assert len(data['runs']) == 3 and 'track' not in data['runs'][0]
+    s = data['summary']
+    final = [r['final_position_error_m'] for r in data['runs']]
+    assert s['final_position_error_m']['p50'] == pytest.approx(np.median(final))
+    assert s['share_converged'] == np.mean([r['converged'] for r in data['runs']])
+    rows = (tmp_path / 'campaign.csv').read_text().splitlines()
+    assert len(rows) == 4 and 'mass_scale_0' in rows[0] and 'worker' in rows[0]
+    for name in ('campaign_tracks', 'campaign_ecdf', 'campaign_error_vs_current'):
+        assert (tmp_path / f"{name}.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("argv, match", [(['--runs', '0'], "at least 1"),
+                                         (['--scheduler', 'tcp://127.0.0.1:9'],
+                                          "cannot reach the Dask scheduler")])
+def test_command_errors_exit_2(argv, match, tmp_path, capsys, monkeypatch, short_design):
+    from auv_example import campaign
+    monkeypatch.setattr(campaign, 'prepare', lambda cfg, log=None: short_design[1])
+    assert main(argv + ['--out', str(tmp_path / 'o')]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("error:") and match in err and len(err.splitlines()) == 1
