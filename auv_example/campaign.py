@@ -50,6 +50,9 @@ from .vehicle import AUVParameters, OceanCurrent
 __all__ = ['CampaignDesign', 'prepare', 'sample_conditions', 'run_one', 'run_campaign',
            'campaign_summary', 'write_campaign', 'main']
 
+#: Seconds to wait for a Dask scheduler before giving up.
+CONNECT_TIMEOUT = 10.0
+
 #: Percentiles reported for the position errors.
 PERCENTILES = (5, 50, 95)
 
@@ -332,7 +335,7 @@ class _executor:
             raise ImportError("--scheduler needs Dask: python -m pip install -e '.[dask]'") \
                 from None
         try:
-            self.client = Client(self.scheduler, timeout=10)
+            self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
         except OSError as err:
             raise OSError(f"cannot reach the Dask scheduler at {self.scheduler}: {err}") \
                 from None

@@ -16,7 +16,8 @@ import tsfuzzy
 
 __all__ = ['plot_reference_states', 'plot_reference_thrusts', 'plot_track', 'plot_controls',
            'plot_tracking_error', 'mission_figures', 'FIGURE_NAMES', 'plot_campaign_tracks',
-           'plot_campaign_ecdf', 'plot_error_vs_current', 'campaign_figures']
+           'plot_campaign_ecdf', 'plot_error_vs_current', 'campaign_figures', 'premise_labels',
+           'UNITS']
 
 FIGURE_NAMES = ('fig01_reference_states', 'fig02_reference_thrusts', 'fig03_track',
                 'fig04_controls', 'fig05_eigenvalues', 'fig06_tracking_error',
@@ -69,20 +70,27 @@ def plot_reference_thrusts(timepts, thrusts, breakpoints=()) -> Figure:
 
 def plot_track(path_samples, vehicle_xy, waypoints) -> Figure:
     """Fig. 3: planned track versus the vehicle's track in the x-y plane."""
-    fig, ax = plt.subplots(figsize=(10, 6))
+    span = np.ptp(path_samples[:, 2]) / max(np.ptp(path_samples[:, 1]), 1e-9)
+    fig, ax = plt.subplots(figsize=(10, float(np.clip(10 * span, 3.0, 9.0)) + 1.0))
     ax.plot(path_samples[:, 1], path_samples[:, 2], 'b-', lw=1.5, label="planned (Dubins)")
     ax.plot(vehicle_xy[0], vehicle_xy[1], 'r--', lw=1.2, label="vehicle")
     wp = np.asarray(waypoints)
     ax.plot(wp[:, 0], wp[:, 1], 'ko', ms=5, label="waypoints")
     L = 0.04 * max(np.ptp(path_samples[:, 1]), np.ptp(path_samples[:, 2]), 1.0)
-    for x, y, th in wp:
-        ax.arrow(x, y, L * np.cos(th), L * np.sin(th), head_width=0.4 * L, color='k')
+    ax.quiver(wp[:, 0], wp[:, 1], np.cos(wp[:, 2]), np.sin(wp[:, 2]), angles='xy',
+              scale_units='xy', scale=1.0 / L, width=0.004, color='k',
+              label="waypoint headings")
     ax.plot(*vehicle_xy[:, 0], 'r^', ms=7, label="vehicle start")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.set_aspect('equal', adjustable='datalim')
+    pad = 0.05 * max(np.ptp(path_samples[:, 1]), np.ptp(path_samples[:, 2]), 1.0)
+    ax.set_xlim(min(path_samples[:, 1].min(), vehicle_xy[0].min()) - pad,
+                max(path_samples[:, 1].max(), vehicle_xy[0].max()) + pad)
+    ax.set_ylim(min(path_samples[:, 2].min(), vehicle_xy[1].min()) - pad,
+                max(path_samples[:, 2].max(), vehicle_xy[1].max()) + pad)
+    ax.set_aspect('equal', adjustable='box')
     ax.grid(alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize=8)
     ax.set_title("Planned track and vehicle track")
     fig.tight_layout()
     return fig
@@ -114,6 +122,28 @@ def plot_controls(timepts, total, feedforward, limits, breakpoints=(),
     return fig
 
 
+#: Units of the error states and scheduling signals the AUV premises are written in.
+UNITS = {'re': 'rad/s', 'ue': 'm/s', 've': 'm/s', 'psie': 'rad', 'xe': 'm', 'ye': 'm',
+         'u_d': 'm/s', 'v_d': 'm/s', 'r_d': 'rad/s'}
+
+
+def premise_labels(ts) -> list[str]:
+    """``z_i = <expression>`` of the AUV premises, with the units of a lone symbol.
+
+    Examples
+    --------
+    >>> from auv_example.tracking import error_tssystem
+    >>> premise_labels(error_tssystem())[3]
+    'z4 = r_d [rad/s]'
+    """
+    out = []
+    for i, p in enumerate(ts.premises):
+        unit = UNITS.get(str(p.expr)) if len(p.symbols) == 1 and p.expr.is_Symbol else None
+        text = f"z{i + 1} = {p.expr}" + (f" [{unit}]" if unit else "")
+        out.append(text if len(text) <= 45 else text[:42] + "...")
+    return out
+
+
 def plot_tracking_error(timepts, e, box, breakpoints=()) -> Figure:
     """Fig. 6: tracking error ``e(t)`` with the bounds of the error box."""
     labels = ['xe [m]', 'ye [m]', 'psie [rad]', 'ue [m/s]', 've [m/s]', 're [rad/s]']
@@ -135,10 +165,12 @@ def mission_figures(result) -> dict[str, Figure]:
                                         commanded=r.commanded),
         'fig05_eigenvalues': tsfuzzy.plot_eigenvalues(r.controller),
         'fig06_tracking_error': plot_tracking_error(r.timepts, r.errors, r.error_box, bp),
-        'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp),
+        'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp,
+                                                labels=premise_labels(r.ts)),
         'fig08_weights': tsfuzzy.plot_weights(r.timepts, r.weights),
-        'fig09_lyapunov': tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp),
-        'fig10_membership': tsfuzzy.plot_memberships(r.ts),
+        'fig09_lyapunov': tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp,
+                                                label="V = e'Pe (tracking error)"),
+        'fig10_membership': tsfuzzy.plot_memberships(r.ts, labels=premise_labels(r.ts)),
     }
     return figs
 

@@ -40,7 +40,7 @@ from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
-           'EXIT_CODES', 'main']
+           'EXIT_CODES', 'SUMMARY_KEYS', 'main']
 
 @dataclass
 class MissionResult:
@@ -315,6 +315,7 @@ def summary(result: MissionResult) -> dict:
     ``headroom_Fr_Nm``), the input bound sized from it (``input_bound_mu``,
     m/s^2 and rad/s^2), the scale of the mission's error box that was
     certified (``box_scale``) and every scale tried (``attempts``).
+    :data:`SUMMARY_KEYS` documents every key with its unit.
     """
     r = result
     ctrl = r.controller
@@ -388,6 +389,85 @@ def summary(result: MissionResult) -> dict:
         'vehicle': r.params.as_dict(),
     }
 
+
+#: Every key of ``summary.json`` (nested keys joined by dots), with its meaning and unit.
+SUMMARY_KEYS = {
+    'verdict': "'certified a priori' (e0 in the certified region, no saturation), 'certified "
+               "a posteriori' (the error stayed in the validity box, no saturation) or "
+               "'guarantee lost'",
+    'verdict_reason': "why, in words",
+    'lmi.status': "solver status of the optimising solve",
+    'lmi.certified': "every LMI re-checked with numpy at the returned P, F_k",
+    'lmi.relaxation': "relaxation of the double sum (single, pairwise, tuan2001)",
+    'lmi.formulation': "'eliminated' (common gain eliminated) or 'general'",
+    'lmi.alpha': "certified decay rate [1/s]",
+    'lmi.eta': "certified cost bound, J <= eta",
+    'lmi.eta_without_input_bound': "cost bound of the design without the input bound (a "
+                                   "lower bound on eta)",
+    'lmi.input_bound_level': "Lyapunov level on which the input bound is certified",
+    'lmi.solve_time_s': "solver time of the final design [s]",
+    'lmi.synthesis_time_s': "whole sizing and synthesis stage [s]",
+    'lmi.spectral_radius': "largest |eigenvalue| of the vertex closed loops [1/s]",
+    'lmi.n_rules': "rules of the TS model",
+    'lmi.certificate_min_margin': "smallest relative margin of the re-checked LMIs "
+                                  "(positive: satisfied)",
+    'sizing.headroom_Fu_N': "Fu_max minus the reference's peak |Fu_d| [N]",
+    'sizing.headroom_Fr_Nm': "Fr_max minus the reference's peak |Fr_d| [N m]",
+    'sizing.input_bound_mu': "bounds of the virtual inputs [m/s^2, rad/s^2]",
+    'sizing.box_scale': "scale of the mission's candidate error box that was certified",
+    'sizing.attempts': "every box scale tried, with its outcome",
+    'tracking.rms_position_error_m': "rms of the position error [m]",
+    'tracking.max_position_error_m': "largest position error [m]",
+    'tracking.final_position_error_m': "position error at the end [m]",
+    'tracking.final_heading_error_rad': "heading error at the end [rad]",
+    'validity.error_box_respected': "the tracking error stayed in the validity box",
+    'validity.max_premise_use': "largest |z - centre| / half-width of the premises over "
+                                "the run (<= 1: the TS model was exact all along)",
+    'validity.certified_region_level': "level c of the certified region x'Px <= c",
+    'validity.certified_region_binding': "the bound that limits that level",
+    'validity.initial_error_in_certified_region': "e0 lies in the certified region",
+    'validity.left_box_at_s': "first time a premise left its bounds [s] (null: never)",
+    'validity.left_certified_region_at_s': "first time V exceeded the level [s] (null: never)",
+    'validity.decay_bound_respected_between_junctions': "V(t) <= V(t_j) exp(-2 alpha "
+                                                        "(t - t_j)) on every segment",
+    'validity.error_box.re': "yaw-rate error bounds of the box [rad/s]",
+    'validity.error_box.ue': "surge error bounds of the box [m/s]",
+    'validity.error_box.psie': "heading error bounds of the box [rad] (the mission file "
+                               "gives degrees)",
+    'validity.envelope.u_d': "range of the reference surge velocity [m/s]",
+    'validity.envelope.v_d': "range of the reference sway velocity [m/s]",
+    'validity.envelope.r_d': "range of the reference yaw rate [rad/s]",
+    'cost.J': "simulated cost int(e'Qe + u'Ru) dt",
+    'cost.eta': "certified bound (= lmi.eta)",
+    'cost.J_until_first_junction': "cost up to the first reference junction (the bound "
+                                   "holds there without jumps)",
+    'cost.bound_with_junction_jumps': "V(e0) plus the positive jumps of V at the junctions: "
+                                      "the bound that covers the whole mission",
+    'cost.lyapunov_jumps': "jump of V at every junction (the reference is discontinuous)",
+    'mission.length_m': "length of the planned path [m]",
+    'mission.duration_s': "duration at v_ref [s]",
+    'mission.words': "Dubins word of every leg",
+    'mission.v_ref': "path speed [m/s]",
+    'actuators.peak_Fu_N': "largest applied |Fu| (after saturation) [N]",
+    'actuators.peak_Fr_Nm': "largest applied |Fr| [N m]",
+    'actuators.peak_commanded_Fu_N': "largest commanded |Fu| (before saturation) [N]",
+    'actuators.peak_commanded_Fr_Nm': "largest commanded |Fr| [N m]",
+    'actuators.saturated_Fu_s': "time Fu spent saturated [s]",
+    'actuators.saturated_Fr_s': "time Fr spent saturated [s]",
+    'actuators.Fu_max_N': "surge thrust limit [N]",
+    'actuators.Fr_max_Nm': "yaw moment limit [N m]",
+    'timing_s.plan': "Dubins planning [s]",
+    'timing_s.reference': "reference generation and pre-check [s]",
+    'timing_s.synthesis': "sizing and synthesis, all rounds [s]",
+    'timing_s.simulation': "closed-loop simulations, all rounds [s]",
+    'timing_s.evaluation': "evaluation of the errors and thrusts [s]",
+    'timing_s.figures': "the ten figures [s]",
+    'simulation.nfev': "right-hand-side evaluations of the final simulation",
+    'simulation.method': "integration method",
+    **{f'vehicle.{k}': f"vehicle parameter {k} ({u})" for k, u in
+       (('m11', 'kg'), ('m22', 'kg'), ('m33', 'kg m^2'), ('d11', 'kg/s'), ('d22', 'kg/s'),
+        ('d33', 'kg m^2/s'), ('Fu_max', 'N'), ('Fr_max', 'N m'))},
+}
 
 #: Times the error box may be grown to cover a simulated trajectory that left it.
 REGROW = 1

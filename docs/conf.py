@@ -27,6 +27,7 @@ extensions = [
     "sphinx.ext.autosummary",
     "sphinx.ext.doctest",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",     # a local MathJax copy: the math renders offline
     "numpydoc",
 ]
 numpydoc_show_class_members = False
@@ -42,16 +43,25 @@ FIGURES = HERE / "examples" / "_figures"
 
 
 def run_examples(app):
-    """Run every example script once per build, writing its figures."""
+    """Run every example script once per build, writing its figures and its printed
+    output (``_figures/<script>.txt``, shown under the script on the examples page)."""
+    import contextlib
+    import io
+    import warnings
+
     FIGURES.mkdir(parents=True, exist_ok=True)
     os.environ["TSFUZZY_EXAMPLES_OUT"] = str(FIGURES)
     argv = sys.argv
     for script in sorted((HERE / "examples").glob("*.py")):
         sys.argv = [str(script), str(FIGURES)]
+        printed = io.StringIO()
         try:
-            runpy.run_path(str(script), run_name="__main__")
+            with contextlib.redirect_stdout(printed), warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                runpy.run_path(str(script), run_name="__main__")
         finally:
             sys.argv = argv
+        (FIGURES / f"{script.stem}.txt").write_text(printed.getvalue())
 
 
 def setup(app):

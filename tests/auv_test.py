@@ -83,6 +83,7 @@ def _solve_word(word, start, goal, rho, rng):
 
 @settings(max_examples=25, deadline=None)
 @given(gx=coord, gy=coord, gth=angle, rho=radius)
+@pytest.mark.slow
 def test_dubins_is_shortest_against_independent_search(gx, gy, gth, rho):
     start = (0.0, 0.0, 0.0)
     p = shortest_path(start, (gx, gy, gth), rho)
@@ -247,6 +248,7 @@ dt = 0.2
 """
 
 
+@pytest.mark.slow
 def test_short_mission_end_to_end(tmp_path):
     f = tmp_path / "short.toml"
     f.write_text(SHORT_MISSION + """
@@ -270,6 +272,16 @@ error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
     pos = np.hypot(result.errors[0], result.errors[1])
     assert summ['tracking']['rms_position_error_m'] == pytest.approx(np.sqrt(np.mean(pos**2)))
     assert summary(result)['mission']['length_m'] == pytest.approx(result.plan.length)
+    # every key of summary.json is documented, and nothing documented is missing
+    from auv_example.mission import SUMMARY_KEYS
+
+    def walk(prefix, value):
+        if isinstance(value, dict):
+            for k, v in value.items():
+                yield from walk(f"{prefix}.{k}" if prefix else k, v)
+        else:
+            yield prefix
+    assert set(walk('', on_disk)) == set(SUMMARY_KEYS)
 
 
 def test_reference_scalar_and_vector_paths_agree():
@@ -318,6 +330,7 @@ def test_precheck_refuses_what_the_actuators_cannot_fly_and_says_what_fits():
     precheck(mission, wp, radii, 5.0, par)            # the default passes
 
 
+@pytest.mark.slow
 def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeypatch):
     """A design given more thrust than the actuators have (the headroom overstated
     threefold): the plant gets the clipped thrust, the verdict is 'guarantee lost' and
@@ -402,6 +415,7 @@ GRID = [   # (vehicle, v_ref, radii, waypoints, e0): user-style missions, both v
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("vehicle, v_ref, radii, waypoints, e0", GRID,
                          ids=[f"{g[0]}-{g[1]}mps-R{g[2][0]:g}" for g in GRID])
 def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v_ref, radii,

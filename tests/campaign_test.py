@@ -39,6 +39,7 @@ def test_current_moves_the_vehicle_with_the_water():
         pytest.approx(0.3)
 
 
+@pytest.mark.slow
 def test_same_seed_same_runs_on_a_dask_cluster_and_locally(short_design):
     distributed = pytest.importorskip("distributed")
     cfg, design = short_design
@@ -62,6 +63,7 @@ def test_same_seed_same_runs_on_a_dask_cluster_and_locally(short_design):
     assert other['runs'][0]['sample'] != local['runs'][0]['sample']
 
 
+@pytest.mark.slow
 def test_outputs_and_summary(short_design, tmp_path):
     cfg, design = short_design
     res = run_campaign(cfg, runs=3, seed=1, workers=1, design=design, progress=False,
@@ -85,6 +87,7 @@ def test_outputs_and_summary(short_design, tmp_path):
 def test_command_errors_exit_2(argv, match, tmp_path, capsys, monkeypatch, short_design):
     from auv_example import campaign
     monkeypatch.setattr(campaign, 'prepare', lambda cfg, log=None: short_design[1])
+    monkeypatch.setattr(campaign, 'CONNECT_TIMEOUT', 1.0)
     assert main(argv + ['--out', str(tmp_path / 'o')]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error:") and match in err and len(err.splitlines()) == 1

@@ -19,6 +19,7 @@ def test_reference_lists_every_public_name():
     assert set(tsfuzzy.__all__) <= documented, set(tsfuzzy.__all__) - documented
 
 
+@pytest.mark.slow
 def test_sphinx_builds_with_warnings_as_errors(tmp_path):
     pytest.importorskip("sphinx")
     pytest.importorskip("numpydoc")
@@ -31,6 +32,11 @@ def test_sphinx_builds_with_warnings_as_errors(tmp_path):
                 "fig10_membership.png"):
         assert fig in html
         assert (tmp_path / "html" / "_images" / fig).stat().st_size > 10_000
+    guide = (tmp_path / "html" / "guide" / "criteria.html").read_text()
+    assert "cdn.jsdelivr" not in guide and "mathjax" in guide     # math renders offline
+    assert any((tmp_path / "html" / "_static").rglob("tex-chtml*.js"))
+    for name in ("cartpole_hinf.png", "output_feedback.png"):
+        assert name in html
     ref = (tmp_path / "html" / "reference.html").read_text()
     for name in ("TSSystem", "pdc", "certified_region", "GuaranteedCost", "simulate"):
         assert f'id="tsfuzzy.{name}"' in ref

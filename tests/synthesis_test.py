@@ -265,6 +265,25 @@ def test_closed_loop_iosystem_simulates(pendulum):
     assert np.all(np.diff(V) < 0)
 
 
+def test_closed_loop_with_an_input_disturbance(pendulum):
+    """disturbance=True: w_u adds to the PDC output at the plant input (python-control
+    interpolates U linearly; the reference integration does the same)."""
+    p = pendulum
+    ts = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'], p['domain'])
+    ctrl = pdc(ts, DecayRate(0.5))
+    _, clw = create_pdc_iosystem(ts, ctrl, disturbance=True)
+    assert clw.input_labels == ['w_u'] and clw.output_labels == ['x1', 'x2', 'u']
+    T = np.linspace(0, 5, 201)
+    w = np.where(T < 1, 2.0, 0.0)
+    kw = dict(rtol=1e-10, atol=1e-12, max_step=0.01)
+    resp = control.input_output_response(clw, T, w, [0.0, 0.0], solve_ivp_kwargs=kw)
+    rhs = _closed_loop_rhs(ts, ctrl)
+    ref = scipy.integrate.solve_ivp(lambda t, x: rhs(t, x) + ts.B[0][:, 0] * np.interp(t, T, w),
+                                    (0, 5), [0.0, 0.0], t_eval=T, **kw)
+    np.testing.assert_allclose(resp.states, ref.y, atol=1e-7)
+    np.testing.assert_allclose(resp.outputs[2], ctrl.control(ref.y.T)[:, 0], atol=1e-6)
+
+
 def test_control_vectorised_and_scheduled():
     from auv_example.tracking import error_tssystem
     ts = error_tssystem(error_box={'re': (-0.5, 0.5), 'ue': (-0.5, 0.5),

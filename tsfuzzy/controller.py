@@ -194,13 +194,18 @@ class PDCController:
                 f"spectral_radius={self.spectral_radius:.4g}, {cert}>")
 
 
-def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None
+def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None,
+                        disturbance: bool = False
                         ) -> tuple[control.NonlinearIOSystem, control.InterconnectedSystem]:
     """Controller and closed loop of a TS system under PDC feedback.
 
     Like :func:`control.create_statefbk_iosystem`: returns the controller as
     an I/O system and the closed loop, whose inputs are the scheduling
     signals (if any) and whose outputs are the states then the controls.
+    With `disturbance`, the closed loop has an input ``w_<u>`` per control
+    channel added to the controller's output at the plant input (an input
+    disturbance, or an open-loop feed-forward ``u_d``), listed before the
+    scheduling signals.
 
     Parameters
     ----------
@@ -210,6 +215,8 @@ def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None
         The controller.
     name : str, optional
         Name of the closed loop.
+    disturbance : bool
+        Add the inputs ``w_<u>`` to the plant input.
 
     Returns
     -------
@@ -226,6 +233,9 @@ def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None
     >>> resp = control.input_output_response(clsys, np.linspace(0, 10, 101), 0, [0.5, 0])
     >>> bool(abs(resp.states[0, -1]) < 1e-2)
     True
+    >>> _, clw = tsfuzzy.create_pdc_iosystem(ts, ctrl, disturbance=True)
+    >>> clw.input_labels
+    ['w_u']
 
     """
     if ctrl.gains.shape[1:] != ts.B.shape[:0:-1]:
@@ -233,8 +243,10 @@ def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None
                          f"needs (m, n) = {ts.B.shape[:0:-1]}")
     ctrl_sys = ctrl.iosys()
     sched = [str(s) for s in ts.scheduling]
+    extra = [str(u) for u in ts.inputs] if disturbance else []
     clsys = control.interconnect(
-        [ts, ctrl_sys], inplist=sched, inputs=sched,
+        [ts, ctrl_sys], inplist=[f"{ts.name}.{u}" for u in extra] + sched,
+        inputs=[f"w_{u}" for u in extra] + sched,
         outlist=[str(s) for s in ts.states + ts.inputs],
         outputs=[str(s) for s in ts.states + ts.inputs],
         name=name or f"{ts.name}_closed_loop")

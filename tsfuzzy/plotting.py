@@ -37,6 +37,15 @@ def _grid(n: int, width: float = 10.0, height: float = 2.2):
     return fig, axes.ravel()[:n]
 
 
+def _premise_labels(ts) -> list[str]:
+    """``z1 = <expression>`` (shortened past 45 characters) for every premise."""
+    out = []
+    for i, p in enumerate(ts.premises):
+        text = f"z{i + 1} = {p.expr}"
+        out.append(text if len(text) <= 45 else text[:42] + "...")
+    return out
+
+
 def plot_memberships(ts, npoints: int = 201, labels=None) -> Figure:
     """Sector membership functions ``w_lo(z)``, ``w_hi(z)`` of every premise.
 
@@ -46,7 +55,11 @@ def plot_memberships(ts, npoints: int = 201, labels=None) -> Figure:
     npoints : int
         Points per curve.
     labels : list of str, optional
-        Premise labels (default ``z1, z2, ...``).
+        Premise labels (default ``z1 = <expression>``).
+
+    Each membership is drawn against the state or scheduling signal its
+    premise depends on (over the model's domain) when there is one such
+    signal, else against the premise value.
 
     Returns
     -------
@@ -62,15 +75,23 @@ def plot_memberships(ts, npoints: int = 201, labels=None) -> Figure:
     1
 
     """
-    labels = labels or [f"z{i + 1}" for i in range(len(ts.premises))]
+    labels = labels or _premise_labels(ts)
     fig, axes = _grid(len(ts.premises))
+    domain = {str(k): v for k, v in (ts._domain or {}).items()}
     for ax, p, lab in zip(axes, ts.premises, labels, strict=True):
         lo, hi = p.bounds
-        z = np.linspace(lo, hi, npoints)
+        sym = str(p.symbols[0]) if len(p.symbols) == 1 else None
+        if sym in domain:            # against the signal the premise depends on
+            s_grid = np.linspace(*domain[sym], npoints)
+            z = np.clip(np.broadcast_to(p(s_grid), s_grid.shape), lo, hi)
+            xs, xlabel = s_grid, f"{sym}   ({lab})"
+        else:
+            z = np.linspace(lo, hi, npoints)
+            xs, xlabel = z, lab
         w_lo, w_hi = p.membership(z)
-        ax.plot(z, w_lo, label=f"{lab} at lower bound {lo:.4g}")
-        ax.plot(z, w_hi, label=f"{lab} at upper bound {hi:.4g}")
-        ax.set_xlabel(f"{lab} = {p.expr}" if len(str(p.expr)) < 40 else lab)
+        ax.plot(xs, w_lo, label=f"lower bound {lo:.4g}")
+        ax.plot(xs, w_hi, label=f"upper bound {hi:.4g}")
+        ax.set_xlabel(xlabel, fontsize=8)
         ax.set_ylabel("membership")
         ax.set_ylim(-0.05, 1.05)
         ax.legend(fontsize=7, loc='center right')
@@ -106,7 +127,7 @@ def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
 
     """
     z = np.asarray(z)
-    labels = labels or [f"z{i + 1}" for i in range(len(ts.premises))]
+    labels = labels or _premise_labels(ts)
     fig, axes = _grid(len(ts.premises))
     for i, (ax, p, lab) in enumerate(zip(axes, ts.premises, labels, strict=True)):
         ax.plot(timepts, z[:, i], lw=1.2, label=lab)
@@ -114,10 +135,12 @@ def plot_premises(ts, timepts, z, labels=None, breakpoints=()) -> Figure:
             ax.axhline(b, color='r', ls='--', lw=0.8)
         for t in breakpoints:
             ax.axvline(t, color='0.8', lw=0.5, zorder=0)
-        ax.set_ylabel(lab)
+        ax.set_ylabel(lab, fontsize=8)
         ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle("Premise variables and their bounds (dashed)")
+    for ax in axes:
+        ax.set_xlabel("time [s]")
+    fig.suptitle("Premise variables and their bounds (dashed red)"
+                 + ("; grey lines: breakpoints" if len(breakpoints) else ""))
     fig.tight_layout()
     return fig
 
@@ -131,7 +154,8 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
     timepts : array_like, shape (N,)
     w : array_like, shape (N, r)
     max_legend : int
-        Largest number of rules labelled in the legend.
+        Rules drawn as curves (those with the largest peak weight); the heat
+        map shows all of them.
 
     Returns
     -------
@@ -146,11 +170,14 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
     """
     w = np.asarray(w)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
-    ax1.plot(timepts, w, lw=0.8)
+    top = np.sort(np.argsort(-w.max(axis=0))[:max_legend])
+    for k in top:
+        ax1.plot(timepts, w[:, k], lw=0.8, label=f"rule {k}")
     ax1.set_ylabel("weight")
     ax1.grid(alpha=0.3)
-    if w.shape[1] <= max_legend:
-        ax1.legend([f"rule {k}" for k in range(w.shape[1])], fontsize=7)
+    ax1.legend(fontsize=7, ncol=2, loc='upper right')
+    ax1.set_title(f"the {top.size} rules with the largest peak weight" if top.size < w.shape[1]
+                  else f"all {w.shape[1]} rules", fontsize=9)
     im = ax2.imshow(w.T, aspect='auto', origin='lower', interpolation='nearest',
                     extent=[timepts[0], timepts[-1], -0.5, w.shape[1] - 0.5], cmap='viridis')
     ax2.set_ylabel("rule k")
@@ -174,35 +201,47 @@ def plot_eigenvalues(ctrl) -> Figure:
 
     Examples
     --------
-    >>> len(plot_eigenvalues(ctrl).axes)
-    2
+    >>> len(plot_eigenvalues(ctrl).axes)        # eigenvalues, colour bar of the rules, P
+    3
 
     """
     ts = ctrl.ts
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     cmap = plt.get_cmap('viridis')
+    norm = plt.Normalize(0, max(ts.nrules - 1, 1))
     for k in range(ts.nrules):
         ev = np.linalg.eigvals(ts.A[k] - ts.B[k] @ ctrl.gains[k])
-        ax1.scatter(ev.real, ev.imag, s=12, color=cmap(k / max(ts.nrules - 1, 1)))
-    ax1.axvline(-ctrl.alpha, color='r', ls='--', lw=0.8, label=f"-alpha = {-ctrl.alpha:g}")
+        ax1.scatter(ev.real, ev.imag, s=12, color=cmap(norm(k)))
+    if getattr(ts, 'dt', 0):
+        th = np.linspace(0, 2 * np.pi, 200)
+        rho = np.exp(-ctrl.alpha * ts.dt)
+        ax1.plot(np.cos(th), np.sin(th), 'k-', lw=0.6, label="unit circle")
+        ax1.plot(rho * np.cos(th), rho * np.sin(th), 'r--', lw=0.8,
+                 label=f"radius exp(-alpha dt) = {rho:.3g}")
+        ax1.set_aspect('equal', adjustable='datalim')
+    else:
+        ax1.axvline(-ctrl.alpha, color='r', ls='--', lw=0.8, label=f"-alpha = {-ctrl.alpha:g}")
     ax1.set_xlabel("Re")
     ax1.set_ylabel("Im")
-    ax1.set_title(f"eig(A_k - B_k F_k), {ts.nrules} rules (colour = rule)")
+    ax1.set_title(f"eigenvalues of A_k - B_k F_k, {ts.nrules} rules")
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8)
+    fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax1, label="rule k")
     eigP = np.linalg.eigvalsh(ctrl.P)
-    ax2.bar(np.arange(eigP.size), eigP)
+    ax2.bar(np.arange(1, eigP.size + 1), eigP)
     ax2.set_yscale('log')
-    ax2.set_xlabel("index")
-    ax2.set_title("eigenvalues of P")
+    ax2.set_xlabel("eigenvalue number (ascending)")
+    ax2.set_ylabel("eigenvalue of P")
+    ax2.set_title(f"Lyapunov matrix P (condition number {eigP[-1] / eigP[0]:.3g})")
     ax2.grid(alpha=0.3)
     fig.tight_layout()
     return fig
 
 
 @insert_at_examples(_EXAMPLE_SETUP, before=False)
-def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
-    """Lyapunov function ``V(t) = e'Pe`` with the decay bound ``V(t0) exp(-2 alpha t)``.
+def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=(), label: str = "V = x'Px"
+                  ) -> Figure:
+    """Lyapunov function ``V(t) = x'Px`` with the decay bound ``V(t0) exp(-2 alpha t)``.
 
     The bound restarts at every breakpoint (where the state may jump).
 
@@ -214,6 +253,8 @@ def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
         Certified decay rate.
     breakpoints : sequence of float
         Times where the state may jump.
+    label : str
+        Legend of the curve (``"V = e'Pe"`` for a tracking error, ...).
 
     Returns
     -------
@@ -228,7 +269,7 @@ def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
     """
     timepts, V = np.asarray(timepts), np.asarray(V)
     fig, ax = plt.subplots(figsize=(10, 4))
-    ax.semilogy(timepts, V, label="V(t) = e' P e")
+    ax.semilogy(timepts, V, label=label)
     if alpha > 0:
         cuts = [timepts[0], *[b for b in breakpoints if timepts[0] < b < timepts[-1]],
                 timepts[-1]]
@@ -244,6 +285,7 @@ def plot_lyapunov(timepts, V, alpha: float = 0.0, breakpoints=()) -> Figure:
     ax.set_ylabel("V")
     ax.grid(alpha=0.3, which='both')
     ax.legend()
-    ax.set_title("Lyapunov function")
+    ax.set_title("Lyapunov function" + (" (grey lines: breakpoints, where the bound restarts)"
+                                         if len(breakpoints) else ""))
     fig.tight_layout()
     return fig

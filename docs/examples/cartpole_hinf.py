@@ -32,7 +32,8 @@ den = 4 * length / 3 - a * m * length * sp.cos(x1) ** 2
 A = sp.Matrix([[0, 1], [g * sp.sin(x1) / x1 / den,
                         -a * m * length * x2 * sp.sin(2 * x1) / 2 / den]])
 B = sp.Matrix([[0], [-a * sp.cos(x1) / den]])
-ts = tsfuzzy.tssys(A, B, [x1, x2], ['u'], {x1: (-1.2, 1.2), x2: (-3, 3)}, name='cartpole')
+ts = tsfuzzy.tssys(A, B, [x1, x2], ['u'], {x1: (-1.2, 1.2), x2: (-3, 3)},
+                   name='cartpole')
 print(ts)
 
 hinf = tsfuzzy.HInfinity(E=ts.B, C=[[1.0, 0.0], [0.0, 0.0]], D=[[0.0], [0.1]])

@@ -46,7 +46,8 @@ def pendulum(t, x, u, params):
 
 plant = control.nlsys(pendulum, None, states=['x1', 'x2'], inputs=['u'],
                       outputs=['x1', 'x2'], name='plant')
-loop = control.interconnect([plant, K], connections=[['plant.u', 'K.u'], ['K.y0', 'plant.x1']],
+loop = control.interconnect([plant, K],
+                            connections=[['plant.u', 'K.u'], ['K.y0', 'plant.x1']],
                             outlist=['plant.x1', 'plant.x2', 'K.u'],
                             outputs=['x1', 'x2', 'u'], name='loop')
 timepts = np.linspace(0, 5, 501)
@@ -56,8 +57,10 @@ x, xhat = resp.states[:2], resp.states[2:]
 e = x - xhat
 V = np.einsum('it,ij,jt->t', e, obs.P, e)
 bound = V[0] * np.exp(-2 * obs.alpha * timepts)
-print(f"V(e(t)) <= V(e0) exp(-2 alpha t) on the whole run: {bool(np.all(V <= bound * 1.000001))}")
-print(f"final state {np.round(x[:, -1], 5).tolist()}, max |x1| = {np.max(np.abs(x[0])):.3f}")
+ok = bool(np.all(V <= bound * 1.000001))
+print(f"V(e(t)) <= V(e0) exp(-2 alpha t) on the whole run: {ok}")
+print(f"final state {np.round(x[:, -1], 5).tolist()}, "
+      f"max |x1| = {np.max(np.abs(x[0])):.3f}")
 
 fig, axes = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
 axes[0].plot(timepts, x[1], label="x2 (not measured)")

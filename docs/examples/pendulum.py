@@ -42,7 +42,8 @@ with warnings.catch_warnings(record=True) as caught:
     plain = tsfuzzy.pdc(ts, *criteria)
 print(plain)
 print("warning:", caught[0].message)      # x0 lies outside the certified region
-# a larger certified region by design: make it contain x0 (the cost bound grows a little)
+# a larger certified region by design: make it contain x0
+# (the cost bound grows a little)
 ctrl = tsfuzzy.pdc(ts, *criteria, tsfuzzy.RegionContains(x0, level=2 * plain.eta))
 print(ctrl)
 print(ctrl.certificate)
@@ -73,4 +74,5 @@ for ax in axes:
 fig.suptitle("Inverted pendulum under certified PDC control")
 fig.tight_layout()
 fig.savefig(os.path.join(out, "pendulum_response.png"), dpi=90)
-tsfuzzy.plot_memberships(ts).savefig(os.path.join(out, "pendulum_membership.png"), dpi=90)
+fig = tsfuzzy.plot_memberships(ts)
+fig.savefig(os.path.join(out, "pendulum_membership.png"), dpi=90)

@@ -38,7 +38,8 @@ def feasible(ts, relaxation):
 
 avals = np.linspace(-20, 20, 15)
 bvals = np.linspace(-3, 3, 15)
-result = {rel: np.zeros((bvals.size, avals.size), bool) for rel in ('pairwise', 'tuan2001')}
+result = {rel: np.zeros((bvals.size, avals.size), bool)
+          for rel in ('pairwise', 'tuan2001')}
 for i, b in enumerate(bvals):
     for j, a in enumerate(avals):
         ts = model(a, b)
