@@ -371,3 +371,22 @@ def test_every_criterion_and_relaxation_on_the_auv_model(auv_small, relaxation, 
         assert ctrl.eta == pytest.approx(e0 @ ctrl.P @ e0)
     if which == 'all':
         assert ctrl.spectral_radius < 100          # the input bound keeps the gains moderate
+
+
+def test_automatic_levels_give_a_working_input_bound_and_region(pendulum):
+    """level='auto': the bound holds on the simulated trajectory from x0 and the
+    certified region contains x0 (independent checks, not the solver's word)."""
+    p = pendulum
+    ts = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'], p['domain'])
+    x0, mu = np.array([0.5, 0.0]), 15.0
+    cost = GuaranteedCost(np.eye(2), np.eye(1), x0)
+    ctrl = pdc(ts, DecayRate(0.5), cost, tsfuzzy.InputBound(mu, x0, 'auto'))
+    level = ctrl.criteria[-1].level
+    assert isinstance(level, float) and ctrl.certificate.passed
+    sol = scipy.integrate.solve_ivp(_closed_loop_rhs(ts, ctrl), (0, 10), x0, rtol=1e-9,
+                                    atol=1e-12, max_step=0.01)
+    assert np.max(np.abs(ctrl.control(sol.y.T))) <= mu
+    region_ctrl = pdc(ts, DecayRate(0.5), cost, tsfuzzy.RegionContains(x0, 'auto'))
+    assert tsfuzzy.certified_region(region_ctrl).contains(x0)
+    with pytest.raises(ValueError, match="level must be a positive number or 'auto'"):
+        tsfuzzy.InputBound(mu, x0, 'automatic')

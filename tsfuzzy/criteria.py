@@ -350,11 +350,15 @@ class InputBound(Criterion):
         input channel (one LMI per row of ``Y_k``).
     x0 : array_like, shape (n,) or (N, n)
         Initial state(s) the bound is guaranteed for.
-    level : float
+    level : float or "auto"
         The Lyapunov level the bound covers (default 1, Tanaka & Wang's
         normalisation).  With a cost criterion, whose ``P`` is scaled by the
         weights, ``x0' P x0`` is typically well above 1; choose ``level`` of
-        the order of the cost bound.
+        the order of the cost bound, or ``"auto"``: :func:`tsfuzzy.pdc` then
+        designs without the criterion, takes ``L0 = max x0' P x0`` of that
+        design and tries ``level = f L0`` for f in ``AUTO_LEVEL_FACTORS``
+        (the first certified design is returned; its level in
+        ``ctrl.criteria``).
 
     Examples
     --------
@@ -365,14 +369,12 @@ class InputBound(Criterion):
 
     eliminable = False
 
-    def __init__(self, mu, x0, level: float = 1.0) -> None:
+    def __init__(self, mu, x0, level: float | str = 1.0) -> None:
         mu = np.atleast_1d(np.asarray(mu, dtype=float))
         if mu.ndim != 1 or not np.all(np.isfinite(mu)) or np.any(mu <= 0):
             raise ValueError(f"InputBound: mu must be a positive number or a vector of "
                              f"positive numbers, got {mu}")
-        level = float(level)
-        if not np.isfinite(level) or level <= 0:
-            raise ValueError(f"InputBound: level must be a finite positive number, got {level}")
+        level = _level(level, "InputBound")
         self.mu = mu
         self.level = level
         self.per_channel = mu.size > 1
@@ -389,6 +391,10 @@ class InputBound(Criterion):
 
     def transformed(self, L):
         return InputBound(self.mu, np.linalg.solve(L, self.x0.T).T, self.level)
+
+    def with_level(self, level: float) -> InputBound:
+        """The same bound on another Lyapunov level."""
+        return InputBound(self.mu, self.x0, level)
 
     def constraints(self, ts, v):
         c = self.level
@@ -412,7 +418,7 @@ class InputBound(Criterion):
         mu = f"{self.mu[0]:g}" if not self.per_channel else \
             "[" + ", ".join(f"{v:g}" for v in self.mu) + "]"
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
-        return f"InputBound(mu={mu}, x0: {pts}, level={self.level:g})"
+        return f"InputBound(mu={mu}, x0: {pts}, level={_level_text(self.level)})"
 
 
 class RegionContains(Criterion):
@@ -430,9 +436,10 @@ class RegionContains(Criterion):
     ----------
     x0 : array_like, shape (n,) or (N, n)
         States the region must contain.
-    level : float
+    level : float or "auto"
         The Lyapunov level of the region (default 1).  With a cost criterion
-        choose it of the order of the cost bound, as for :class:`InputBound`.
+        choose it of the order of the cost bound, or ``"auto"``, as for
+        :class:`InputBound`.
     box : dict, optional
         ``{state name: (lo, hi)}``; default the model's domain.
 
@@ -445,11 +452,12 @@ class RegionContains(Criterion):
 
     def __init__(self, x0, level: float = 1.0, box: dict | None = None) -> None:
         self.x0 = _points(x0, "RegionContains: x0")
-        self.level = float(level)
-        if not np.isfinite(self.level) or self.level <= 0:
-            raise ValueError(f"RegionContains: level must be a finite positive number, got "
-                             f"{level}")
+        self.level = _level(level, "RegionContains")
         self.box = box
+
+    def with_level(self, level: float) -> RegionContains:
+        """The same region on another Lyapunov level."""
+        return RegionContains(self.x0, level, self.box)
 
     def check(self, ts) -> None:
         n = ts.A.shape[1]
@@ -477,7 +485,7 @@ class RegionContains(Criterion):
 
     def __repr__(self) -> str:
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
-        return f"RegionContains(x0: {pts}, level={self.level:g})"
+        return f"RegionContains(x0: {pts}, level={_level_text(self.level)})"
 
 
 class HInfinity(Criterion):
@@ -718,6 +726,22 @@ class PoleRegion(Criterion):
 #
 # Private helpers
 #
+
+def _level(level, what: str) -> float | str:
+    """A finite positive Lyapunov level, or "auto"."""
+    if isinstance(level, str):
+        if level != "auto":
+            raise ValueError(f"{what}: level must be a positive number or 'auto', got {level!r}")
+        return level
+    level = float(level)
+    if not np.isfinite(level) or level <= 0:
+        raise ValueError(f"{what}: level must be a finite positive number, got {level}")
+    return level
+
+
+def _level_text(level) -> str:
+    return level if isinstance(level, str) else f"{level:g}"
+
 
 def _is_discrete(ts) -> bool:
     """True for a discrete-time model (sampling period ``dt > 0``)."""

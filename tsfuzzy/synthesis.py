@@ -269,6 +269,10 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
 
     """
     criteria = _check_criteria(ts, criteria)
+    if any(getattr(c, 'level', None) == 'auto' for c in criteria):
+        return _pdc_auto_level(ts, criteria, dict(
+            relaxation=relaxation, solver=solver, verify=verify, margin=margin,
+            formulation=formulation, solver_settings=solver_settings, backoff=backoff))
     name, relax = resolve_relaxation(relaxation, ts)
     formulation = _formulation(ts, criteria, name, formulation)
     if margin is not None and not (np.isfinite(margin) and margin >= 0):
@@ -336,6 +340,9 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
 
     """
     criteria = _check_criteria(ts, criteria)
+    if any(getattr(c, 'level', None) == 'auto' for c in criteria):
+        raise ValueError("is_feasible: give the criteria a level (level='auto' is a search "
+                         "of pdc)")
     name, relax = resolve_relaxation(relaxation, ts)
     formulation = _formulation(ts, criteria, name, formulation)
     return _decide(_Design.build(ts, criteria, name, relax, formulation), solver_settings)
@@ -892,6 +899,37 @@ def _coordinates(ts, criteria):
     return L, T, _Vertices(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B,
                            getattr(ts, 'dt', 0.0)), \
         tuple(new)
+
+
+#: Multiples of the base design's level x0'Px0 tried for criteria with level="auto".
+AUTO_LEVEL_FACTORS = (2.0, 4.0, 8.0, 1.5, 16.0)
+
+
+def _pdc_auto_level(ts, criteria, kwargs: dict) -> PDCController:
+    """pdc with the criteria of level "auto" placed on the first level that certifies."""
+    auto = [c for c in criteria if getattr(c, 'level', None) == 'auto']
+    others = [c for c in criteria if c not in auto]
+    with warnings.catch_warnings():
+        warnings.filterwarnings('ignore', message='.*outside the certified region')
+        base = pdc(ts, *(others or [Stability()]), hints=False, **kwargs)
+    level0 = max(float(x @ base.P @ x) for c in auto for x in c.x0)
+    tried = []
+    for factor in AUTO_LEVEL_FACTORS:
+        level = factor * level0
+        resolved = [c.with_level(level) if c in auto else c for c in criteria]
+        try:
+            with warnings.catch_warnings():
+                warnings.filterwarnings('ignore', message='.*outside the certified region')
+                ctrl = pdc(ts, *resolved, hints=False, **kwargs)
+        except (InfeasibleError, CertificateError) as err:
+            tried.append(f"{level:.4g} ({type(err).__name__})")
+            continue
+        _warn_outside_region(ctrl)
+        return ctrl
+    raise InfeasibleError(
+        f"level='auto': no level tried gives a certified design of {_describe(criteria)}: "
+        f"{', '.join(tried)} (multiples {AUTO_LEVEL_FACTORS} of x0'Px0 = {level0:.4g} of the "
+        "design without them); give a level, or a larger bound mu")
 
 
 #: Hints are searched only after a refusal that took at most this long [s]: each hint
