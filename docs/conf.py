@@ -36,6 +36,8 @@ autodoc_default_options = {"members": False}
 autosummary_generate = False
 exclude_patterns = ["_build", "examples/_figures/*.json"]
 html_theme = "alabaster"
+# wide enough for 88-column code (the examples) beside the sidebar
+html_theme_options = {"page_width": "1280px", "body_max_width": "none", "sidebar_width": "230px"}
 suppress_warnings = ["config.cache"]
 doctest_global_setup = "import numpy as np, sympy as sp, tsfuzzy"
 
