@@ -34,7 +34,7 @@ import tsfuzzy
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
 from .reference import Reference, reference
-from .sizing import SHRINK, decay_rate, feedforward_peaks, size_design
+from .sizing import SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
 from .tracking import feedforward, tracking_error
 from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
 
@@ -73,8 +73,9 @@ class MissionResult:
 
 
 class MissionRefused(ValueError):
-    """The mission cannot be flown with these actuators: the feed-forward alone exceeds a
-    limit (the message names the leg and what would fit)."""
+    """The mission is refused before any synthesis: the feed-forward alone exceeds an
+    actuator limit (the message names the leg and what would fit), or no TS design can
+    exist for it (:func:`auv_example.sizing.design_refusal`)."""
 
 
 def saturate(F: np.ndarray, params: AUVParameters) -> np.ndarray:
@@ -225,6 +226,9 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
              if cfg_key in box_cfg}
     log("[3/6] error box and input bound for this mission, TS model (sector nonlinearity);")
     alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
+    reason = design_refusal(ref, params, e0, fixed, alpha)
+    if reason:
+        raise MissionRefused(reason)
     log(f"[4/6] certified PDC synthesis: DecayRate({alpha:.4g}) + GuaranteedCost + "
         "InputBound, on the mission's box or a shrunk one ...")
     sim = cfg['simulation']

@@ -54,7 +54,7 @@ from .tracking import TrackingDesign, design_controller, error_tssystem
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'mission_box', 'size_design',
-           'MissionDesign',
+           'design_refusal', 'MissionDesign',
            'SHRINK']
 
 #: Scales of the candidate box tried in turn by :func:`size_design`.
@@ -163,6 +163,43 @@ def mission_box(ref: Reference, e0, fixed: dict | None = None, scale: float = 1.
             h = min(h, np.deg2rad(80.0))
         box[key] = (-float(h), float(h))
     return box
+
+
+def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None,
+                   alpha: float) -> str | None:
+    """Why no design can exist for this mission, or None (one phase-I solve, < 1 s).
+
+    The decay rate is tried on the smallest box of the search (scale
+    ``min(SHRINK)``): the LMIs only get harder on larger boxes, so a proven
+    infeasibility there (a verified certificate, :func:`tsfuzzy.is_feasible`)
+    means the search cannot succeed.  Undecided problems are left to it.
+
+    Examples
+    --------
+    >>> from auv_example.config import load_config
+    >>> from auv_example.dubins import plan
+    >>> from auv_example.reference import reference
+    >>> cfg = load_config()
+    >>> wp = np.array(cfg['mission']['waypoints']); wp[:, 2] = np.deg2rad(wp[:, 2])
+    >>> ref = reference(plan(wp, cfg['mission']['radii']), 5.0, AUVParameters())
+    >>> e0 = np.array([-3.0, 3.0, np.deg2rad(5.0), -0.5, 0.0, 0.0])
+    >>> design_refusal(ref, AUVParameters(), e0, None, 0.05) is None
+    True
+    """
+    box = mission_box(ref, e0, fixed, min(SHRINK))
+    env = ref.envelope()
+    ts = error_tssystem(params, box, env)
+    if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(alpha)) is not False:
+        return None
+    vd = max(abs(v) for v in env['v_d'])
+    rd = max(abs(v) for v in env['r_d'])
+    return (f"no TS design exists for this mission: DecayRate({alpha:.3g}) is proven "
+            f"infeasible for the error model even on the smallest error box (re "
+            f"+-{box['re'][1]:.3g} rad/s, ue +-{box['ue'][1]:.3g} m/s, psie "
+            f"+-{np.rad2deg(box['psie'][1]):.3g} deg), over this reference's envelope: sway "
+            f"velocity |v_d| up to {vd:.3g} m/s at u_d >= {env['u_d'][0]:.3g} m/s, turn rate "
+            f"|r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay rate "
+            "(design.alpha) or a smaller initial error")
 
 
 @dataclass

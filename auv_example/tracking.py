@@ -112,6 +112,12 @@ def error_tssystem(params: AUVParameters | None = None,
 def tracking_error(state: np.ndarray, ref: Mapping[str, np.ndarray]) -> np.ndarray:
     """Tracking error ``e = (xe, ye, psie, ue, ve, re)`` of Eq. (8).
 
+    The heading error is the smallest signed angle of ``psi - psi_d``, in
+    ``[-pi, pi)`` (Fossen's ``ssa``): the error dynamics depend on it only
+    through its sine and cosine and its rate, so a vehicle that has turned
+    once more than the reference has no heading error (Eq. (8) as printed
+    does not wrap it; the paper's missions never come near +-pi).
+
     Parameters
     ----------
     state : array_like, shape (6,) or (6, N)
@@ -128,12 +134,15 @@ def tracking_error(state: np.ndarray, ref: Mapping[str, np.ndarray]) -> np.ndarr
     >>> ref = dict(x_d=0.0, y_d=0.0, psi_d=0.0, u_d=5.0, v_d=0.0, r_d=0.0)
     >>> tracking_error(np.array([1.0, 2.0, 0.0, 5.0, 0.0, 0.0]), ref).tolist()
     [1.0, 2.0, 0.0, 0.0, 0.0, 0.0]
+    >>> round(float(tracking_error(np.array([0, 0, 2 * np.pi + 0.1, 5, 0, 0]), ref)[2]), 6)
+    0.1
 
     """
     x, y, psi, u, v, r = np.asarray(state, dtype=float)
     dx, dy = x - ref['x_d'], y - ref['y_d']
     c, s = np.cos(psi), np.sin(psi)
-    return np.array([c * dx + s * dy, -s * dx + c * dy, psi - ref['psi_d'],
+    psie = np.mod(psi - ref['psi_d'] + np.pi, 2 * np.pi) - np.pi
+    return np.array([c * dx + s * dy, -s * dx + c * dy, psie,
                      u - ref['u_d'], v - ref['v_d'], r - ref['r_d']])
 
 

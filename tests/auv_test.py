@@ -412,6 +412,8 @@ GRID = [   # (vehicle, v_ref, radii, waypoints, e0): user-style missions, both v
      [-3, 3, 5, -0.5, 0, 0]),
     ('cybership2', 1.0, [3.0] * 2, [[0, 0, 0], [15, 6, 45], [30, -4, -30]],
      [-0.3, 0.3, 5, -0.05, 0, 0]),
+    ('cybership2', 0.2, [3.0, 4.0], [[0, 0, 0], [15, 6, 45], [30, -4, -30]],
+     [-0.3, 0.3, 5, -0.05, 0, 0]),
 ]
 
 
@@ -438,7 +440,7 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
         s = summary(run_mission(cfg, log=lambda *a: None))
     except MissionRefused as err:
         assert time.perf_counter() - t0 < 5.0
-        assert "what fits is v_ref <=" in str(err)
+        assert "what fits is v_ref <=" in str(err) or "no TS design exists" in str(err)
         return
     act, val = s['actuators'], s['validity']
     saturated = act['saturated_Fu_s'] + act['saturated_Fr_s'] > 0
