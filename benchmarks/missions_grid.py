@@ -1,12 +1,13 @@
 """Mission grid: how the AUV command handles missions it was not tuned for.
 
-Runs ``python -m auv_example``'s pipeline (``run_mission`` + ``summary``) on a
-grid of user-style missions — speeds 0.5 to 8 m/s, radii 30 to 150 m, two
-waypoint sets, the default vehicle and error box — and prints, for each, the
-outcome: the verdict ('certified a priori', 'certified a posteriori',
-'guarantee lost'), 'refused' (by the physical pre-check, with the time it
-took), or 'no design' (the synthesis refused, with its reason), beside the
-final position error and the wall time.
+Twelve user-style missions — 0.2 to 8 m/s, radii 3 to 150 m, 2 to 6 waypoints, the
+default vehicle and CyberShip II, initial errors scaled to the vehicle — run through
+``python -m auv_example``'s pipeline (``run_mission`` + ``summary``).  For each: the
+verdict, or 'refused' (by the physical or the design pre-check, with the time it took),
+the final position error against the initial offset, the time in saturation, the box
+scale the sizing certified, and whether it meets the acceptance of issue 11 (certified;
+or converged — final position error below half the initial offset — without
+saturation; or refused in under 5 s).
 
 Usage: ``python benchmarks/missions_grid.py``
 """
@@ -17,43 +18,64 @@ import sys
 import time
 import warnings
 
+import numpy as np
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
-import tsfuzzy  # noqa: E402
 from auv_example.config import load_config  # noqa: E402
 from auv_example.mission import MissionRefused, run_mission, summary  # noqa: E402
 
-WAYPOINTS = {
-    'zigzag': [[0.0, 0.0, 0.0], [300.0, 120.0, 45.0], [600.0, -80.0, -30.0]],
-    'loop': [[0.0, 0.0, 0.0], [250.0, 200.0, 90.0], [0.0, 400.0, 180.0], [-200.0, 200.0, -90.0]],
-}
+SHIP_E0 = [-0.3, 0.3, 5, -0.05, 0, 0]
+AUV_E0 = [-3, 3, 5, -0.5, 0, 0]
+ZIGZAG = [[0, 0, 0], [300, 120, 45], [600, -80, -30]]
+LOOP = [[0, 0, 0], [250, 200, 90], [0, 400, 180], [-200, 200, -90]]
+GRID = [   # (vehicle, v_ref, radii, waypoints, e0)
+    ('cybership2', 0.2, [3.0, 4.0], [[0, 0, 0], [15, 6, 45], [30, -4, -30]], SHIP_E0),
+    ('cybership2', 0.2, [15.0] * 4, [[0, 0, 0], [20, 8, 45], [40, -5, -30], [60, 5, 0],
+                                     [80, 0, 0]], [-0.2, 0.2, 3, -0.03, 0, 0]),
+    ('cybership2', 0.5, [30.0], [[0, 0, 0], [60, 20, 30]], [-0.5, 0.5, 5, -0.1, 0, 0]),
+    ('cybership2', 1.0, [3.0] * 2, [[0, 0, 0], [15, 6, 45], [30, -4, -30]], SHIP_E0),
+    ('literature', 0.5, [30.0] * 2, ZIGZAG, AUV_E0),
+    ('literature', 2.0, [70.0] * 3, LOOP, AUV_E0),
+    ('literature', 2.0, [150.0], [[0, 0, 0], [800, 300, 0]], [-2, 2, 5, -0.3, 0, 0]),
+    ('literature', 5.0, [30.0] * 2, ZIGZAG, AUV_E0),
+    ('literature', 5.0, [70.0] * 5, [[0, 0, 0], [300, 100, 30], [600, -100, -30],
+                                     [900, 100, 30], [1200, -100, -30], [1500, 0, 0]], AUV_E0),
+    ('literature', 5.0, [150.0] * 3, LOOP, AUV_E0),
+    ('literature', 8.0, [150.0] * 2, [[0, 0, 0], [600, 240, 45], [1200, -160, -30]], AUV_E0),
+    ('literature', 8.0, [50.0] * 2, ZIGZAG, AUV_E0),
+]
 
 
 def main():
     warnings.simplefilter('ignore')
-    rows = []
-    for name, wp in WAYPOINTS.items():
-        for v in (0.5, 2.0, 5.0, 8.0):
-            for radius in (30.0, 70.0, 150.0):
-                cfg = copy.deepcopy(load_config())
-                cfg['mission'].update(waypoints=wp, radii=[radius] * (len(wp) - 1), v_ref=v,
-                                      dt=0.5)
-                t0 = time.perf_counter()
-                try:
-                    s = summary(run_mission(cfg, log=lambda *a: None))
-                    outcome = s['verdict']
-                    err = f"{s['tracking']['final_position_error_m']:.3g} m"
-                except MissionRefused as exc:
-                    outcome, err = 'refused', str(exc)[:60]
-                except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError, ValueError) as exc:
-                    outcome, err = 'no design', str(exc)[:60]
-                rows.append((name, v, radius, outcome, err, time.perf_counter() - t0))
-                print(f"{name:7s} v={v:4.1f} R={radius:5.0f}  {outcome:24s} "
-                      f"{rows[-1][5]:6.1f} s  {err}", flush=True)
-    counts = {}
-    for r in rows:
-        counts[r[3]] = counts.get(r[3], 0) + 1
-    print("outcomes:", counts)
+    counts, accepted = {}, 0
+    for vehicle, v, radii, wp, e0 in GRID:
+        cfg = copy.deepcopy(load_config())
+        cfg['mission'].update(waypoints=wp, radii=radii, v_ref=v, dt=0.5)
+        cfg['vehicle'] = {'preset': vehicle}
+        cfg['initial']['error'] = e0
+        t0 = time.perf_counter()
+        try:
+            s = summary(run_mission(cfg, log=lambda *a: None))
+        except MissionRefused as exc:
+            took = time.perf_counter() - t0
+            outcome, ok, detail = 'refused', took < 5.0, str(exc)[:70]
+        else:
+            took = time.perf_counter() - t0
+            act = s['actuators']
+            sat = act['saturated_Fu_s'] + act['saturated_Fr_s']
+            final = s['tracking']['final_position_error_m']
+            outcome = s['verdict']
+            ok = outcome.startswith('certified') or (
+                final < 0.5 * np.hypot(e0[0], e0[1]) and sat == 0)
+            detail = (f"final {final:.3g} m (offset {np.hypot(e0[0], e0[1]):.3g}), saturated "
+                      f"{sat:.3g} s, box scale {s['sizing']['box_scale']}")
+        counts[outcome] = counts.get(outcome, 0) + 1
+        accepted += ok
+        print(f"{vehicle:10s} v={v:4.1f} R={radii[0]:5.0f} n={len(wp)}  {outcome:24s} "
+              f"{'meets' if ok else 'FAILS'}  {took:5.1f} s  {detail}", flush=True)
+    print("outcomes:", counts, f"- {accepted} of {len(GRID)} meet the acceptance")
 
 
 if __name__ == '__main__':
