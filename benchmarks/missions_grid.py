@@ -22,6 +22,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 
+import tsfuzzy  # noqa: E402
 from auv_example.config import load_config  # noqa: E402
 from auv_example.mission import MissionRefused, run_mission, summary  # noqa: E402
 
@@ -61,6 +62,9 @@ def main():
         except MissionRefused as exc:
             took = time.perf_counter() - t0
             outcome, ok, detail = 'refused', took < 5.0, str(exc)[:70]
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as exc:
+            took = time.perf_counter() - t0
+            outcome, ok, detail = 'no design', False, str(exc)[:70]
         else:
             took = time.perf_counter() - t0
             act = s['actuators']
