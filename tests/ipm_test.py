@@ -153,3 +153,31 @@ def test_ill_posed_problems_are_never_reported_optimal(case):
         lmi.minimize(-1.0 * t)                   # t unbounded above
     res = solve_ipm(lmi.conic(), {'max_iter': 60})
     assert not res.status.startswith('optimal')
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(6))
+def test_default_ipm_decides_like_clarabel_on_random_multi_rule_designs(seed):
+    """solver=None (the IPM from 8 rules) against Clarabel on random 8- and 16-rule
+    models, common or distinct B: the same outcome (certified / InfeasibleError /
+    CertificateError) and, when certified, the same eta to 1e-3."""
+    rng = np.random.default_rng(100 + seed)
+    q, n, m = 3 + seed % 2, 3, 1 + seed % 2
+    r = 2 ** q
+    A = 0.5 * rng.normal(size=(n, n)) - np.eye(n) + 0.3 * rng.normal(size=(r, n, n))
+    B = rng.normal(size=(n, m)) + (0.2 * rng.normal(size=(r, n, m)) if seed % 3 else 0.0)
+    prem = [tsfuzzy.Premise(f"x{i % n}", bounds=(-1, 1)) for i in range(q)]
+    ts = TSSystem.from_vertices(A, B, prem)
+    crit = (DecayRate(0.2), GuaranteedCost(np.eye(n), np.eye(m), rng.normal(size=n)))
+
+    def outcome(solver):
+        try:
+            ctrl = pdc(ts, *crit, solver=solver, hints=False)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            return type(err).__name__, None
+        assert ctrl.certificate.passed
+        return 'certified', ctrl.eta
+    auto, ref = outcome(None), outcome('clarabel')
+    assert auto[0] == ref[0]
+    if ref[1] is not None:
+        assert auto[1] == pytest.approx(ref[1], rel=1e-3)
