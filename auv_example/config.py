@@ -51,6 +51,7 @@ DEFAULT_CONFIG = {
         'input_fraction': 0.9,                  # share of the actuator headroom for feedback
         'relaxation': 'auto',
         'contain_e0': False,                    # make the certified region contain e0
+        'pole_radius': 0.0,                     # > 0: closed-loop eigenvalues in |s| < it
     },
     # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
     'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
@@ -157,6 +158,10 @@ def _validate(cfg: dict, where: str = "config") -> dict:
     _positive(d['input_fraction'], f"{where}: design.input_fraction")
     if d['input_fraction'] > 1:
         raise ValueError(f"{where}: design.input_fraction must be in (0, 1]")
+    if isinstance(d['pole_radius'], bool) or not isinstance(d['pole_radius'], (int, float)) \
+            or not math.isfinite(d['pole_radius']) or d['pole_radius'] < 0:
+        raise ValueError(f"{where}: design.pole_radius must be 0 (off) or a positive number, "
+                         f"got {d['pole_radius']!r}")
     if not isinstance(d['contain_e0'], bool):
         raise ValueError(f"{where}: design.contain_e0 must be true or false")
     if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):

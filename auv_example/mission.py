@@ -245,7 +245,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                     ref, params, e0, fixed, floor=observed, shrink=SHRINK if not observed
                     else (1.0,),
                     input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
-                    R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']))
+                    R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']),
+                    pole_radius=float(d['pole_radius']) or None)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             if sized is None:
                 raise

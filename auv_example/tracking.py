@@ -215,7 +215,8 @@ class TrackingDesign:
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
                       level_factors=(2.0, 4.0, 8.0, 1.5, 16.0),
-                      contain_e0: bool = False, mu=None, hints: bool = True) -> TrackingDesign:
+                      contain_e0: bool = False, mu=None, hints: bool = True,
+                      pole_radius: float | None = None) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
@@ -228,7 +229,10 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     With `contain_e0`, ``RegionContains(e0, level)`` is added too, so that the
     certified region contains ``e0`` (an a-priori guarantee, at a price in
     cost and feasibility).  `hints` is passed to the first :func:`tsfuzzy.pdc`
-    (what would work, if that design is refused).
+    (what would work, if that design is refused).  With `pole_radius`,
+    ``PoleRegion(radius=pole_radius)`` joins every design: the closed-loop
+    eigenvalues of every rule lie in that disk, which bounds the gains'
+    aggressiveness (tsfuzzy's cure for high-gain designs).
 
     Returns
     -------
@@ -244,11 +248,12 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     e0 = np.asarray(e0, dtype=float)
     mu = input_bounds(params, input_fraction) if mu is None else np.asarray(mu, dtype=float)
     decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
-    base = tsfuzzy.pdc(ts, decay, cost, relaxation=relaxation, hints=hints)
+    region = () if not pole_radius else (tsfuzzy.PoleRegion(radius=pole_radius),)
+    base = tsfuzzy.pdc(ts, decay, cost, *region, relaxation=relaxation, hints=hints)
     attempts = []
     for factor in level_factors:
         level = factor * base.eta
-        extra = (tsfuzzy.RegionContains(e0, level),) if contain_e0 else ()
+        extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
         try:
             ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), *extra,
                                relaxation=relaxation, hints=False)

@@ -228,6 +228,7 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
      "mission.waypoints is not finite"),
     ("[mission]\nv_ref = inf\n", "mission.v_ref is not finite"),
     ("[vehicle]\nm11 = true\n", "vehicle.m11 must be a positive number"),
+    ("[design]\npole_radius = -1.0\n", "design.pole_radius must be 0"),
     ('[vehicle]\npreset = "titanic"\n',
      r"vehicle.preset must be one of \['cybership2', 'literature'\]"),
 ])
@@ -451,3 +452,17 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
         assert saturated or not val['error_box_respected']
     assert not saturated
     assert s['tracking']['final_position_error_m'] < 0.5 * np.hypot(e0[0], e0[1])
+
+
+@pytest.mark.slow
+def test_pole_radius_bounds_every_rule_of_the_mission_design(tmp_path):
+    """[design] pole_radius: every vertex closed loop of the certified design has its
+    eigenvalues in the disk (numpy eigenvalues, not the solver's word)."""
+    f = tmp_path / "disk.toml"
+    f.write_text(SHORT_MISSION + "[design]\npole_radius = 2.0\n")
+    result = run_mission(load_config(f), log=lambda *a: None)
+    ctrl, ts = result.controller, result.ts
+    from tsfuzzy import PoleRegion
+    assert any(isinstance(c, PoleRegion) for c in ctrl.criteria)
+    for k in range(ts.nrules):
+        assert np.max(np.abs(np.linalg.eigvals(ts.A[k] - ts.B[k] @ ctrl.gains[k]))) < 2.0
