@@ -242,8 +242,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                 # whether e0 lies in the certified region is reported in summary.json
                 warnings.filterwarnings('ignore', message='.*outside the certified region')
                 candidate = size_design(
-                    ref, params, e0, fixed, floor=observed, shrink=SHRINK if not observed
-                    else (1.0,),
+                    ref, params, e0, fixed, floor=observed, shrink=SHRINK if sized is None
+                    else (sized.attempts[-1][0],),
                     input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
                     R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']),
                     pole_radius=float(d['pole_radius']) or None)

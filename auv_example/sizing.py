@@ -32,8 +32,8 @@ feedback.  This module chooses both from the mission:
 
 The mission command then simulates the design; if the tracking error left an
 automatic dimension of the box, that dimension is grown to 1.2 times the peak
-seen and the design made again on that box alone, without shrinking
-(``auv_example.mission.REGROW`` = once); if the grown box has no certified
+seen and the design made again on that box alone, the other dimensions at the
+scale that was certified (``auv_example.mission.REGROW`` = once); if the grown box has no certified
 design, the previous one is kept and the verdict says the guarantee was
 lost.
 

@@ -466,3 +466,19 @@ def test_pole_radius_bounds_every_rule_of_the_mission_design(tmp_path):
     assert any(isinstance(c, PoleRegion) for c in ctrl.criteria)
     for k in range(ts.nrules):
         assert np.max(np.abs(np.linalg.eigvals(ts.A[k] - ts.B[k] @ ctrl.gains[k]))) < 2.0
+
+
+@pytest.mark.slow
+def test_the_model_ship_mission_file_is_certified(tmp_path, capsys):
+    """auv_example/model_ship.toml: CyberShip II at 0.2 m/s on 15 m radii completes
+    certified, with its thrust within the limits and the error in the box."""
+    from pathlib import Path
+
+    from auv_example.mission import main
+    mission = Path(__file__).resolve().parents[1] / "auv_example" / "model_ship.toml"
+    assert main(['--config', str(mission), '--out', str(tmp_path / 'ship')]) == 0
+    summ = json.loads((tmp_path / 'ship' / 'summary.json').read_text())
+    assert summ['verdict'].startswith('certified')
+    assert summ['validity']['max_premise_use'] <= 1 + 1e-9
+    assert summ['actuators']['saturated_Fu_s'] == summ['actuators']['saturated_Fr_s'] == 0
+    assert summ['tracking']['final_position_error_m'] < 0.5 * np.hypot(0.2, 0.2)
