@@ -199,16 +199,17 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
     Returns
     -------
     dict
-        ``runs`` (records by index), ``summary`` and ``timing``.
+        ``runs`` (records by index), ``summary`` and ``timing`` (``design_s`` is
+        None when the design was given).
     """
     if runs < 1:
         raise ValueError(f"--runs must be at least 1, got {runs}")
     cfg = load_config() if cfg is None else cfg
     t0 = time.perf_counter()
-    design = prepare(cfg, log=lambda *a: None) if design is None else design
+    made = design is None
+    design = prepare(cfg, log=lambda *a: None) if made else design
     t1 = time.perf_counter()
-    log(f"design: {design.controller}; nominal verdict {design.nominal['verdict']} "
-        f"({t1 - t0:.1f} s)")
+    log(f"design: {design.controller}; nominal verdict {design.nominal['verdict']}")
     samples = [sample_conditions(design.campaign, np.random.default_rng(s))
                for s in np.random.SeedSequence(seed).spawn(runs)]
     records = []
@@ -221,7 +222,7 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
     records.sort(key=lambda r: r['index'])
     t2 = time.perf_counter()
     return {'runs': records, 'summary': campaign_summary(records),
-            'timing': {'design_s': t1 - t0, 'runs_s': t2 - t1,
+            'timing': {'design_s': t1 - t0 if made else None, 'runs_s': t2 - t1,
                        'runs_per_second': runs / (t2 - t1)},
             'seed': seed, 'scheduler': scheduler or 'local process pool',
             'nominal': design.nominal}
@@ -296,9 +297,12 @@ def main(argv: list[str] | None = None) -> int:
         if out.exists() and not out.is_dir():
             raise ValueError(f"--out {args.out}: exists and is not a directory")
         cfg = load_config(args.config)
+        t0 = time.perf_counter()
         design = prepare(cfg, log=lambda *a: None)
+        made = time.perf_counter() - t0
         result = run_campaign(cfg, args.runs, args.seed, args.scheduler, args.workers,
                               design=design)
+        result['timing']['design_s'] = made
         write_campaign(result, out, design)
     except (ValueError, OSError, ImportError, tsfuzzy.CertificateError) as err:
         print(f"error: {' '.join(str(err).split())}", file=sys.stderr)

@@ -71,6 +71,7 @@ def test_outputs_and_summary(short_design, tmp_path):
     write_campaign(res, tmp_path, design)
     data = json.loads((tmp_path / 'campaign.json').read_text())
     assert len(data['runs']) == 3 and 'track' not in data['runs'][0]
+    assert data['timing']['design_s'] is None and data['timing']['runs_s'] > 0
     s = data['summary']
     final = [r['final_position_error_m'] for r in data['runs']]
     assert s['final_position_error_m']['p50'] == pytest.approx(np.median(final))
