@@ -42,9 +42,19 @@ import numpy as np
 import tsfuzzy
 
 from .config import load_config
-from .mission import _initial_state, _verdict, _weight, closed_loop, run_mission, saturate
+from .mission import (
+    _commanded,
+    _in_box,
+    _initial_state,
+    _saturated_seconds,
+    _verdict,
+    _weight,
+    closed_loop,
+    run_mission,
+    saturate,
+)
 from .reference import Reference
-from .tracking import feedforward, tracking_error
+from .tracking import tracking_error
 from .vehicle import AUVParameters, OceanCurrent
 
 __all__ = ['CampaignDesign', 'prepare', 'sample_conditions', 'run_one', 'run_campaign',
@@ -140,16 +150,10 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     refd = ref.at(t)
     errors = tracking_error(resp.states[:6], refd)
     seen = errors if noise is None else tracking_error(resp.states[:6] + noise(t), refd)
-    sched = np.array([refd['u_d'], refd['v_d'], refd['r_d']]).T
-    commanded = feedforward(seen, refd, design.controller.control(seen.T, sched).T, p)
+    commanded = _commanded(design.controller, refd, seen, p)
     applied = saturate(commanded, plant)
-    limits = np.array([plant.Fu_max, plant.Fr_max])
-    dt = np.diff(t, append=t[-1])
-    saturated = [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
-                                                                        strict=True)]
-    box = design.error_box
-    inside = all(bool(np.all((errors[i] >= box[k][0]) & (errors[i] <= box[k][1])))
-                 for k, i in (('psie', 2), ('ue', 3), ('re', 5)))
+    saturated = _saturated_seconds(commanded, plant, t)
+    inside = _in_box(errors, design.error_box)
     in_region = float(e0 @ design.controller.P @ e0) <= design.region_level
     verdict, _ = _verdict(in_region, inside, saturated)
     pos = np.hypot(errors[0], errors[1])

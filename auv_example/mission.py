@@ -34,7 +34,7 @@ import tsfuzzy
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
 from .reference import Reference, reference
-from .sizing import SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
+from .sizing import _INDEX, SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
 from .tracking import feedforward, tracking_error
 from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
 
@@ -235,6 +235,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     grid = np.arange(0.0, ref.duration, float(m['dt']))
     timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
     x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+    refd = ref.at(timepts)
     observed, sized = {}, None
     for rounds in range(1 + REGROW):
         try:
@@ -269,7 +270,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
             breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
             atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
         t = stage('simulation', t)
-        grown = _outside(tracking_error(resp.states[:6], ref.at(timepts)), box, fixed)
+        grown = _outside(tracking_error(resp.states[:6], refd), box, fixed)
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v) for k, v in grown.items()}}
@@ -287,12 +288,10 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
            "outside: the guarantee holds while the trajectory stays in the box"))
 
     states = resp.states[:6]
-    refd = ref.at(timepts)
     ref_states = np.array([refd[k] for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')])
     errors = tracking_error(states, refd)
     sched = ref_states[3:].T
-    uc = ctrl.control(errors.T, sched).T
-    commanded = feedforward(errors, refd, uc, params)
+    commanded = _commanded(ctrl, refd, errors, params)
     thrusts = saturate(commanded, params)
     stage('evaluation', t)
     return MissionResult(
@@ -326,8 +325,7 @@ def summary(result: MissionResult) -> dict:
     ctrl = r.controller
     pos = np.hypot(r.errors[0], r.errors[1])
     box = r.error_box
-    inside = all(np.all((r.errors[i] >= box[k][0]) & (r.errors[i] <= box[k][1]))
-                 for k, i in (('psie', 2), ('ue', 3), ('re', 5)))
+    inside = _in_box(r.errors, box)
     # Lyapunov jumps at the reference junctions (the state is continuous, the reference not)
     jumps = []
     for j, tb in enumerate(r.reference.breakpoints[1:-1], start=1):
@@ -339,10 +337,7 @@ def summary(result: MissionResult) -> dict:
     region = tsfuzzy.certified_region(ctrl)
     report = tsfuzzy.validity_report(ctrl, r.timepts, r.errors.T, r.ref_states[3:].T,
                                      breakpoints=r.reference.breakpoints[1:-1], region=region)
-    limits = np.array([r.params.Fu_max, r.params.Fr_max])
-    over = np.abs(r.commanded) > limits[:, None]
-    dt = np.diff(r.timepts, append=r.timepts[-1])
-    saturated_s = [float(np.sum(dt[o])) for o in over]
+    saturated_s = _saturated_seconds(r.commanded, r.params, r.timepts)
     verdict, reason = _verdict(bool(region.contains(r.errors[:, 0])), bool(inside),
                                saturated_s)
     return {
@@ -553,10 +548,30 @@ def main(argv: list[str] | None = None) -> int:
     return EXIT_CODES[summ['verdict']]
 
 
+def _in_box(errors: np.ndarray, box: dict) -> bool:
+    """True if the errors (6, N) stayed inside the validity box all along."""
+    return all(bool(np.all((errors[i] >= box[k][0]) & (errors[i] <= box[k][1])))
+               for k, i in _INDEX.items())
+
+
+def _saturated_seconds(commanded: np.ndarray, params: AUVParameters, timepts) -> list:
+    """Time each thruster spent commanded beyond its limit [s]."""
+    limits = np.array([params.Fu_max, params.Fr_max])
+    dt = np.diff(timepts, append=timepts[-1])
+    return [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
+                                                                   strict=True)]
+
+
+def _commanded(ctrl, refd: dict, errors: np.ndarray, params: AUVParameters) -> np.ndarray:
+    """Thrusts commanded (before saturation) for the errors (6, N) the controller sees."""
+    sched = np.array([refd['u_d'], refd['v_d'], refd['r_d']]).T
+    return feedforward(errors, refd, ctrl.control(errors.T, sched).T, params)
+
+
 def _outside(errors: np.ndarray, box: dict, fixed: dict) -> dict:
     """Largest |error| of every automatic box dimension the trajectory left."""
     out = {}
-    for key, i in (('psie', 2), ('ue', 3), ('re', 5)):
+    for key, i in _INDEX.items():
         lo, hi = box[key]
         if key not in fixed and (errors[i].min() < lo or errors[i].max() > hi):
             out[key] = float(np.max(np.abs(errors[i])))

@@ -176,15 +176,11 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
 
     Examples
     --------
-    >>> from auv_example.config import load_config
     >>> from auv_example.dubins import plan
     >>> from auv_example.reference import reference
-    >>> cfg = load_config()
-    >>> wp = np.array(cfg['mission']['waypoints']); wp[:, 2] = np.deg2rad(wp[:, 2])
-    >>> ref = reference(plan(wp, cfg['mission']['radii']), 5.0, AUVParameters())
-    >>> e0 = np.array([-3.0, 3.0, np.deg2rad(5.0), -0.5, 0.0, 0.0])
-    >>> design_refusal(ref, AUVParameters(), e0, None, 0.05) is None
-    True
+    >>> ref = reference(plan(np.array([[0.0, 0.0, 0.0], [200.0, 0.0, 0.0]]), [50.0]), 5.0)
+    >>> print(design_refusal(ref, AUVParameters(), np.array([-1.0, 1, 0, 0, 0, 0]), None, 0.05))
+    None
     """
     box = mission_box(ref, e0, fixed, min(SHRINK))
     env = ref.envelope()

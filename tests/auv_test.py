@@ -403,19 +403,16 @@ def test_vehicle_presets(tmp_path):
     assert all('source' in p and 'assumption' in p['source'] for p in PRESETS.values())
 
 
-GRID = [   # (vehicle, v_ref, radii, waypoints, e0): user-style missions, both vehicles
-    ('literature', 2.0, [150.0], [[0, 0, 0], [800, 300, 0]], [-2, 2, 5, -0.3, 0, 0]),
-    ('literature', 5.0, [150.0] * 3, [[0, 0, 0], [250, 200, 90], [0, 400, 180],
-                                      [-200, 200, -90]], [-3, 3, 5, -0.5, 0, 0]),
-    ('literature', 0.5, [30.0] * 2, [[0, 0, 0], [300, 120, 45], [600, -80, -30]],
-     [-3, 3, 5, -0.5, 0, 0]),
-    ('literature', 8.0, [50.0] * 2, [[0, 0, 0], [300, 120, 45], [600, -80, -30]],
-     [-3, 3, 5, -0.5, 0, 0]),
-    ('cybership2', 1.0, [3.0] * 2, [[0, 0, 0], [15, 6, 45], [30, -4, -30]],
-     [-0.3, 0.3, 5, -0.05, 0, 0]),
-    ('cybership2', 0.2, [3.0, 4.0], [[0, 0, 0], [15, 6, 45], [30, -4, -30]],
-     [-0.3, 0.3, 5, -0.05, 0, 0]),
-]
+def _mission_grid():
+    """The quick missions of benchmarks/missions_grid.py (one list serves both)."""
+    import sys
+    from pathlib import Path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from missions_grid import GRID as ALL
+    return [ALL[i] for i in (6, 9, 4, 11, 3, 0)]
+
+
+GRID = _mission_grid()
 
 
 @pytest.mark.slow

@@ -569,8 +569,7 @@ class HInfinity(Criterion):
                                  f"{M.shape[1:]}")
 
     def transformed(self, L):
-        new = HInfinity(np.linalg.solve(L, self.E), self.C @ L, self.D, self.gamma)
-        return new
+        return HInfinity(np.linalg.solve(L, self.E), self.C @ L, self.D, self.gamma)
 
     def setup(self, lmi, ts, v):
         if self.gamma is None:

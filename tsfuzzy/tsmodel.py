@@ -348,6 +348,8 @@ class TSSystem(control.NonlinearIOSystem):
         premises : list, optional
             As for :meth:`from_sympy`.
         name : str, optional
+        dt : float, optional
+            Sampling period (0: continuous time), as for :meth:`from_sympy`.
 
         Returns
         -------
@@ -797,7 +799,7 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
 
 def _sampling_period(dt) -> float:
     """0 (continuous time) or a positive finite sampling period."""
-    if dt is True or isinstance(dt, bool) or dt is None:
+    if isinstance(dt, bool) or dt is None:
         raise ValueError(f"dt must be 0 (continuous time) or the sampling period in "
                          f"seconds, got {dt!r}: the discrete criteria need its value")
     try:
