@@ -198,3 +198,19 @@ def test_integral_action_rejects_a_constant_disturbance():
     assert abs(y_int[0, -1]) < 1e-4 and np.max(np.abs(y_int[0])) < 1.0
     with pytest.raises(ValueError, match=r"\['x9'\] are not states"):
         ts.augment_integrators(['x9'])
+
+
+@pytest.mark.parametrize("scale", [1e-3, 1e3])
+@pytest.mark.parametrize("what", ["output", "disturbance"])
+def test_hinfinity_is_scale_free(scale, what):
+    """z or w scaled by 1e-3 or 1e3: still certified and within 1 % of the Riccati optimum
+    (found: the state coordinates ignored C and D until HInfinity gave the surrogate its
+    weights)."""
+    A, B, E, C, D = _plant(5)
+    if what == "output":
+        C, D = scale * C, scale * D
+    else:
+        E = scale * E
+    ctrl = pdc(TSSystem.from_vertices(A[None], B, []), HInfinity(E, C, D))
+    assert ctrl.certificate.passed
+    assert ctrl.gamma == pytest.approx(riccati_level(A, B, E, C, D), rel=1e-2)

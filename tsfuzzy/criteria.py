@@ -159,6 +159,12 @@ class Criterion:
         """
         return self if self.homogeneous else None
 
+    def surrogate_weights(self) -> tuple | None:
+        """``(Q, R)`` for the Riccati surrogate that sets pdc's state coordinates (the
+        first criterion giving them is used; identities without one; ``R`` None:
+        ``trace(Q)/n`` times the identity)."""
+        return None
+
     def certified_values(self, P: np.ndarray) -> dict:
         """Values of the criterion's own variables implied by a Lyapunov matrix ``P``.
 
@@ -313,6 +319,9 @@ class GuaranteedCost(Criterion):
         return LMIProblem.trace(eta) if self.x0 is None else eta
 
     preserves_feasibility = True
+
+    def surrogate_weights(self):
+        return self.Q, self.R
 
     def certified_values(self, P):
         return {(id(self), 'eta'): self._ball.T @ P @ self._ball if self.x0 is None
@@ -570,6 +579,17 @@ class HInfinity(Criterion):
 
     def transformed(self, L):
         return HInfinity(np.linalg.solve(L, self.E), self.C @ L, self.D, self.gamma)
+
+    def surrogate_weights(self):
+        """``C'C`` and ``D'D`` (averaged over rules), regularised to be definite: the
+        surrogate then has the scale of the performance output."""
+        Q = np.mean([C.T @ C for C in self.C], axis=0)
+        scale = max(float(np.trace(Q)) / Q.shape[0], 1e-300)
+        if self.D is None:
+            return Q + 1e-3 * scale * np.eye(Q.shape[0]), None
+        R = np.mean([D.T @ D for D in self.D], axis=0)
+        rs = max(float(np.trace(R)) / R.shape[0], scale)
+        return Q + 1e-3 * scale * np.eye(Q.shape[0]), R + 1e-3 * rs * np.eye(R.shape[0])
 
     def setup(self, lmi, ts, v):
         if self.gamma is None:

@@ -879,8 +879,9 @@ def _coordinates(ts, criteria):
     r, n, m = ts.B.shape
     T = np.eye(m)
     identity = _identity(ts, criteria)
-    cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
-    Q, R = (cost.Q, cost.R) if cost is not None else (np.eye(n), np.eye(m))
+    weights = next((w for c in criteria if (w := c.surrogate_weights()) is not None), None)
+    Q, R = weights if weights is not None else (np.eye(n), np.eye(m))
+    R = float(np.trace(Q)) / n * np.eye(m) if R is None else R
     A, B = ts.A.mean(axis=0), ts.B.mean(axis=0)
     try:
         with np.errstate(all='ignore'):
