@@ -47,9 +47,11 @@ def test_same_seed_same_runs_on_a_dask_cluster_and_locally(short_design):
                          log=lambda *a: None)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        workers = set(cluster.scheduler_info['workers'])
+        with distributed.Client(cluster) as client:    # both workers up before the run
+            client.wait_for_workers(2, timeout=60)
         remote = run_campaign(cfg, runs=4, seed=7, scheduler=cluster.scheduler_address,
                               design=design, progress=False, log=lambda *a: None)
+        workers = set(cluster.scheduler_info['workers'])
     assert {r['worker'] for r in remote['runs']} <= workers
     assert all(r['worker'].startswith('local:') for r in local['runs'])
     for a, b in zip(local['runs'], remote['runs'], strict=True):
