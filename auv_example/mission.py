@@ -33,6 +33,7 @@ import tsfuzzy
 
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
+from .guarantee import mission_guarantee
 from .reference import Reference, reference
 from .sizing import _INDEX, SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
 from .tracking import feedforward, tracking_error
@@ -284,8 +285,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     t = time.perf_counter()
     log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
         f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
-        + ("inside: guaranteed a priori" if region.contains(e0) else
-           "outside: the guarantee holds while the trajectory stays in the box"))
+        + ("inside" if region.contains(e0) else "outside") + " (the whole-mission proof, "
+        "junctions included, is in summary.json: validity.a_priori_holds)")
 
     states = resp.states[:6]
     ref_states = np.array([refd[k] for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')])
@@ -308,8 +309,9 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 def summary(result: MissionResult) -> dict:
     """The figures of merit written to ``summary.json``.
 
-    Among them: ``verdict`` ('certified a priori': e0 in the certified
-    region and no saturation; 'certified a posteriori': the tracking error
+    Among them: ``verdict`` ('certified a priori': the design proves the
+    whole mission from e0, junctions included, :func:`auv_example.guarantee.
+    mission_guarantee`; 'certified a posteriori': the tracking error
     stayed in the validity box and no thruster saturated; 'guarantee lost'
     otherwise) and ``verdict_reason``; under ``actuators`` the applied peaks
     ``peak_Fu_N``, ``peak_Fr_Nm`` (after saturation), the commanded ones
@@ -338,8 +340,9 @@ def summary(result: MissionResult) -> dict:
     report = tsfuzzy.validity_report(ctrl, r.timepts, r.errors.T, r.ref_states[3:].T,
                                      breakpoints=r.reference.breakpoints[1:-1], region=region)
     saturated_s = _saturated_seconds(r.commanded, r.params, r.timepts)
-    verdict, reason = _verdict(bool(region.contains(r.errors[:, 0])), bool(inside),
-                               saturated_s)
+    proof = mission_guarantee(ctrl, r.reference, r.errors[:, 0], r.params, r.design.level,
+                              r.sizing.mu)
+    verdict, reason = _verdict(proof, bool(inside), saturated_s)
     return {
         'verdict': verdict, 'verdict_reason': reason,
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
@@ -368,6 +371,10 @@ def summary(result: MissionResult) -> dict:
                      'left_box_at_s': report.left_box_at,
                      'left_certified_region_at_s': report.left_region_at,
                      'decay_bound_respected_between_junctions': report.decay_respected,
+                     'a_priori_holds': proof.holds, 'a_priori_reason': proof.reason,
+                     'a_priori_level': proof.level,
+                     'a_priori_segment_bounds': proof.segment_bounds.tolist(),
+                     'a_priori_thrust_bound': proof.thrust_bound.tolist(),
                      'error_box': {k: list(v) for k, v in box.items()},
                      'envelope': r.reference.envelope()},
         'cost': {'J': float(r.cost[-1]), 'eta': ctrl.eta,
@@ -392,9 +399,9 @@ def summary(result: MissionResult) -> dict:
 
 #: Every key of ``summary.json`` (nested keys joined by dots), with its meaning and unit.
 SUMMARY_KEYS = {
-    'verdict': "'certified a priori' (e0 in the certified region, no saturation), 'certified "
-               "a posteriori' (the error stayed in the validity box, no saturation) or "
-               "'guarantee lost'",
+    'verdict': "'certified a priori' (validity.a_priori_holds: proven for the whole "
+               "mission, junctions included), 'certified a posteriori' (the error stayed in "
+               "the validity box, no saturation) or 'guarantee lost'",
     'verdict_reason': "why, in words",
     'lmi.status': "solver status of the optimising solve",
     'lmi.certified': "every LMI re-checked with numpy at the returned P, F_k",
@@ -430,6 +437,15 @@ SUMMARY_KEYS = {
     'validity.left_certified_region_at_s': "first time V exceeded the level [s] (null: never)",
     'validity.decay_bound_respected_between_junctions': "V(t) <= V(t_j) exp(-2 alpha "
                                                         "(t - t_j)) on every segment",
+    'validity.a_priori_holds': "the design proves the whole mission before simulation: the "
+                               "bound on V at every segment start (junction jumps "
+                               "included) stays within the certified level and the thrust "
+                               "bound within the limits (auv_example.guarantee)",
+    'validity.a_priori_reason': "why it holds or not, in words",
+    'validity.a_priori_level': "level c both the box and the input bound cover",
+    'validity.a_priori_segment_bounds': "bound on V at the start of every segment",
+    'validity.a_priori_thrust_bound': "bound on the commanded |Fu| [N], |Fr| [N m] while "
+                                      "V <= c",
     'validity.error_box.re': "yaw-rate error bounds of the box [rad/s]",
     'validity.error_box.ue': "surge error bounds of the box [m/s]",
     'validity.error_box.psie': "heading error bounds of the box [rad] (the mission file "
@@ -476,18 +492,18 @@ REGROW = 1
 EXIT_CODES = {'certified a priori': 0, 'certified a posteriori': 0, 'guarantee lost': 3}
 
 
-def _verdict(e0_in_region: bool, stayed_in_box: bool, saturated_s) -> tuple[str, str]:
-    """What the guarantee covers on this run, and why."""
+def _verdict(proof, stayed_in_box: bool, saturated_s) -> tuple[str, str]:
+    """What the guarantee covers on this run, and why (`proof`: a MissionGuarantee)."""
     sat = [f"{name} saturated {s:.3g} s" for name, s in zip(('Fu', 'Fr'), saturated_s,
                                                             strict=True) if s > 0]
     if sat:
         return 'guarantee lost', "; ".join(sat) + " (the design assumes unsaturated thrust)"
     if not stayed_in_box:
         return 'guarantee lost', "the tracking error left the validity box of the TS model"
-    if e0_in_region:
-        return 'certified a priori', "e0 lies in the certified region, no saturation"
+    if proof.holds:
+        return 'certified a priori', proof.reason
     return ('certified a posteriori', "the trajectory stayed in the validity box, no "
-            "saturation (e0 lies outside the certified region)")
+            f"saturation (not proven before the simulation: {proof.reason})")
 
 
 def write_outputs(result: MissionResult, out: str | Path, log=print) -> dict:
@@ -514,7 +530,8 @@ def main(argv: list[str] | None = None) -> int:
         prog="python -m auv_example",
         description="AUV Dubins mission with a certified optimal TS-PDC tracking controller.",
         epilog="Mission files: auv_example/mission.toml documents every key with its default. "
-               "Exit codes: 0 certified a priori (e0 in the certified region) or a posteriori "
+               "Exit codes: 0 certified a priori (the design proves the whole mission from e0, "
+               "junctions included) or a posteriori "
                "(the trajectory stayed in the validity box, no saturation); 2 bad input or a "
                "mission refused up front (the message says why); 3 guarantee lost (the error "
                "left the box, or a thruster saturated).")

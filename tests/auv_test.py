@@ -378,13 +378,16 @@ def test_command_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
 
 
 def test_verdicts():
+    from types import SimpleNamespace
+
     from auv_example.mission import EXIT_CODES, _verdict
 
-    assert _verdict(True, True, [0.0, 0.0])[0] == 'certified a priori'
-    assert _verdict(False, True, [0.0, 0.0])[0] == 'certified a posteriori'
-    assert _verdict(True, False, [0.0, 0.0])[0] == 'guarantee lost'
-    assert _verdict(True, True, [0.0, 1.5]) == ('guarantee lost', 'Fr saturated 1.5 s (the '
-                                                'design assumes unsaturated thrust)')
+    proven, unproven = (SimpleNamespace(holds=h, reason='why') for h in (True, False))
+    assert _verdict(proven, True, [0.0, 0.0]) == ('certified a priori', 'why')
+    assert _verdict(unproven, True, [0.0, 0.0])[0] == 'certified a posteriori'
+    assert _verdict(proven, False, [0.0, 0.0])[0] == 'guarantee lost'
+    assert _verdict(proven, True, [0.0, 1.5]) == ('guarantee lost', 'Fr saturated 1.5 s (the '
+                                                  'design assumes unsaturated thrust)')
     assert EXIT_CODES == {'certified a priori': 0, 'certified a posteriori': 0,
                           'guarantee lost': 3}
 
@@ -479,3 +482,62 @@ def test_the_model_ship_mission_file_is_certified(tmp_path, capsys):
     assert summ['validity']['max_premise_use'] <= 1 + 1e-9
     assert summ['actuators']['saturated_Fu_s'] == summ['actuators']['saturated_Fr_s'] == 0
     assert summ['tracking']['final_position_error_m'] < 0.5 * np.hypot(0.2, 0.2)
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1))
+def test_junction_jumps_are_the_jumps_of_the_tracking_error(seed):
+    """At every junction, the error of any vehicle state seen from the segment after it
+    minus the error seen from the segment before it is the reference-only jump."""
+    from auv_example.guarantee import junction_jumps
+
+    rng = np.random.default_rng(seed)
+    p = plan([(0, 0, 0), (300, 100, 1.0), (500, -100, -1.0)], [60, 40])
+    ref = reference(p, float(rng.uniform(0.5, 6.0)))
+    jumps = junction_jumps(ref)
+    assert jumps.shape == (len(ref.breakpoints) - 2, 6)
+    for j, tb in enumerate(ref.breakpoints[1:-1]):
+        q = rng.normal(size=6) * [50, 50, 3, 2, 1, 0.3]
+        before = tracking_error(q, ref.at(tb, segment=j))
+        after = tracking_error(q, ref.at(tb, segment=j + 1))
+        diff = after - before
+        diff[2] = np.mod(diff[2] + np.pi, 2 * np.pi) - np.pi
+        np.testing.assert_allclose(diff, jumps[j], atol=1e-9)
+
+
+@pytest.mark.slow
+def test_a_priori_verdict_is_borne_out_by_the_simulation():
+    """A mission the design proves before simulation (e0 contained, input fraction leaving
+    room for the coupling terms) stays, when simulated, in the box, below the proven
+    thrust bound and on the proven Lyapunov decay; a mission with junctions that is only
+    certified a posteriori has its simulated V below the proven bound at every segment
+    start."""
+    import copy
+
+    from auv_example.config import load_config
+    from auv_example.mission import run_mission, summary
+
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(waypoints=[[0, 0, 0], [300, 0, 0]], radii=[50.0], v_ref=2.0, dt=0.5)
+    cfg['initial']['error'] = [-1.0, 1.0, 3.0, -0.2, 0.0, 0.0]
+    cfg['design'].update(contain_e0=True, input_fraction=0.6)
+    r = run_mission(cfg, log=lambda *a: None)
+    s = summary(r)
+    val = s['validity']
+    assert s['verdict'] == 'certified a priori' and val['a_priori_holds']
+    assert val['error_box_respected']
+    V = r.controller.lyapunov(r.errors.T)
+    assert np.all(V <= val['a_priori_level'] * (1 + 1e-6))
+    decay = V[0] * np.exp(-2 * r.controller.alpha * r.timepts)
+    assert np.all(V <= decay * (1 + 1e-4) + 1e-9)
+    assert np.all(np.abs(r.commanded).max(axis=1) <= np.array(val['a_priori_thrust_bound']))
+
+    cfg['mission'].update(waypoints=[[0, 0, 0], [400, 150, 0]], radii=[100.0])
+    cfg['design'].update(contain_e0=False, input_fraction=0.9)
+    r = run_mission(cfg, log=lambda *a: None)
+    s = summary(r)
+    starts = [int(np.searchsorted(r.timepts, tb)) for tb in r.reference.breakpoints[:-1]]
+    assert len(starts) >= 3
+    assert s['verdict'] == 'certified a posteriori' and s['validity']['error_box_respected']
+    sim = r.controller.lyapunov(r.errors[:, starts].T)
+    assert np.all(sim <= np.array(s['validity']['a_priori_segment_bounds']) * (1 + 1e-6))

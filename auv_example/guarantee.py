@@ -1,0 +1,178 @@
+# guarantee.py - what a design proves about a whole mission, junctions included
+"""The a-priori guarantee of a tracking design over a whole mission.
+
+Between junctions the certified design makes ``V = e'Pe`` decay,
+``V(t) <= V(t_j) exp(-2 alpha (t - t_j))``, as long as the error stays in
+the certified region ``{V <= c}`` (inside the validity box, where the TS
+model is exact).  At a junction the reference jumps (Remark 2) while the
+vehicle's state does not, so the error jumps by a vector that depends on the
+reference only (:func:`junction_jumps`):
+``e+ = e- + Delta_j``.  In the norm of ``P`` (``|x|_P = sqrt(x'Px)``) the
+triangle inequality gives, from ``rho_0 = |e0|_P``,
+
+    rho_{j+1} = rho_j exp(-alpha T_j) + |Delta_{j+1}|_P ,
+
+a bound on ``sqrt(V)`` at the start of every segment (``T_j`` its duration).
+If every ``rho_j^2 <= c`` the error provably never leaves the region on the
+whole mission: the guarantee holds *a priori*, junctions included.
+
+The level ``c`` is the smaller of the certified region's (the box) and the
+input bound's; on it every ``|Fu_bar|, |Fr_bar| <= mu`` and the extents
+``|e_i| <= sqrt(c (P^-1)_ii)`` bound the coupling terms of Eq. (10), so the
+commanded thrusts are bounded too (:attr:`MissionGuarantee.thrust_bound`);
+the a-priori verdict asks them to be within the actuator limits.
+
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import tsfuzzy
+
+from .reference import Reference
+from .sizing import feedforward_peaks
+from .vehicle import AUVParameters
+
+__all__ = ['junction_jumps', 'MissionGuarantee', 'mission_guarantee']
+
+#: Reference quantities whose jump is the error's jump, and their error index.
+_JUMPING = (('psi_d', 2), ('u_d', 3), ('v_d', 4), ('r_d', 5))
+
+
+def junction_jumps(ref: Reference) -> np.ndarray:
+    """Jump ``e+ - e-`` of the tracking error at every junction, shape (junctions, 6).
+
+    The vehicle's state is continuous, so the error jumps by minus the jump
+    of the reference: ``psie`` (wrapped), ``ue``, ``ve``, ``re``; the
+    position errors are continuous (the reference position is).
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> from auv_example.reference import reference
+    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    >>> junction_jumps(ref).shape
+    (2, 6)
+    >>> bool(np.all(junction_jumps(ref)[:, :2] == 0))
+    True
+    """
+    out = np.zeros((len(ref.breakpoints) - 2, 6))
+    for j, tb in enumerate(ref.breakpoints[1:-1]):
+        before, after = ref.at(tb, segment=j), ref.at(tb, segment=j + 1)
+        for key, i in _JUMPING:
+            out[j, i] = float(before[key]) - float(after[key])
+        out[j, 2] = np.mod(out[j, 2] + np.pi, 2 * np.pi) - np.pi
+    return out
+
+
+@dataclass(frozen=True)
+class MissionGuarantee:
+    """Result of :func:`mission_guarantee`.
+
+    Attributes
+    ----------
+    level : float
+        ``c``: the smaller of the certified region's and the input bound's level.
+    segment_bounds : ndarray
+        Bound on ``V`` at the start of every segment (after its junction's jump).
+    thrust_bound : ndarray
+        Bound on the commanded ``|Fu|`` [N], ``|Fr|`` [N m] while ``V <= c``.
+    holds : bool
+        Every segment bound within ``c`` and the thrust bound within the limits.
+    reason : str
+        Why it holds or fails, in words.
+    """
+
+    level: float
+    segment_bounds: np.ndarray
+    thrust_bound: np.ndarray
+    holds: bool
+    reason: str
+
+
+def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
+                      params: AUVParameters, input_level: float,
+                      mu) -> MissionGuarantee:
+    """Whether the design proves, before any simulation, the whole mission from `e0`.
+
+    Parameters
+    ----------
+    ctrl : tsfuzzy.PDCController
+        The certified design (its ``ts`` holds the validity box).
+    ref : Reference
+        The mission's reference.
+    e0 : array_like
+        Initial error.
+    params : AUVParameters
+        The vehicle (masses and actuator limits).
+    input_level : float
+        Lyapunov level on which the input bound `mu` was certified.
+    mu : array_like
+        Bounds of the virtual inputs (m/s^2, rad/s^2).
+
+    Returns
+    -------
+    MissionGuarantee
+    """
+    region = tsfuzzy.certified_region(ctrl)
+    level = float(min(region.level, input_level))
+    norm = lambda x: float(np.sqrt(max(ctrl.lyapunov(x), 0.0)))  # noqa: E731
+    durations = np.diff(ref.breakpoints)
+    rho = [norm(e0)]
+    for T, jump in zip(durations[:-1], junction_jumps(ref), strict=True):
+        rho.append(rho[-1] * np.exp(-ctrl.alpha * T) + norm(jump))
+    bounds = np.square(rho)
+    env = ref.envelope()
+    ff = feedforward_peaks(ref).max(axis=0)
+    p = params
+    coupling = [_bilinear_bound(ctrl.P, level, 4, 5, 'r_d', env),
+                _bilinear_bound(ctrl.P, level, 4, 3, 'u_d', env)]
+    thrust = np.array([p.m11 * mu[0] + ff[0] + p.m22 * coupling[0],
+                       p.m33 * mu[1] + ff[1] + abs(p.m11 - p.m22) * coupling[1]])
+    limits = np.array([p.Fu_max, p.Fr_max])
+    worst = int(np.argmax(bounds))
+    if bounds[worst] > level:
+        where = "at the start" if worst == 0 else f"after junction {worst}"
+        reason = (f"V may reach {bounds[worst]:.4g} {where}, above the certified level "
+                  f"{level:.4g}")
+        holds = False
+    elif np.any(thrust > limits):
+        reason = (f"on the certified level set the commanded thrust may reach "
+                  f"{thrust[0]:.4g} N, {thrust[1]:.4g} N m (limits {limits[0]:.4g}, "
+                  f"{limits[1]:.4g})")
+        holds = False
+    else:
+        reason = (f"V stays below the certified level {level:.4g} from e0 and after every "
+                  f"junction (largest bound {bounds[worst]:.4g}), the thrust within the limits")
+        holds = True
+    return MissionGuarantee(level, bounds, thrust, holds, reason)
+
+
+def _bilinear_bound(P: np.ndarray, level: float, i: int, j: int, sched: str,
+                    env: dict) -> float:
+    """Largest ``|x_i (x_j + d) + v_d x_j|`` over ``x'Px <= level`` and the envelope of
+    the scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10) (``i`` the
+    sway error, ``j`` the yaw-rate or surge error).
+
+    The quadratic part ``x_i x_j`` is at most ``level * max|eig(P^-1/2 S P^-1/2)|``
+    (``S`` its symmetric matrix), the linear part ``a'x`` at most
+    ``sqrt(level a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``).
+    """
+    n = P.shape[0]
+    w, V = np.linalg.eigh(P)
+    half = V @ np.diag(w ** -0.5) @ V.T
+    S = np.zeros((n, n))
+    S[i, j] = S[j, i] = 0.5
+    quad = level * float(np.max(np.abs(np.linalg.eigvalsh(half @ S @ half))))
+    Pinv = half @ half
+    lin = 0.0
+    for d in env[sched]:
+        for vd in env['v_d']:
+            a = np.zeros(n)
+            a[i] += d
+            a[j] += vd
+            lin = max(lin, float(np.sqrt(level * a @ Pinv @ a)))
+    return quad + lin
