@@ -7,6 +7,9 @@ Built only on the public tsfuzzy API:
 * :mod:`auv_example.reference` -- reference states and thrusts along a path (Eqs. 3-7);
 * :mod:`auv_example.tracking` -- tracking error, feed-forward, the error dynamics as a
   TS model, and the input-bounded optimal PDC design;
+* :mod:`auv_example.sizing` -- the error box and input bound chosen for the mission;
+* :mod:`auv_example.guarantee` -- what a design proves about a whole mission, junctions
+  included;
 * :mod:`auv_example.mission` -- the pipeline and ``python -m auv_example``;
 * :mod:`auv_example.figures` -- the ten figures;
 * :mod:`auv_example.envelope` -- which error boxes make the LMIs feasible.
