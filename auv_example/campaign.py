@@ -42,6 +42,7 @@ import numpy as np
 import tsfuzzy
 
 from .config import load_config
+from .guarantee import MissionGuarantee
 from .mission import (
     _commanded,
     _in_box,
@@ -79,7 +80,6 @@ class CampaignDesign:
     timepts: np.ndarray
     simulation: dict
     error_box: dict
-    region_level: float
     campaign: dict
     nominal: dict
 
@@ -103,7 +103,6 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
         reference=result.reference, controller=result.controller, params=result.params,
         Q=_weight(d['Q']), R=_weight(d['R']), timepts=result.timepts,
         simulation=dict(cfg['simulation']), error_box=result.error_box,
-        region_level=tsfuzzy.certified_region(result.controller).level,
         campaign=dict(cfg['campaign']),
         nominal={'verdict': nominal['verdict'], 'eta': nominal['lmi']['eta'],
                  'final_position_error_m': nominal['tracking']['final_position_error_m']})
@@ -130,6 +129,13 @@ def sample_conditions(camp: dict, rng: np.random.Generator) -> dict:
     }
 
 
+#: A campaign's plant differs from the design model (masses, damping, current, noise), which
+#: the a-priori proof (:mod:`auv_example.guarantee`) does not cover: a run is at best
+#: certified a posteriori.
+NOT_PROVEN = MissionGuarantee(np.nan, np.empty(0), np.empty(0), False,
+                              "the simulated plant differs from the design model")
+
+
 def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     """Fly the design once under the sampled conditions; the run's record."""
     p, ref = design.params, design.reference
@@ -154,8 +160,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     applied = saturate(commanded, plant)
     saturated = _saturated_seconds(commanded, plant, t)
     inside = _in_box(errors, design.error_box)
-    in_region = float(e0 @ design.controller.P @ e0) <= design.region_level
-    verdict, _ = _verdict(in_region, inside, saturated)
+    verdict, _ = _verdict(NOT_PROVEN, inside, saturated)
     pos = np.hypot(errors[0], errors[1])
     return {
         'index': index, 'sample': sample,
