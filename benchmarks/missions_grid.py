@@ -48,14 +48,20 @@ GRID = [   # (vehicle, v_ref, radii, waypoints, e0)
 ]
 
 
+def mission_config(vehicle, v, radii, wp, e0) -> dict:
+    """The mission file of one grid entry: the defaults with its legs, vehicle and e0."""
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(waypoints=wp, radii=radii, v_ref=v, dt=0.5)
+    cfg['vehicle'] = {'preset': vehicle}
+    cfg['initial']['error'] = e0
+    return cfg
+
+
 def main():
     warnings.simplefilter('ignore')
     counts, accepted = {}, 0
     for vehicle, v, radii, wp, e0 in GRID:
-        cfg = copy.deepcopy(load_config())
-        cfg['mission'].update(waypoints=wp, radii=radii, v_ref=v, dt=0.5)
-        cfg['vehicle'] = {'preset': vehicle}
-        cfg['initial']['error'] = e0
+        cfg = mission_config(vehicle, v, radii, wp, e0)
         t0 = time.perf_counter()
         try:
             s = summary(run_mission(cfg, log=lambda *a: None))

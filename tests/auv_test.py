@@ -411,11 +411,11 @@ def _mission_grid():
     import sys
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
-    from missions_grid import GRID as ALL
-    return [ALL[i] for i in (6, 9, 4, 11, 3, 0)]
+    import missions_grid
+    return missions_grid, [missions_grid.GRID[i] for i in (6, 9, 4, 11, 3, 0)]
 
 
-GRID = _mission_grid()
+MISSIONS_GRID, GRID = _mission_grid()
 
 
 @pytest.mark.slow
@@ -426,16 +426,11 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
     """Each mission either completes with an honest verdict (certified ones stayed in the
     box without saturation; every completed one converged: final position error below half
     the initial offset, no saturation), or is refused by the pre-check in under 5 s."""
-    import copy
     import time
 
-    from auv_example.config import load_config
     from auv_example.mission import MissionRefused, run_mission, summary
 
-    cfg = copy.deepcopy(load_config())
-    cfg['mission'].update(waypoints=waypoints, radii=radii, v_ref=v_ref, dt=0.5)
-    cfg['vehicle'] = {'preset': vehicle}
-    cfg['initial']['error'] = e0
+    cfg = MISSIONS_GRID.mission_config(vehicle, v_ref, radii, waypoints, e0)
     t0 = time.perf_counter()
     try:
         s = summary(run_mission(cfg, log=lambda *a: None))
