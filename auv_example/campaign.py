@@ -45,6 +45,7 @@ from .config import load_config
 from .guarantee import MissionGuarantee
 from .mission import (
     _commanded,
+    _converged,
     _in_box,
     _initial_state,
     _saturated_seconds,
@@ -168,7 +169,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
         'rms_position_error_m': float(np.sqrt(np.mean(pos ** 2))),
         'max_position_error_m': float(np.max(pos)),
         'error_box_respected': inside, 'verdict': verdict,
-        'converged': bool(pos[-1] < 0.5 * np.hypot(e0[0], e0[1])),
+        'converged': _converged(errors, e0),
         'peak_Fu_N': float(np.max(np.abs(applied[0]))),
         'peak_Fr_Nm': float(np.max(np.abs(applied[1]))),
         'peak_commanded_Fu_N': float(np.max(np.abs(commanded[0]))),

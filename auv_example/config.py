@@ -40,6 +40,7 @@ DEFAULT_CONFIG = {
                       [950.0, 150.0, 45.0], [1250.0, 0.0, -30.0]],
         'radii': [70.0, 50.0, 80.0, 60.0],      # minimum turning radius per leg [m]
         'v_ref': 5.0,                           # path speed [m/s]
+        'junction_speed': 'auto',               # share of v_ref at the junctions, or auto
         'dt': 0.1,                              # output sampling [s]
     },
     'vehicle': {},                              # overrides of AUVParameters
@@ -131,6 +132,11 @@ def _validate(cfg: dict, where: str = "config") -> dict:
                          f"(one per leg), got {m['radii']!r}")
     for key in ('v_ref', 'dt'):
         _positive(m[key], f"{where}: mission.{key}")
+    if m['junction_speed'] != 'auto':
+        _positive(m['junction_speed'], f"{where}: mission.junction_speed (or \"auto\")")
+        if m['junction_speed'] > 1:
+            raise ValueError(f"{where}: mission.junction_speed must be in (0, 1] (a share of "
+                             f"v_ref) or \"auto\", got {m['junction_speed']!r}")
     vehicle = dict(cfg['vehicle'])
     preset = vehicle.pop('preset', 'literature')
     if preset not in PRESETS:

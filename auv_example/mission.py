@@ -6,6 +6,11 @@ TS model of the error dynamics over the error box and the mission's own
 reference envelope; synthesise the certified PDC controller (decay rate,
 guaranteed cost, input bound); simulate the *nonlinear* vehicle under
 feed-forward plus PDC feedback, segment by segment; evaluate and plot.
+If a thruster saturates at the paper's constant speed, or the simulated error
+leaves the validity box and does not converge, the mission is flown again with
+a reference that slows down at the junctions (``mission.junction_speed``, :data:`JUNCTION_SPEEDS`,
+:func:`auv_example.reference.junction_slowdown`): the reference's jumps there
+grow with the speed, and slowing down shrinks them without changing the path.
 
 Run it with ``python -m auv_example [--config FILE] [--out DIR]``.
 
@@ -34,7 +39,7 @@ import tsfuzzy
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
 from .guarantee import mission_guarantee
-from .reference import Reference, reference
+from .reference import Reference, junction_slowdown, reference
 from .sizing import _INDEX, SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
 from .tracking import feedforward, tracking_error
 from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
@@ -71,6 +76,8 @@ class MissionResult:
     cost: np.ndarray
     timings: dict
     nfev: int
+    junction_speed: float = 1.0    # speed at the junctions as a share of v_ref
+    junction_attempts: list | None = None   # (factor, outcome) of every speed tried
 
 
 class MissionRefused(ValueError):
@@ -205,13 +212,15 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     log(f"      words {[leg.word for leg in mission.legs]}, length {mission.length:.1f} m")
 
     log(f"[2/6] reference at v_ref = {m['v_ref']} m/s (Eqs. 3-6) ...")
-    ref = reference(mission, float(m['v_ref']), params)
-    samples = ref.duration / float(m['dt'])
+    v_ref = float(m['v_ref'])
+    ref = reference(mission, v_ref, params)
+    speeds = JUNCTION_SPEEDS if m['junction_speed'] == 'auto' else (float(m['junction_speed']),)
+    samples = ref.duration / min(speeds) / float(m['dt'])
     if samples > MAX_SAMPLES:
         raise ValueError(f"mission.dt = {m['dt']} gives {samples:.3g} output samples over the "
-                         f"{ref.duration:.1f} s mission (limit {MAX_SAMPLES:g}); use dt >= "
-                         f"{ref.duration / MAX_SAMPLES:.3g} s")
-    precheck(mission, wp, m['radii'], float(m['v_ref']), params)
+                         f"{ref.duration / min(speeds):.1f} s mission (limit {MAX_SAMPLES:g}); "
+                         f"use dt >= {ref.duration / min(speeds) / MAX_SAMPLES:.3g} s")
+    precheck(mission, wp, m['radii'], v_ref, params)
     env = ref.envelope()
     t = stage('reference', t)
     log(f"      duration {ref.duration:.1f} s; envelope " +
@@ -230,54 +239,97 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     reason = design_refusal(ref, params, e0, fixed, alpha)
     if reason:
         raise MissionRefused(reason)
-    log(f"[4/6] certified PDC synthesis: DecayRate({alpha:.4g}) + GuaranteedCost + "
-        "InputBound, on the mission's box or a shrunk one ...")
     sim = cfg['simulation']
-    grid = np.arange(0.0, ref.duration, float(m['dt']))
-    timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
-    x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
-    refd = ref.at(timepts)
-    observed, sized = {}, None
-    for rounds in range(1 + REGROW):
+
+    def fly(ref):
+        """Size, certify and simulate on `ref`; the box grown once if the error left it."""
+        nonlocal t
+        grid = np.arange(0.0, ref.duration, float(m['dt']))
+        timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
+        x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+        refd = ref.at(timepts)
+        observed, sized = {}, None
+        for rounds in range(1 + REGROW):
+            try:
+                with warnings.catch_warnings():
+                    # whether e0 lies in the certified region is reported in summary.json
+                    warnings.filterwarnings('ignore', message='.*outside the certified region')
+                    candidate = size_design(
+                        ref, params, e0, fixed, floor=observed, shrink=SHRINK if sized is None
+                        else (sized.attempts[-1][0],),
+                        input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
+                        R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']),
+                        pole_radius=float(d['pole_radius']) or None)
+            except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+                if sized is None:
+                    raise
+                log(f"      no certified design on the grown box ({type(err).__name__}); the "
+                    "previous design is kept")
+                break
+            sized = candidate
+            box, ctrl = sized.error_box, sized.design.controller
+            log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
+                f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
+                f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
+                f"deg (scales tried: {[a for a, _ in sized.attempts]})")
+            log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
+                f"{sized.design.eta_unconstrained:.4g}); spectral radius "
+                f"{ctrl.spectral_radius:.3g}")
+            t = stage('synthesis', t)
+            log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
+            resp = tsfuzzy.simulate(
+                closed_loop(ref, ctrl, params, Q, R), timepts, x0,
+                breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
+                atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
+            t = stage('simulation', t)
+            grown = _outside(tracking_error(resp.states[:6], refd), sized.error_box, fixed)
+            if not grown or rounds == REGROW:
+                break
+            observed = {**observed, **{k: max(observed.get(k, 0.0), v)
+                                       for k, v in grown.items()}}
+            log("      the tracking error left the box (" + ", ".join(
+                f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
+                "cover it and the design made again")
+        errors = tracking_error(resp.states[:6], refd)
+        ctrl = sized.design.controller
+        saturated = sum(_saturated_seconds(_commanded(ctrl, refd, errors, params), params,
+                                           timepts))
+        inside = _in_box(errors, sized.error_box)
+        return dict(ref=ref, sized=sized, resp=resp, timepts=timepts, refd=refd,
+                    held=inside and saturated == 0,
+                    enough=saturated == 0 and (inside or _converged(errors, e0)),
+                    rank=(not inside, saturated, float(np.hypot(*errors[:2, -1]))))
+
+    flights, ramp = [], JUNCTION_RAMP * params.m22 / params.d22 * v_ref
+    for factor in speeds:
+        if factor < 1:
+            log(f"[4/6] again, slowing to {factor:g} v_ref at the junctions (over {ramp:.3g} m "
+                "each side; auv_example.reference.junction_slowdown) ...")
+            flown = reference(mission, junction_slowdown(mission, v_ref, factor, ramp), params,
+                              eq7=True)
+        else:
+            log(f"[4/6] certified PDC synthesis: DecayRate({alpha:.4g}) + GuaranteedCost + "
+                "InputBound, on the mission's box or a shrunk one ...")
+            flown = ref
         try:
-            with warnings.catch_warnings():
-                # whether e0 lies in the certified region is reported in summary.json
-                warnings.filterwarnings('ignore', message='.*outside the certified region')
-                candidate = size_design(
-                    ref, params, e0, fixed, floor=observed, shrink=SHRINK if sized is None
-                    else (sized.attempts[-1][0],),
-                    input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
-                    R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']),
-                    pole_radius=float(d['pole_radius']) or None)
+            flights.append((factor, fly(flown)))
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            if sized is None:
+            if factor == speeds[0] or len(speeds) == 1:
                 raise
-            log(f"      no certified design on the grown box ({type(err).__name__}); the "
-                "previous design is kept")
+            log(f"      no certified design at this speed ({type(err).__name__})")
+            flights.append((factor, None))
+            continue
+        if flights[-1][1]['enough']:
             break
-        sized = candidate
-        box, ctrl = sized.error_box, sized.design.controller
-        log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
-            f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
-            f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
-            f"deg (scales tried: {[a for a, _ in sized.attempts]})")
-        log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
-            f"{sized.design.eta_unconstrained:.4g}); spectral radius "
-            f"{ctrl.spectral_radius:.3g}")
-        t = stage('synthesis', t)
-        log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
-        resp = tsfuzzy.simulate(
-            closed_loop(ref, ctrl, params, Q, R), timepts, x0,
-            breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
-            atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
-        t = stage('simulation', t)
-        grown = _outside(tracking_error(resp.states[:6], refd), box, fixed)
-        if not grown or rounds == REGROW:
-            break
-        observed = {**observed, **{k: max(observed.get(k, 0.0), v) for k, v in grown.items()}}
-        log("      the tracking error left the box (" + ", ".join(
-            f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
-            "cover it and the design made again")
+    attempts = [(f, 'no design' if fl is None else 'held' if fl['held'] else 'converged, '
+                 'unsaturated' if fl['enough'] else 'guarantee lost') for f, fl in flights]
+    factor, best = min(((f, fl) for f, fl in flights if fl is not None),
+                       key=lambda item: item[1]['rank'])
+    ref, sized, resp, timepts, refd = (best[k] for k in ('ref', 'sized', 'resp', 'timepts',
+                                                          'refd'))
+    box, ctrl = sized.error_box, sized.design.controller
+    if len(flights) > 1:
+        log(f"      junction speeds tried {attempts}: kept {factor:g} v_ref")
     ts, design = sized.ts, sized.design
     log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
         f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
@@ -303,7 +355,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         commanded=commanded,
         premises=ts.premise_values(errors.T, sched), weights=ts.weights(errors.T, sched),
         lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=timings,
-        nfev=resp.nfev)
+        nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts)
 
 
 def summary(result: MissionResult) -> dict:
@@ -384,7 +436,9 @@ def summary(result: MissionResult) -> dict:
                  'lyapunov_jumps': jumps},
         'mission': {'length_m': r.plan.length, 'duration_s': r.reference.duration,
                     'words': [leg.word for leg in r.plan.legs], 'v_ref': r.config['mission'][
-                        'v_ref']},
+                        'v_ref'], 'junction_speed': r.junction_speed,
+                    'junction_attempts': [{'junction_speed': f, 'outcome': o}
+                                          for f, o in r.junction_attempts or []]},
         'actuators': {'peak_Fu_N': float(np.max(np.abs(r.thrusts[0]))),
                       'peak_Fr_Nm': float(np.max(np.abs(r.thrusts[1]))),
                       'peak_commanded_Fu_N': float(np.max(np.abs(r.commanded[0]))),
@@ -461,9 +515,14 @@ SUMMARY_KEYS = {
                                       "the bound that covers the whole mission",
     'cost.lyapunov_jumps': "jump of V at every junction (the reference is discontinuous)",
     'mission.length_m': "length of the planned path [m]",
-    'mission.duration_s': "duration at v_ref [s]",
+    'mission.duration_s': "duration of the reference [s]",
     'mission.words': "Dubins word of every leg",
     'mission.v_ref': "path speed [m/s]",
+    'mission.junction_speed': "speed at the junctions flown, as a share of v_ref (1: constant "
+                              "speed, the paper's reference)",
+    'mission.junction_attempts': "every junction speed tried, with its outcome ('held': in "
+                                 "the box without saturation; 'converged, unsaturated'; "
+                                 "'guarantee lost'; 'no design')",
     'actuators.peak_Fu_N': "largest applied |Fu| (after saturation) [N]",
     'actuators.peak_Fr_Nm': "largest applied |Fr| [N m]",
     'actuators.peak_commanded_Fu_N': "largest commanded |Fu| (before saturation) [N]",
@@ -487,6 +546,15 @@ SUMMARY_KEYS = {
 
 #: Times the error box may be grown to cover a simulated trajectory that left it.
 REGROW = 1
+
+#: Junction speeds (shares of v_ref) of ``mission.junction_speed = "auto"``, tried in turn
+#: until no thruster saturates and the simulated error either stays in the validity box or
+#: converges (:func:`_converged`); if none does, the best run is kept (in the box, then
+#: least saturated, then smallest final position error).
+JUNCTION_SPEEDS = (1.0, 0.7, 0.5, 0.35)
+
+#: Ramp of a junction slowdown on each side, in sway time constants m22 / d22 at v_ref.
+JUNCTION_RAMP = 4.0
 
 #: Exit code of the command by verdict.
 EXIT_CODES = {'certified a priori': 0, 'certified a posteriori': 0, 'guarantee lost': 3}
@@ -534,7 +602,11 @@ def main(argv: list[str] | None = None) -> int:
                "junctions included) or a posteriori "
                "(the trajectory stayed in the validity box, no saturation); 2 bad input or a "
                "mission refused up front (the message says why); 3 guarantee lost (the error "
-               "left the box, or a thruster saturated).")
+               "left the box, or a thruster saturated). With mission.junction_speed = "
+               "\"auto\" (the default) a mission that saturates or neither stays in the box "
+               "nor converges at constant speed is flown again slowing down at the junctions "
+               "(0.7, 0.5, 0.35 of v_ref); summary.json says which speed was kept "
+               "(mission.junction_speed).")
     parser.add_argument('--config', help="TOML mission file (default: embedded mission)")
     parser.add_argument('--out', default='results', help="output directory (default: results)")
     args = parser.parse_args(argv)
@@ -577,6 +649,11 @@ def _saturated_seconds(commanded: np.ndarray, params: AUVParameters, timepts) ->
     dt = np.diff(timepts, append=timepts[-1])
     return [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
                                                                    strict=True)]
+
+
+def _converged(errors: np.ndarray, e0) -> bool:
+    """Final position error below half the initial position offset."""
+    return bool(np.hypot(errors[0, -1], errors[1, -1]) < 0.5 * np.hypot(e0[0], e0[1]))
 
 
 def _commanded(ctrl, refd: dict, errors: np.ndarray, params: AUVParameters) -> np.ndarray:

@@ -16,6 +16,12 @@ With a time-varying speed (Remark 1, Eq. 7) ``m11 vdot_ref`` and
 smooth; at arc/line junctions r_d, v_d and psi_d jump (Remark 2), and
 :attr:`Reference.breakpoints` lists those times.
 
+The jumps grow with the speed (``v_d`` and the heading offset as
+``v_ref^2 kappa``, ``r_d`` as ``v_ref kappa``).  :func:`junction_slowdown`
+gives a path speed that slows down around every junction where the
+curvature changes, which shrinks them; it is this project's remedy, not the
+paper's (which flies at constant speed), and keeps the planned path exactly.
+
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ from scipy.integrate import solve_ivp
 
 from .vehicle import AUVParameters
 
-__all__ = ['Reference', 'reference', 'steady_reference']
+__all__ = ['Reference', 'reference', 'steady_reference', 'junction_slowdown']
 
 REFERENCE_STATES = ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')
 
@@ -211,6 +217,81 @@ class Reference:
                 for k, v in values.items()}
 
 
+def junction_slowdown(path, v_ref: float, factor: float, ramp: float) -> Callable:
+    """Path speed slowing to ``factor v_ref`` at every junction where the curvature changes.
+
+    Along the arc length ``s`` the speed is
+
+        v(s) = v_ref (1 - (1 - factor) max_j cos^2(pi |s - s_j| / (2 ramp)))
+
+    over ``|s - s_j| < ramp`` around every such junction ``s_j`` and ``v_ref``
+    elsewhere: continuous with a continuous derivative at each dip (where two
+    dips overlap the slower one is kept), never below ``factor v_ref``.  The
+    path itself is unchanged.  The reference (:func:`reference` with
+    ``eq7=True``) then adds ``m11 vdot`` and ``m33 kappa vdot`` to the thrusts
+    (Remark 1); the sway follows the slower speed quasi-statically, as in the
+    paper's Remark 1, so the ramp should be long against the sway time
+    constant ``m22 / d22``.
+
+    Parameters
+    ----------
+    path : DubinsPlan or DubinsPath
+        Planned path.
+    v_ref : float
+        Cruise speed [m/s].
+    factor : float
+        Speed at the junctions as a share of `v_ref`, in (0, 1] (1: constant speed).
+    ramp : float
+        Arc length over which the speed changes on each side of a junction [m].
+
+    Returns
+    -------
+    callable
+        ``v(t)``, vectorised, for :func:`reference`; times before 0 and after the
+        end of the path take the speed at the ends.
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> mission = plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0])
+    >>> v = junction_slowdown(mission, 5.0, 0.5, 20.0)
+    >>> ref = reference(mission, v, eq7=True)
+    >>> [round(float(v(tb)), 6) for tb in ref.breakpoints]
+    [5.0, 2.5, 2.5, 5.0]
+
+    """
+    v_ref, factor, ramp = float(v_ref), float(factor), float(ramp)
+    if not (np.isfinite(v_ref) and v_ref > 0):
+        raise ValueError(f"v_ref must be a finite positive speed, got {v_ref!r}")
+    if not 0 < factor <= 1:
+        raise ValueError(f"factor must be in (0, 1], got {factor!r}")
+    if not (np.isfinite(ramp) and ramp > 0):
+        raise ValueError(f"ramp must be a finite positive length, got {ramp!r}")
+    segs = path.segments
+    starts = np.cumsum([g.length for g in segs])
+    junctions = [s for s, a, b in zip(starts[:-1], segs[:-1], segs[1:], strict=True)
+                 if a.kappa != b.kappa]
+
+    def v_of_s(s):
+        dip = np.zeros(np.shape(s))
+        for sj in junctions:
+            x = np.minimum(np.abs(s - sj) / ramp, 1.0)
+            dip = np.maximum(dip, np.cos(0.5 * np.pi * x) ** 2)
+        return v_ref * (1.0 - (1.0 - factor) * dip)
+
+    # time along the path by the trapezoidal rule on a grid much finer than the ramps
+    n = int(min(2e6, max(20001, 400 * starts[-1] / ramp)))
+    s_grid = np.linspace(0.0, starts[-1], n)
+    slowness = 1.0 / v_of_s(s_grid)
+    t_grid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s_grid)
+                                              * (slowness[1:] + slowness[:-1]))])
+
+    def speed(t):
+        return v_of_s(np.interp(t, t_grid, s_grid))
+
+    return speed
+
+
 def reference(path, v_ref: float | Callable, params: AUVParameters | None = None,
               eq7: bool = False) -> Reference:
     """Reference trajectory at speed `v_ref` along `path` (Eqs. 3-7).
@@ -243,8 +324,17 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
     if callable(v_ref):
         # arc length by adaptive integration; invert for the junction times
         total = starts[-1]
+        # the step is bounded so that no change of speed is stepped over (an adaptive
+        # step grows on a constant stretch and can miss a slowdown entirely)
+        v0 = float(v_ref(0.0))
+        if not np.isfinite(v0) or v0 <= 0:
+            raise ValueError(f"v_ref(0) must be a finite positive speed, got {v0!r}")
+        def arrived(t, s):
+            return s[0] - total
+        arrived.terminal = True
         sol = solve_ivp(lambda t, s: [float(v_ref(t))], (0.0, 1e7), [0.0], dense_output=True,
-                        events=lambda t, s: s[0] - total, rtol=1e-10, atol=1e-10)
+                        events=arrived, rtol=1e-10, atol=1e-10,
+                        max_step=total / v0 / 2000)
         if sol.t_events[0].size == 0 or float(np.min(v_ref(sol.t))) <= 0:
             raise ValueError("v_ref(t) must stay positive until the end of the path")
         duration = float(sol.t_events[0][0])

@@ -5,9 +5,11 @@ default vehicle and CyberShip II, initial errors scaled to the vehicle — run t
 ``python -m auv_example``'s pipeline (``run_mission`` + ``summary``).  For each: the
 verdict, or 'refused' (by the physical or the design pre-check, with the time it took),
 the final position error against the initial offset, the time in saturation, the box
-scale the sizing certified, and whether it meets the acceptance of issue 11 (certified;
-or converged — final position error below half the initial offset — without
-saturation; or refused in under 5 s).
+scale the sizing certified, the junction speed flown (``mission.junction_speed =
+"auto"``: the constant speed first, slower at the junctions if the guarantee was
+lost), and whether it meets the acceptance of issue 11 (certified; or converged —
+final position error below half the initial offset — without saturation; or refused
+in under 5 s).
 
 Usage: ``python benchmarks/missions_grid.py``
 """
@@ -80,7 +82,8 @@ def main():
             ok = outcome.startswith('certified') or (
                 final < 0.5 * np.hypot(e0[0], e0[1]) and sat == 0)
             detail = (f"final {final:.3g} m (offset {np.hypot(e0[0], e0[1]):.3g}), saturated "
-                      f"{sat:.3g} s, box scale {s['sizing']['box_scale']}")
+                      f"{sat:.3g} s, box scale {s['sizing']['box_scale']}, junction speed "
+                      f"{s['mission']['junction_speed']:g} v_ref")
         counts[outcome] = counts.get(outcome, 0) + 1
         accepted += ok
         print(f"{vehicle:10s} v={v:4.1f} R={radii[0]:5.0f} n={len(wp)}  {outcome:24s} "

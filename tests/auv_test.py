@@ -229,6 +229,9 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
     ("[mission]\nv_ref = inf\n", "mission.v_ref is not finite"),
     ("[vehicle]\nm11 = true\n", "vehicle.m11 must be a positive number"),
     ("[design]\npole_radius = -1.0\n", "design.pole_radius must be 0"),
+    ("[mission]\njunction_speed = 1.5\n", r"mission.junction_speed must be in \(0, 1\]"),
+    ('[mission]\njunction_speed = "slow"\n', "mission.junction_speed .or .auto.. must be a "
+     "positive number, got 'slow'"),
     ('[vehicle]\npreset = "titanic"\n',
      r"vehicle.preset must be one of \['cybership2', 'literature'\]"),
 ])
@@ -239,6 +242,63 @@ def test_mission_file_errors(tmp_path, text, match):
         load_config(f)
 
 
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), factor=st.floats(0.2, 1.0), ramp=st.floats(5.0, 120.0))
+def test_junction_slowdown_keeps_the_path_and_shrinks_the_jumps(seed, factor, ramp):
+    """The slowed reference moves along the planned path at the profile's speed (its
+    position's derivative, by differences, is v(t) along the path heading), slows to
+    factor v_ref exactly at the junctions where the curvature changes, never below, and
+    flies v_ref away from them; its jumps there are the steady ones at the slower speed
+    (Eq. 5 and the sway steady state at factor v_ref)."""
+    from auv_example.guarantee import junction_jumps
+    from auv_example.reference import junction_slowdown
+
+    rng = np.random.default_rng(seed)
+    par = AUVParameters()
+    wp = [(0, 0, 0), (300, float(rng.uniform(-150, 150)), float(rng.uniform(-1.5, 1.5))),
+          (600, float(rng.uniform(-150, 150)), float(rng.uniform(-1.5, 1.5)))]
+    path = plan(wp, [float(r) for r in rng.uniform(30, 90, 2)])
+    v_ref = float(rng.uniform(0.5, 6.0))
+    speed = junction_slowdown(path, v_ref, factor, ramp)
+    ref = reference(path, speed, par, eq7=True)
+    t = np.linspace(0.0, ref.duration, 3001)[1:-1]
+    h = 1e-4
+    d = ref.at(t)
+    vel = (ref.states(t + h)[:2] - ref.states(t - h)[:2]) / (2 * h)
+    along = np.array([np.cos(d['theta_d']), np.sin(d['theta_d'])]) * speed(t)
+    np.testing.assert_allclose(vel, along, atol=2e-3 * v_ref)
+    np.testing.assert_allclose(ref.arclength(ref.duration), path.length, rtol=1e-6)
+    v = speed(t)
+    assert np.all(v >= factor * v_ref * (1 - 1e-12)) and np.all(v <= v_ref * (1 + 1e-12))
+    segs = path.segments
+    jumps = junction_jumps(ref)
+    s_j = np.cumsum([g.length for g in segs])[:-1]
+    for j, (a, b) in enumerate(zip(segs[:-1], segs[1:], strict=True)):
+        tb = ref.breakpoints[j + 1]
+        if a.kappa == b.kappa:
+            continue
+        assert float(speed(tb)) == pytest.approx(factor * v_ref, rel=1e-5)
+        st_a = steady_reference(a.kappa, factor * v_ref, par)
+        st_b = steady_reference(b.kappa, factor * v_ref, par)
+        assert jumps[j, 4] == pytest.approx(float(st_a['v_d'] - st_b['v_d']), abs=1e-5)
+        assert jumps[j, 5] == pytest.approx(float(st_a['r_d'] - st_b['r_d']), abs=1e-5)
+    changing = [sj for sj, a, b in zip(s_j, segs[:-1], segs[1:], strict=True)
+                if a.kappa != b.kappa]
+    far = np.all(np.abs(d['s'][:, None] - np.array(changing)[None, :]) > 1.01 * ramp, axis=1) \
+        if changing else np.ones(t.shape, bool)
+    np.testing.assert_allclose(v[far], v_ref, rtol=1e-12)
+
+
+def test_junction_slowdown_bad_arguments():
+    from auv_example.reference import junction_slowdown
+
+    path = shortest_path((0, 0, 0), (100, 50, 0), 20.0)
+    for args, match in (((5.0, 0.0, 10.0), "factor"), ((5.0, 1.2, 10.0), "factor"),
+                        ((5.0, 0.5, -1.0), "ramp"), ((np.nan, 0.5, 10.0), "v_ref")):
+        with pytest.raises(ValueError, match=match):
+            junction_slowdown(path, *args)
+
+
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
 SHORT_MISSION = """
 [mission]
@@ -247,6 +307,29 @@ radii = [50, 60]
 v_ref = 4.0
 dt = 0.2
 """
+
+
+@pytest.mark.slow
+def test_a_fixed_junction_speed_is_flown(tmp_path):
+    """mission.junction_speed = 0.6: the reference the vehicle flew moves at 0.6 v_ref at
+    every junction (measured on its positions by differences), the path is the planned
+    one, and summary.json reports the speed and a single attempt."""
+    f = tmp_path / "short.toml"
+    f.write_text(SHORT_MISSION.replace("v_ref = 4.0", "v_ref = 4.0\njunction_speed = 0.6"))
+    result = run_mission(load_config(f), log=lambda *a: None)
+    s = summary(result)
+    ref, h = result.reference, 1e-3
+    for j, tb in enumerate(ref.breakpoints[1:-1]):
+        a, b = result.plan.segments[j:j + 2]
+        if a.kappa != b.kappa:
+            speed = np.hypot(*(ref.states(tb + h)[:2] - ref.states(tb - h)[:2])) / (2 * h)
+            assert speed == pytest.approx(0.6 * 4.0, rel=1e-4)
+    assert ref.arclength(ref.duration) == pytest.approx(result.plan.length, rel=1e-6)
+    assert ref.duration > 1.2 * result.plan.length / 4.0
+    assert s['mission']['junction_speed'] == 0.6
+    assert [a['junction_speed'] for a in s['mission']['junction_attempts']] == [0.6]
+    assert s['mission']['duration_s'] == pytest.approx(ref.duration)
+    assert s['tracking']['final_position_error_m'] < 0.5 * np.hypot(-3.0, 3.0)
 
 
 @pytest.mark.slow
@@ -412,7 +495,7 @@ def _mission_grid():
     from pathlib import Path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
     import missions_grid
-    return missions_grid, [missions_grid.GRID[i] for i in (6, 9, 4, 11, 3, 0)]
+    return missions_grid, [missions_grid.GRID[i] for i in (6, 9, 4, 11, 3, 0, 10)]
 
 
 MISSIONS_GRID, GRID = _mission_grid()
@@ -440,6 +523,12 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
         return
     act, val = s['actuators'], s['validity']
     saturated = act['saturated_Fu_s'] + act['saturated_Fr_s'] > 0
+    # junction speeds: the constant speed first; a slower one only after a run that
+    # saturated or neither held nor converged
+    tried = s['mission']['junction_attempts']
+    assert tried[0]['junction_speed'] == 1.0
+    assert all(a['outcome'] in ('guarantee lost', 'no design') for a in tried[:-1])
+    assert s['mission']['junction_speed'] in [a['junction_speed'] for a in tried]
     if s['verdict'].startswith('certified'):
         assert val['error_box_respected'] and not saturated
     else:
