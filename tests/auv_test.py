@@ -418,7 +418,7 @@ def test_precheck_refuses_what_the_actuators_cannot_fly_and_says_what_fits():
 def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeypatch):
     """A design given more thrust than the actuators have (the headroom overstated
     threefold): the plant gets the clipped thrust, the verdict is 'guarantee lost' and
-    the exit code 3."""
+    the exit code 3.  The run is flown at the paper's constant speed only."""
     from auv_example import sizing
     from auv_example.mission import main, saturate
     from auv_example.vehicle import AUVParameters
@@ -429,7 +429,8 @@ def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeyp
     np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
                                         AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
     f = tmp_path / "weak.toml"
-    f.write_text(SHORT_MISSION + """
+    # at the paper's constant speed only (junction_speed = "auto" would fly it again slower)
+    f.write_text(SHORT_MISSION.replace("v_ref = 4.0", "v_ref = 4.0\njunction_speed = 1.0") + """
 [vehicle]
 Fu_max = 500.0
 [design]
