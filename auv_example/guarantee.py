@@ -6,7 +6,7 @@ Between junctions the certified design makes ``V = e'Pe`` decay,
 the certified region ``{V <= c}`` (inside the validity box, where the TS
 model is exact).  At a junction the reference jumps (Remark 2) while the
 vehicle's state does not, so the error jumps by a vector that depends on the
-reference only (:func:`junction_jumps`):
+reference only (:func:`auv_example.reference.junction_jumps`):
 ``e+ = e- + Delta_j``.  In the norm of ``P`` (``|x|_P = sqrt(x'Px)``) the
 triangle inequality gives, from ``rho_0 = |e0|_P``,
 
@@ -32,40 +32,11 @@ import numpy as np
 
 import tsfuzzy
 
-from .reference import Reference
+from .reference import Reference, junction_jumps
 from .sizing import feedforward_peaks
 from .vehicle import AUVParameters
 
-__all__ = ['junction_jumps', 'MissionGuarantee', 'mission_guarantee']
-
-#: Reference quantities whose jump is the error's jump, and their error index.
-_JUMPING = (('psi_d', 2), ('u_d', 3), ('v_d', 4), ('r_d', 5))
-
-
-def junction_jumps(ref: Reference) -> np.ndarray:
-    """Jump ``e+ - e-`` of the tracking error at every junction, shape (junctions, 6).
-
-    The vehicle's state is continuous, so the error jumps by minus the jump
-    of the reference: ``psie`` (wrapped), ``ue``, ``ve``, ``re``; the
-    position errors are continuous (the reference position is).
-
-    Examples
-    --------
-    >>> from auv_example.dubins import plan
-    >>> from auv_example.reference import reference
-    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
-    >>> junction_jumps(ref).shape
-    (2, 6)
-    >>> bool(np.all(junction_jumps(ref)[:, :2] == 0))
-    True
-    """
-    out = np.zeros((len(ref.breakpoints) - 2, 6))
-    for j, tb in enumerate(ref.breakpoints[1:-1]):
-        before, after = ref.at(tb, segment=j), ref.at(tb, segment=j + 1)
-        for key, i in _JUMPING:
-            out[j, i] = float(before[key]) - float(after[key])
-        out[j, 2] = np.mod(out[j, 2] + np.pi, 2 * np.pi) - np.pi
-    return out
+__all__ = ['MissionGuarantee', 'mission_guarantee']
 
 
 @dataclass(frozen=True)

@@ -236,7 +236,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
              if cfg_key in box_cfg}
     log("[3/6] error box and input bound for this mission, TS model (sector nonlinearity);")
     alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
-    reason = design_refusal(ref, params, e0, fixed, alpha)
+    reason = design_refusal(ref, params, e0, fixed, alpha, float(d['input_fraction']))
     if reason:
         raise MissionRefused(reason)
     sim = cfg['simulation']

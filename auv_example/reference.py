@@ -36,7 +36,8 @@ from scipy.integrate import solve_ivp
 
 from .vehicle import AUVParameters
 
-__all__ = ['Reference', 'reference', 'steady_reference', 'junction_slowdown']
+__all__ = ['Reference', 'reference', 'steady_reference', 'junction_slowdown',
+           'junction_jumps']
 
 REFERENCE_STATES = ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')
 
@@ -354,3 +355,32 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
     if duration <= 0:
         raise ValueError("the path has zero length: nothing to track")
     return Reference(path, params, v_ref, duration, breakpoints, eq7, s_of_t)
+
+
+#: Reference quantities whose jump is the error's jump, and their error index.
+_JUMPING = (('psi_d', 2), ('u_d', 3), ('v_d', 4), ('r_d', 5))
+
+
+def junction_jumps(ref: Reference) -> np.ndarray:
+    """Jump ``e+ - e-`` of the tracking error at every junction, shape (junctions, 6).
+
+    The vehicle's state is continuous, so the error jumps by minus the jump
+    of the reference: ``psie`` (wrapped), ``ue``, ``ve``, ``re``; the
+    position errors are continuous (the reference position is).
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    >>> junction_jumps(ref).shape
+    (2, 6)
+    >>> bool(np.all(junction_jumps(ref)[:, :2] == 0))
+    True
+    """
+    out = np.zeros((len(ref.breakpoints) - 2, 6))
+    for j, tb in enumerate(ref.breakpoints[1:-1]):
+        before, after = ref.at(tb, segment=j), ref.at(tb, segment=j + 1)
+        for key, i in _JUMPING:
+            out[j, i] = float(before[key]) - float(after[key])
+        out[j, 2] = np.mod(out[j, 2] + np.pi, 2 * np.pi) - np.pi
+    return out

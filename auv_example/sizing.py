@@ -15,7 +15,11 @@ feedback.  This module chooses both from the mission:
   headroom, ``|Fu_bar| <= fraction (Fu_max - max|Fu_d|) / m11`` and
   ``|Fr_bar| <= fraction (Fr_max - max|Fr_d|) / m33``; the terms of Eqs. 5-7
   that couple the errors are not part of the bound (saturation is checked
-  on the simulation, and reported);
+  on the simulation, and reported).  The bound is certified on a Lyapunov
+  level set that holds ``e0`` and every jump of the reference at its
+  junctions (:func:`~auv_example.reference.junction_jumps`: the error each
+  segment starts from once the previous one has settled), or ``e0`` alone
+  if no level admits the jumps;
 * **candidate box** (:func:`mission_box`): half-widths ``ue: max(0.3 v_ref,
   2 |ue0|)``, ``re: max(5 max|r_d|, 0.05 v_ref, 2 |re0|)`` (five times the
   largest turn rate of the reference; the second term for straight
@@ -28,7 +32,9 @@ feedback.  This module chooses both from the mission:
   LMIs easier (the feasibility envelope, ``python -m auv_example.envelope``)
   but the guarantee then asks the trajectory to stay in less room, which the
   mission's verdict checks.  The first certified design is taken; every
-  attempt is recorded.
+  attempt is recorded.  Before the search, :func:`design_refusal` proves in
+  about a second when it cannot succeed (the decay rate alone, then with the
+  input bound from ``e0``, infeasible on the smallest box).
 
 The mission command then simulates the design; if the tracking error left an
 automatic dimension of the box, that dimension is grown to 1.2 times the peak
@@ -49,11 +55,12 @@ import numpy as np
 
 import tsfuzzy
 
-from .reference import Reference
+from .reference import Reference, junction_jumps
 from .tracking import TrackingDesign, design_controller, error_tssystem
 from .vehicle import AUVParameters
 
-__all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'mission_box', 'size_design',
+__all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'input_bound', 'mission_box',
+           'size_design',
            'design_refusal', 'MissionDesign',
            'SHRINK']
 
@@ -166,13 +173,17 @@ def mission_box(ref: Reference, e0, fixed: dict | None = None, scale: float = 1.
 
 
 def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None,
-                   alpha: float) -> str | None:
-    """Why no design can exist for this mission, or None (one phase-I solve, < 1 s).
+                   alpha: float, input_fraction: float = 0.9) -> str | None:
+    """Why no design can exist for this mission, or None (two phase-I solves, ~1 s).
 
     The decay rate is tried on the smallest box of the search (scale
     ``min(SHRINK)``): the LMIs only get harder on larger boxes, so a proven
     infeasibility there (a verified certificate, :func:`tsfuzzy.is_feasible`)
-    means the search cannot succeed.  Undecided problems are left to it.
+    means the search cannot succeed.  Then the decay rate with the input
+    bound sized from the headroom, ``InputBound(mu, e0)``: without the cost
+    these LMIs are homogeneous in ``(P^-1, level)`` (scaling ``P`` scales the
+    level), so one level decides every level the search would try, and the
+    cost only adds constraints.  Undecided problems are left to the search.
 
     Examples
     --------
@@ -185,17 +196,37 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
     box = mission_box(ref, e0, fixed, min(SHRINK))
     env = ref.envelope()
     ts = error_tssystem(params, box, env)
-    if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(alpha)) is not False:
-        return None
-    vd = max(abs(v) for v in env['v_d'])
-    rd = max(abs(v) for v in env['r_d'])
-    return (f"no TS design exists for this mission: DecayRate({alpha:.3g}) is proven "
-            f"infeasible for the error model even on the smallest error box (re "
-            f"+-{box['re'][1]:.3g} rad/s, ue +-{box['ue'][1]:.3g} m/s, psie "
-            f"+-{np.rad2deg(box['psie'][1]):.3g} deg), over this reference's envelope: sway "
-            f"velocity |v_d| up to {vd:.3g} m/s at u_d >= {env['u_d'][0]:.3g} m/s, turn rate "
-            f"|r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay rate "
-            "(design.alpha) or a smaller initial error")
+    where = (f"even on the smallest error box (re +-{box['re'][1]:.3g} rad/s, ue "
+             f"+-{box['ue'][1]:.3g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} deg)")
+    decay = tsfuzzy.DecayRate(alpha)
+    if tsfuzzy.is_feasible(ts, decay) is False:
+        vd = max(abs(v) for v in env['v_d'])
+        rd = max(abs(v) for v in env['r_d'])
+        return (f"no TS design exists for this mission: DecayRate({alpha:.3g}) is proven "
+                f"infeasible for the error model {where}, over this reference's envelope: "
+                f"sway velocity |v_d| up to {vd:.3g} m/s at u_d >= {env['u_d'][0]:.3g} m/s, "
+                f"turn rate |r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay "
+                "rate (design.alpha) or a smaller initial error")
+    room, mu = input_bound(ref, params, input_fraction)
+    if tsfuzzy.is_feasible(ts, decay, tsfuzzy.InputBound(mu, e0)) is False:
+        return (f"no input-bounded design exists for this mission: DecayRate({alpha:.3g}) "
+                f"with the feedback bounded by mu = ({mu[0]:.3g} m/s^2, {mu[1]:.3g} rad/s^2) "
+                f"(input_fraction {input_fraction:g} of the headroom {room[0]:.4g} N, "
+                f"{room[1]:.4g} N m left by the feed-forward) is proven infeasible from "
+                f"this initial error {where}; try a smaller initial error, a smaller decay "
+                "rate (design.alpha), a larger input_fraction, or actuators with more "
+                "headroom")
+    return None
+
+
+def input_bound(ref: Reference, params: AUVParameters,
+                input_fraction: float) -> tuple[np.ndarray, np.ndarray]:
+    """The actuator headroom (N, N m) and the input bound ``mu`` sized from it:
+    ``input_fraction`` of it per channel, over ``m11`` and ``m33`` (m/s^2, rad/s^2)."""
+    if not 0 < input_fraction <= 1:
+        raise ValueError(f"input_fraction must be in (0, 1], got {input_fraction}")
+    room = headroom(ref, params)
+    return room, input_fraction * room / np.array([params.m11, params.m33])
 
 
 @dataclass
@@ -260,10 +291,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
     tsfuzzy.InfeasibleError
         If no scale gives a certified design (the message lists them).
     """
-    if not 0 < input_fraction <= 1:
-        raise ValueError(f"input_fraction must be in (0, 1], got {input_fraction}")
-    room = headroom(ref, params)
-    mu = input_fraction * room / np.array([params.m11, params.m33])
+    room, mu = input_bound(ref, params, input_fraction)
     attempts, boxes = [], []
     for scale in shrink:
         box = mission_box(ref, e0, fixed, scale, floor)
@@ -273,7 +301,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         ts = error_tssystem(params, box, ref.envelope())
         try:
             design = design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
-                                       **design_kw)
+                                       restarts=junction_jumps(ref), **design_kw)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             attempts.append((scale, f"{type(err).__name__}: {err}"))
             continue

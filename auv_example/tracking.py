@@ -216,7 +216,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
                       level_factors=(2.0, 4.0, 8.0, 1.5, 16.0),
                       contain_e0: bool = False, mu=None, hints: bool = True,
-                      pole_radius: float | None = None) -> TrackingDesign:
+                      pole_radius: float | None = None, restarts=None) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
@@ -233,6 +233,15 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     ``PoleRegion(radius=pole_radius)`` joins every design: the closed-loop
     eigenvalues of every rule lie in that disk, which bounds the gains'
     aggressiveness (tsfuzzy's cure for high-gain designs).
+
+    `restarts` (shape (N, 6)) are errors the trajectory starts again from,
+    e.g. the jumps of the reference at its junctions
+    (:func:`auv_example.reference.junction_jumps`: with the error settled
+    before a junction, the error right after it is the jump).  The input
+    bound then covers them too, ``InputBound(mu, [e0, restarts], level)``,
+    so that the feedback stays within ``mu`` after every junction and not
+    only from ``e0``; if no level admits them, the levels are tried again
+    with ``e0`` alone (``attempts`` says so).
 
     Returns
     -------
@@ -251,18 +260,22 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     region = () if not pole_radius else (tsfuzzy.PoleRegion(radius=pole_radius),)
     base = tsfuzzy.pdc(ts, decay, cost, *region, relaxation=relaxation, hints=hints)
     attempts = []
-    for factor in level_factors:
-        level = factor * base.eta
-        extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
-        try:
-            ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, e0, level), *extra,
-                               relaxation=relaxation, hints=False)
-        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            attempts.append((level, type(err).__name__))
-            continue
-        attempts.append((level, 'certified'))
-        return TrackingDesign(ctrl, base.eta, level, mu, attempts)
+    covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
+        np.size(restarts) else []
+    for what, points in covered + [('e0', e0)]:
+        for factor in level_factors:
+            level = factor * base.eta
+            extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
+            try:
+                ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, points, level), *extra,
+                                   relaxation=relaxation, hints=False)
+            except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+                attempts.append((level, f"{type(err).__name__} (input bound from {what})"))
+                continue
+            attempts.append((level, f"certified (input bound from {what})"))
+            return TrackingDesign(ctrl, base.eta, level, mu, attempts)
+    levels = sorted({round(a, 3) for a, _ in attempts})
     raise tsfuzzy.InfeasibleError(
-        f"no input-bounded design found: levels tried {[round(a, 3) for a, _ in attempts]} "
+        f"no input-bounded design found: levels tried {levels} "
         f"(x eta0 = {base.eta:.4g}) for mu = {mu}; try a smaller error box, a smaller initial "
         "error, a smaller decay rate or a larger input_fraction")

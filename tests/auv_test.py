@@ -250,8 +250,7 @@ def test_junction_slowdown_keeps_the_path_and_shrinks_the_jumps(seed, factor, ra
     factor v_ref exactly at the junctions where the curvature changes, never below, and
     flies v_ref away from them; its jumps there are the steady ones at the slower speed
     (Eq. 5 and the sway steady state at factor v_ref)."""
-    from auv_example.guarantee import junction_jumps
-    from auv_example.reference import junction_slowdown
+    from auv_example.reference import junction_jumps, junction_slowdown
 
     rng = np.random.default_rng(seed)
     par = AUVParameters()
@@ -297,6 +296,53 @@ def test_junction_slowdown_bad_arguments():
                         ((5.0, 0.5, -1.0), "ramp"), ((np.nan, 0.5, 10.0), "v_ref")):
         with pytest.raises(ValueError, match=match):
             junction_slowdown(path, *args)
+
+
+def _straight_ish_mission():
+    from auv_example.dubins import plan
+    par = AUVParameters()
+    ref = reference(plan(np.array([[0.0, 0, 0], [300.0, 100, 0]]), [60.0]), 3.0, par)
+    return par, ref, np.array([-3.0, 3.0, np.deg2rad(5.0), -0.5, 0.0, 0.0])
+
+
+def test_input_bound_covers_the_junction_restarts():
+    """With the reference's junction jumps as restarts, the certified level set holds e0
+    and every jump, and on it every rule's feedback is within mu (checked with numpy:
+    max over x'Px <= c of |F_k,i x| = sqrt(c F_k,i P^-1 F_k,i'))."""
+    from auv_example.reference import junction_jumps
+    from auv_example.sizing import input_bound, mission_box
+    from auv_example.tracking import design_controller, error_tssystem
+
+    par, ref, e0 = _straight_ish_mission()
+    ts = error_tssystem(par, mission_box(ref, e0), ref.envelope())
+    _, mu = input_bound(ref, par, 0.9)
+    jumps = junction_jumps(ref)
+    design = design_controller(ts, par, e0, mu=mu, restarts=jumps)
+    ctrl, c = design.controller, design.level
+    assert design.attempts[-1][1] == 'certified (input bound from e0 and restarts)'
+    assert np.all(ctrl.lyapunov(np.vstack([e0, jumps])) <= c * (1 + 1e-9))
+    Pinv = np.linalg.inv(ctrl.P)
+    peak = np.array([[np.sqrt(c * f @ Pinv @ f) for f in F] for F in ctrl.gains])
+    assert np.all(peak <= mu * (1 + 1e-6))
+
+
+def test_design_refusal_proves_a_too_small_input_bound():
+    """A feedback share of 1e-3 of the headroom cannot bring e0 back at the decay rate:
+    refused by the pre-check (one phase-I solve), and the full designs it stands for are
+    infeasible at every level (the cost-free LMIs are homogeneous in the level)."""
+    import tsfuzzy
+    from auv_example.sizing import SHRINK, design_refusal, input_bound, mission_box
+    from auv_example.tracking import error_tssystem
+
+    par, ref, e0 = _straight_ish_mission()
+    reason = design_refusal(ref, par, e0, None, 0.05, 1e-3)
+    assert reason.startswith("no input-bounded design exists") and "input_fraction 0.001" in reason
+    assert design_refusal(ref, par, e0, None, 0.05, 0.9) is None
+    ts = error_tssystem(par, mission_box(ref, e0, None, min(SHRINK)), ref.envelope())
+    _, mu = input_bound(ref, par, 1e-3)
+    for level in (1e-2, 1.0, 1e2):
+        assert tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(0.05),
+                                   tsfuzzy.InputBound(mu, e0, level)) is False
 
 
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
@@ -574,7 +620,7 @@ def test_the_model_ship_mission_file_is_certified(tmp_path, capsys):
 def test_junction_jumps_are_the_jumps_of_the_tracking_error(seed):
     """At every junction, the error of any vehicle state seen from the segment after it
     minus the error seen from the segment before it is the reference-only jump."""
-    from auv_example.guarantee import junction_jumps
+    from auv_example.reference import junction_jumps
 
     rng = np.random.default_rng(seed)
     p = plan([(0, 0, 0), (300, 100, 1.0), (500, -100, -1.0)], [60, 40])
