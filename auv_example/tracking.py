@@ -187,6 +187,17 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
                      fraction * params.Fr_max / params.m33])
 
 
+def _no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
+    """True if the design without the cost is proven infeasible (one phase-I solve).
+
+    Without the cost the LMIs of the decay rate, the input bound, the pole
+    region and the region containment are homogeneous in ``(P^-1, level)``:
+    scaling ``P`` scales the level, so one level decides them all, and the
+    cost only adds constraints.
+    """
+    return tsfuzzy.is_feasible(ts, decay, bound, *extra, relaxation=relaxation) is False
+
+
 @dataclass
 class TrackingDesign:
     """Result of :func:`design_controller`.
@@ -241,7 +252,10 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     bound then covers them too, ``InputBound(mu, [e0, restarts], level)``,
     so that the feedback stays within ``mu`` after every junction and not
     only from ``e0``; if no level admits them, the levels are tried again
-    with ``e0`` alone (``attempts`` says so).
+    with ``e0`` alone (``attempts`` says so).  When the first level fails,
+    one phase-I solve of the design without the cost decides whether any
+    level can work (:func:`_no_level_exists`); if none can, the other levels
+    are skipped.
 
     Returns
     -------
@@ -263,9 +277,14 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
         np.size(restarts) else []
     for what, points in covered + [('e0', e0)]:
-        for factor in level_factors:
+        for i, factor in enumerate(level_factors):
             level = factor * base.eta
             extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
+            if i == 1 and _no_level_exists(ts, decay, InputBound(mu, points, level), extra,
+                                           relaxation):
+                attempts.append((np.inf, f"every level proven infeasible without the cost "
+                                         f"(input bound from {what})"))
+                break
             try:
                 ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, points, level), *extra,
                                    relaxation=relaxation, hints=False)
@@ -274,7 +293,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
                 continue
             attempts.append((level, f"certified (input bound from {what})"))
             return TrackingDesign(ctrl, base.eta, level, mu, attempts)
-    levels = sorted({round(a, 3) for a, _ in attempts})
+    levels = sorted({round(a, 3) for a, _ in attempts if np.isfinite(a)})
     raise tsfuzzy.InfeasibleError(
         f"no input-bounded design found: levels tried {levels} "
         f"(x eta0 = {base.eta:.4g}) for mu = {mu}; try a smaller error box, a smaller initial "
