@@ -326,6 +326,34 @@ def test_input_bound_covers_the_junction_restarts():
     assert np.all(peak <= mu * (1 + 1e-6))
 
 
+def test_input_bound_falls_back_to_e0_when_no_level_admits_the_restarts():
+    """Restarts far outside any input-bounded level set (sway errors of 50 m/s): the
+    cost-free problem with them is proven infeasible after the first level, the other
+    levels are skipped, and the design from e0 alone is returned, its bound checked with
+    numpy on its level set."""
+    import tsfuzzy
+    from auv_example.sizing import input_bound, mission_box
+    from auv_example.tracking import design_controller, error_tssystem
+
+    par, ref, e0 = _straight_ish_mission()
+    ts = error_tssystem(par, mission_box(ref, e0), ref.envelope())
+    _, mu = input_bound(ref, par, 0.9)
+    restarts = np.array([[0.0, 0.0, 0.0, 0.0, 50.0, 0.0]])
+    assert tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(0.05),
+                               tsfuzzy.InputBound(mu, np.vstack([e0, restarts]))) is False
+    design = design_controller(ts, par, e0, mu=mu, restarts=restarts)
+    outcomes = [o for _, o in design.attempts]
+    assert outcomes[0].startswith('InfeasibleError') or outcomes[0].startswith('Certificate')
+    assert outcomes[1] == ('every level proven infeasible without the cost (input bound '
+                           'from e0 and restarts)')
+    assert outcomes[-1] == 'certified (input bound from e0)'
+    ctrl, c = design.controller, design.level
+    assert ctrl.lyapunov(e0) <= c * (1 + 1e-9) < ctrl.lyapunov(restarts[0])
+    Pinv = np.linalg.inv(ctrl.P)
+    peak = np.array([[np.sqrt(c * f @ Pinv @ f) for f in F] for F in ctrl.gains])
+    assert np.all(peak <= mu * (1 + 1e-6))
+
+
 def test_design_refusal_proves_a_too_small_input_bound():
     """A feedback share of 1e-3 of the headroom cannot bring e0 back at the decay rate:
     refused by the pre-check (one phase-I solve), and the full designs it stands for are
