@@ -303,8 +303,9 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     flights, ramp = [], JUNCTION_RAMP * params.m22 / params.d22 * v_ref
     for factor in speeds:
         if factor < 1:
-            log(f"[4/6] again, slowing to {factor:g} v_ref at the junctions (over {ramp:.3g} m "
-                "each side; auv_example.reference.junction_slowdown) ...")
+            log(f"[4/6] {'again, ' if flights else ''}slowing to {factor:g} v_ref at the "
+                f"junctions (over {ramp:.3g} m each side; auv_example.reference."
+                "junction_slowdown) ...")
             flown = reference(mission, junction_slowdown(mission, v_ref, factor, ramp), params,
                               eq7=True)
         else:
