@@ -282,7 +282,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                 breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
                 atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
             t = stage('simulation', t)
-            grown = _outside(tracking_error(resp.states[:6], refd), sized.error_box, fixed)
+            errors = tracking_error(resp.states[:6], refd)
+            grown = _outside(errors, sized.error_box, fixed)
             if not grown or rounds == REGROW:
                 break
             observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -290,12 +291,11 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
             log("      the tracking error left the box (" + ", ".join(
                 f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
                 "cover it and the design made again")
-        errors = tracking_error(resp.states[:6], refd)
-        ctrl = sized.design.controller
-        saturated = sum(_saturated_seconds(_commanded(ctrl, refd, errors, params), params,
-                                           timepts))
+        commanded = _commanded(sized.design.controller, refd, errors, params)
+        saturated = sum(_saturated_seconds(commanded, params, timepts))
         inside = _in_box(errors, sized.error_box)
         return dict(ref=ref, sized=sized, resp=resp, timepts=timepts, refd=refd,
+                    errors=errors, commanded=commanded,
                     held=inside and saturated == 0,
                     enough=saturated == 0 and (inside or _converged(errors, e0)),
                     rank=(not inside, saturated, float(np.hypot(*errors[:2, -1]))))
@@ -315,7 +315,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         try:
             flights.append((factor, fly(flown)))
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            if factor == speeds[0] or len(speeds) == 1:
+            if not flights:
                 raise
             log(f"      no certified design at this speed ({type(err).__name__})")
             flights.append((factor, None))
@@ -326,8 +326,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                  'unsaturated' if fl['enough'] else 'guarantee lost') for f, fl in flights]
     factor, best = min(((f, fl) for f, fl in flights if fl is not None),
                        key=lambda item: item[1]['rank'])
-    ref, sized, resp, timepts, refd = (best[k] for k in ('ref', 'sized', 'resp', 'timepts',
-                                                          'refd'))
+    ref, sized, resp, timepts, refd, errors, commanded = (
+        best[k] for k in ('ref', 'sized', 'resp', 'timepts', 'refd', 'errors', 'commanded'))
     box, ctrl = sized.error_box, sized.design.controller
     if len(flights) > 1:
         log(f"      junction speeds tried {attempts}: kept {factor:g} v_ref")
@@ -343,9 +343,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 
     states = resp.states[:6]
     ref_states = np.array([refd[k] for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')])
-    errors = tracking_error(states, refd)
     sched = ref_states[3:].T
-    commanded = _commanded(ctrl, refd, errors, params)
     thrusts = saturate(commanded, params)
     stage('evaluation', t)
     return MissionResult(

@@ -56,7 +56,7 @@ import numpy as np
 import tsfuzzy
 
 from .reference import Reference, junction_jumps
-from .tracking import TrackingDesign, design_controller, error_tssystem
+from .tracking import TrackingDesign, _no_level_exists, design_controller, error_tssystem
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'input_bound', 'mission_box',
@@ -180,10 +180,10 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
     ``min(SHRINK)``): the LMIs only get harder on larger boxes, so a proven
     infeasibility there (a verified certificate, :func:`tsfuzzy.is_feasible`)
     means the search cannot succeed.  Then the decay rate with the input
-    bound sized from the headroom, ``InputBound(mu, e0)``: without the cost
-    these LMIs are homogeneous in ``(P^-1, level)`` (scaling ``P`` scales the
-    level), so one level decides every level the search would try, and the
-    cost only adds constraints.  Undecided problems are left to the search.
+    bound sized from the headroom, ``InputBound(mu, e0)``, without the cost:
+    one level decides every level the search would try
+    (:func:`~auv_example.tracking._no_level_exists`).  Undecided problems are
+    left to the search.
 
     Examples
     --------
@@ -208,7 +208,7 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
                 f"turn rate |r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay "
                 "rate (design.alpha) or a smaller initial error")
     room, mu = input_bound(ref, params, input_fraction)
-    if tsfuzzy.is_feasible(ts, decay, tsfuzzy.InputBound(mu, e0)) is False:
+    if _no_level_exists(ts, decay, tsfuzzy.InputBound(mu, e0), (), 'auto'):
         return (f"no input-bounded design exists for this mission: DecayRate({alpha:.3g}) "
                 f"with the feedback bounded by mu = ({mu[0]:.3g} m/s^2, {mu[1]:.3g} rad/s^2) "
                 f"(input_fraction {input_fraction:g} of the headroom {room[0]:.4g} N, "
@@ -297,11 +297,12 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         box = mission_box(ref, e0, fixed, scale, floor)
         if all(box != b for _, b in boxes):
             boxes.append((scale, box))
+    env, restarts = ref.envelope(), junction_jumps(ref)
     for i, (scale, box) in enumerate(boxes):
-        ts = error_tssystem(params, box, ref.envelope())
+        ts = error_tssystem(params, box, env)
         try:
             design = design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
-                                       restarts=junction_jumps(ref), **design_kw)
+                                       restarts=restarts, **design_kw)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             attempts.append((scale, f"{type(err).__name__}: {err}"))
             continue
