@@ -28,7 +28,7 @@ from tsfuzzy import (
     is_feasible,
     pdc,
 )
-from tsfuzzy.conic import verify_infeasibility
+from tsfuzzy.infeasibility import verify_infeasibility
 from tsfuzzy.lmi import LMIProblem
 
 

@@ -18,7 +18,7 @@ from tsfuzzy import (
     solve_clarabel,
     solve_ipm,
 )
-from tsfuzzy.conic import ConicProblem, _svec_block
+from tsfuzzy.conic import ConicProblem, svec
 from tsfuzzy.lmi import LMIProblem
 
 
@@ -72,8 +72,8 @@ def test_random_sdps_agree_with_clarabel(seed):
     for p in blocks:
         As = [(lambda G: G + G.T)(rng.normal(size=(p, p))) for _ in range(nv)]
         X0 = (lambda G: G @ G.T + np.eye(p))(rng.normal(size=(p, p)))
-        cols.append(np.column_stack([_svec_block(A) for A in As]))
-        b.append(_svec_block(3 * np.eye(p)))
+        cols.append(np.column_stack([svec(A) for A in As]))
+        b.append(svec(3 * np.eye(p)))
         q -= np.array([np.sum(A * X0) for A in As])
     A = sps.csc_matrix(np.vstack(cols))
     prob = ConicProblem(A, np.concatenate(b), q, tuple(blocks), (False,) * len(blocks),

@@ -326,12 +326,13 @@ def test_a_failed_solver_is_never_reported_infeasible():
 def test_phase_one_point_is_returned_when_the_optimisation_fails(monkeypatch):
     """If the optimising solves fail, the strictly feasible phase-I point is returned,
     certified, with a warning (the cost bound is then not optimal)."""
-    from tsfuzzy import synthesis
+    from tsfuzzy import pipeline
 
     ts = tanaka_wang(-5.0, 2.0)
     crit = (DecayRate(0.3), GuaranteedCost(np.eye(2), np.eye(1), [0.5, 0.0]))
     best = pdc(ts, *crit)
-    monkeypatch.setattr(synthesis._Run, 'optimise', lambda self, scaled: (None, _Failed(), None))
+    monkeypatch.setattr(pipeline.Run, 'optimise',
+                        lambda self, scaled, solver=None: (None, _Failed(), None))
     with pytest.warns(UserWarning, match="strictly feasible point"):
         ctrl = pdc(ts, *crit)
     assert ctrl.solver_stats['status'] == 'certified_feasible_point'

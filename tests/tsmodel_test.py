@@ -43,7 +43,7 @@ def test_pendulum_premise_and_vertices(pend_ts):
 
 
 def _random_points(ts, rng, npts):
-    box = {str(k): v for k, v in ts._domain.items()}
+    box = {str(k): v for k, v in ts.domain.items()}
     pts = []
     for sym in ts.states + ts.scheduling:
         lo, hi = box.get(str(sym), (-3.0, 3.0))

@@ -8,26 +8,25 @@ box.  This module computes
 * :func:`certified_region` -- the largest Lyapunov level set
   ``{x : x'Px <= c}`` inside the validity box: trajectories starting there
   stay there (V decreases) and get the guarantee;
-* :func:`feasibility_envelope` -- by bisection, the largest scaling of a
-  domain for which the LMIs are feasible;
 * :func:`validity_report` -- for a simulated trajectory, the premise use over
   time, the first exit from the box or from the certified region, and V(t)
   against its decay bound.
+
+The search for the largest feasible domain, :func:`tsfuzzy.feasibility_envelope`,
+is an entry point of :mod:`tsfuzzy.synthesis`.
 
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from ._doc import PENDULUM_EXAMPLE, insert_at_examples
-from .exceptions import CertificateError, InfeasibleError
 
-__all__ = ['CertifiedRegion', 'certified_region', 'feasibility_envelope', 'FeasibilityEnvelope',
-           'validity_report', 'ValidityReport']
+__all__ = ['CertifiedRegion', 'certified_region', 'validity_report', 'ValidityReport']
 
 
 @dataclass(frozen=True)
@@ -116,7 +115,7 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     """
     Xinv = np.linalg.inv(ctrl.P)
     limits = {}
-    for i, name, lo, hi in ctrl.ts._state_bounds(box):
+    for i, name, lo, hi in ctrl.ts.state_bounds(box):
         if not lo <= 0 <= hi:
             raise ValueError(f"the origin must lie inside the bounds of {name}, "
                              f"got ({lo}, {hi})")
@@ -125,110 +124,6 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     level = limits[binding] if limits else np.inf
     w, V = np.linalg.eigh(ctrl.P)
     return CertifiedRegion(ctrl.P, float(level), np.sqrt(level / w), V, binding, limits)
-
-
-@dataclass(frozen=True)
-class FeasibilityEnvelope:
-    """Result of :func:`feasibility_envelope`.
-
-    Attributes
-    ----------
-    scale : float
-        Largest scale found feasible (0 if none).
-    infeasible_above : float or None
-        Smallest scale found infeasible (None if the upper end is feasible).
-    history : list of (float, bool)
-        Every scale tried and whether it was feasible.
-    per_dimension : dict or None
-        ``{name: FeasibilityEnvelope}`` when asked.
-
-    Examples
-    --------
-    >>> FeasibilityEnvelope(0.5, 0.51, [(1.0, False), (0.0, True)]).scale
-    0.5
-    """
-
-    scale: float
-    infeasible_above: float | None
-    history: list
-    per_dimension: dict | None = None
-
-
-def feasibility_envelope(build: Callable, criteria: Sequence, scales=(0.0, 1.0),
-                         tol: float = 1e-2, dimensions: Sequence[str] | None = None,
-                         **pdc_kwargs) -> FeasibilityEnvelope:
-    """Largest domain scale for which the PDC LMIs are feasible (bisection).
-
-    Parameters
-    ----------
-    build : callable
-        ``build(scale) -> TSSystem`` for a scalar scale, or, with
-        `dimensions`, ``build(scale, dimension) -> TSSystem`` scaling only
-        that dimension (the others at their nominal extent).
-    criteria : sequence of Criterion
-        The criteria of the design.
-    scales : (float, float)
-        Search interval ``(lo, hi)``; usually 0 (the nominal point) to 1
-        (the requested box).
-    tol : float
-        Width of the final bracket.
-    dimensions : sequence of str, optional
-        Also bisect every dimension separately (which bound limits the
-        design).
-    **pdc_kwargs
-        Passed to :func:`tsfuzzy.pdc`.
-
-    Returns
-    -------
-    FeasibilityEnvelope
-        A solver failure (CertificateError) counts as infeasible.
-
-    Examples
-    --------
-    >>> import sympy as sp, tsfuzzy
-    >>> x = sp.Symbol('x')
-    >>> # the input gain cos(x) vanishes at |x| = pi/2: scale 1 means |x| <= 3
-    >>> build = lambda c: tsfuzzy.tssys(sp.Matrix([[1 + x**2]]), sp.Matrix([[sp.cos(x)]]),
-    ...                                 [x], ['u'], {x: (-3 * c, 3 * c)})
-    >>> env = feasibility_envelope(build, [tsfuzzy.Stability()], tol=1e-3)
-    >>> env.scale < 3.1416 / 6 < env.infeasible_above + 1e-3
-    True
-
-    """
-    from .synthesis import pdc
-
-    pdc_kwargs.setdefault('hints', False)     # many refusals expected: no hint searches
-
-    def feasible(ts) -> bool:
-        try:
-            pdc(ts, *criteria, **pdc_kwargs)
-            return True
-        except (InfeasibleError, CertificateError):
-            return False
-
-    def bisect(fn) -> FeasibilityEnvelope:
-        lo, hi = float(scales[0]), float(scales[1])
-        history = []
-        ok_hi = feasible(fn(hi))
-        history.append((hi, ok_hi))
-        if ok_hi:
-            return FeasibilityEnvelope(hi, None, history)
-        ok_lo = feasible(fn(lo))
-        history.append((lo, ok_lo))
-        if not ok_lo:
-            return FeasibilityEnvelope(0.0, lo, history)
-        while hi - lo > tol:
-            mid = 0.5 * (lo + hi)
-            ok = feasible(fn(mid))
-            history.append((mid, ok))
-            lo, hi = (mid, hi) if ok else (lo, mid)
-        return FeasibilityEnvelope(lo, hi, history)
-
-    result = bisect(build)
-    if dimensions:
-        per = {d: bisect(lambda c, d=d: build(c, d)) for d in dimensions}
-        result = FeasibilityEnvelope(result.scale, result.infeasible_above, result.history, per)
-    return result
 
 
 @dataclass(frozen=True)
@@ -315,7 +210,7 @@ def validity_report(ctrl, timepts, x, s=None, breakpoints: Sequence[float] = (),
     half = np.array([p.half_width for p in ts.premises])
     use = np.abs(z - centre) / half
     out_box = np.flatnonzero(np.any(use > 1 + 1e-9, axis=1))
-    if region is None and ts._domain is not None:
+    if region is None and ts.domain is not None:
         region = certified_region(ctrl)
     out_region = np.flatnonzero(~region.contains(x)) if region is not None else []
     V = ctrl.lyapunov(x)

@@ -4,7 +4,7 @@
 No modelling layer in between: the sparse data of
 :class:`~tsfuzzy.conic.ConicProblem` are Clarabel's, row for row (the PSD
 blocks in Clarabel's scaled upper-triangular ``svec`` layout).  Statuses are
-mapped to tsfuzzy's ('optimal', 'optimal_inaccurate', 'infeasible', ...).
+mapped to tsfuzzy's (:data:`tsfuzzy.STATUSES`).
 
 """
 
@@ -15,7 +15,19 @@ import time
 import numpy as np
 import scipy.sparse as sps
 
-from .conic import ConicProblem, ConicResult
+from .conic import (
+    INFEASIBLE,
+    INFEASIBLE_INACCURATE,
+    ITERATION_LIMIT,
+    OPTIMAL,
+    OPTIMAL_INACCURATE,
+    SOLVER_ERROR,
+    TIME_LIMIT,
+    UNBOUNDED,
+    UNBOUNDED_INACCURATE,
+    ConicProblem,
+    ConicResult,
+)
 
 __all__ = ['solve_clarabel']
 
@@ -32,10 +44,10 @@ def solve_clarabel(prob: ConicProblem, settings: dict | None = None) -> ConicRes
     Returns
     -------
     ConicResult
-        ``status`` is 'optimal', 'optimal_inaccurate', 'infeasible',
-        'infeasible_inaccurate', 'unbounded', 'unbounded_inaccurate' or
-        'solver_error'; ``x`` and ``z`` are the solver's last iterates (in
-        the problem's scaled coordinates) whenever they are finite.
+        ``status`` one of :data:`tsfuzzy.STATUSES` (Clarabel's iteration and
+        time limits as ``ITERATION_LIMIT`` and ``TIME_LIMIT``); ``x`` and
+        ``z`` are the solver's last iterates (in the problem's scaled
+        coordinates) whenever they are finite.
 
     Examples
     --------
@@ -59,7 +71,7 @@ def solve_clarabel(prob: ConicProblem, settings: dict | None = None) -> ConicRes
     t1 = time.perf_counter()
     sol = solver.solve()
     t2 = time.perf_counter()
-    status = _CLARABEL_STATUS.get(str(sol.status), 'solver_error')
+    status = _CLARABEL_STATUS.get(str(sol.status), SOLVER_ERROR)
     x, z = np.array(sol.x), np.array(sol.z)
     stats = dict(solver='CLARABEL', backend='clarabel', setup_time=t1 - t0,
                  solve_time=t2 - t1, iterations=int(sol.iterations),
@@ -75,9 +87,10 @@ def solve_clarabel(prob: ConicProblem, settings: dict | None = None) -> ConicRes
 #
 
 _CLARABEL_STATUS = {
-    'Solved': 'optimal', 'AlmostSolved': 'optimal_inaccurate',
-    'PrimalInfeasible': 'infeasible', 'AlmostPrimalInfeasible': 'infeasible_inaccurate',
-    'DualInfeasible': 'unbounded', 'AlmostDualInfeasible': 'unbounded_inaccurate',
+    'Solved': OPTIMAL, 'AlmostSolved': OPTIMAL_INACCURATE,
+    'PrimalInfeasible': INFEASIBLE, 'AlmostPrimalInfeasible': INFEASIBLE_INACCURATE,
+    'DualInfeasible': UNBOUNDED, 'AlmostDualInfeasible': UNBOUNDED_INACCURATE,
+    'MaxIterations': ITERATION_LIMIT, 'MaxTime': TIME_LIMIT,
 }
 
 

@@ -14,9 +14,9 @@ import time
 import numpy as np
 import scipy.sparse as sps
 
-from .conic import ConicProblem, ConicResult, svec_indices
+from .conic import ITERATION_LIMIT, SOLVER_ERROR, STATUSES, ConicProblem, ConicResult, svec_indices
 
-__all__ = ['solve_cvxpy']
+__all__ = ['solve_cvxpy', 'installed_solvers']
 
 
 def solve_cvxpy(prob: ConicProblem, solver: str, settings: dict | None = None) -> ConicResult:
@@ -66,7 +66,7 @@ def solve_cvxpy(prob: ConicProblem, solver: str, settings: dict | None = None) -
         problem.solve(solver=solver, **(settings or {}))
         status, raw = problem.status, problem.status
     except cp.error.SolverError as err:
-        status, raw = 'solver_error', str(err)
+        status, raw = SOLVER_ERROR, str(err)
     t2 = time.perf_counter()
     xv = None if x.value is None else np.asarray(x.value, dtype=float)
     st = problem.solver_stats
@@ -75,16 +75,33 @@ def solve_cvxpy(prob: ConicProblem, solver: str, settings: dict | None = None) -
                  compilation_time=getattr(problem, 'compilation_time', None),
                  raw_status=raw, n_variables=prob.nvar - prob.n_extra,
                  n_rows=prob.A.shape[0], n_lmis=len(prob.sizes))
-    status = status if status in _STATUSES else 'solver_error'
+    status = _CVXPY_STATUS.get(status, status if status in STATUSES else SOLVER_ERROR)
     return ConicResult(status, xv, None, None if xv is None else float(prob.q @ xv), stats)
+
+
+def installed_solvers() -> list[str]:
+    """The solvers cvxpy has installed (cvxpy's names, upper case).
+
+    Returns
+    -------
+    list of str
+
+    Examples
+    --------
+    >>> 'CLARABEL' in installed_solvers()
+    True
+    """
+    import cvxpy as cp
+
+    return list(cp.installed_solvers())
 
 
 #
 # Private helpers
 #
 
-_STATUSES = ('optimal', 'optimal_inaccurate', 'infeasible', 'infeasible_inaccurate',
-             'unbounded', 'unbounded_inaccurate', 'solver_error')
+#: cvxpy's statuses that are not tsfuzzy's (its user_limit: an iteration or time limit)
+_CVXPY_STATUS = {'user_limit': ITERATION_LIMIT}
 
 
 def _smat(v, p: int):

@@ -5,11 +5,16 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import control
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
+from .certificate import Certificate, certify
+from .laws import ControlLaw, pdc_law
+from .lyapunov import LyapunovFamily, quadratic
+from .relaxations import RELAXATIONS
 
 __all__ = ['PDCController', 'create_pdc_iosystem']
 
@@ -61,6 +66,10 @@ class PDCController:
         'general' or 'eliminated' (see :func:`tsfuzzy.pdc`).
     relaxation_function : callable
         The relaxation itself (for re-certification).
+    family : LyapunovFamily
+        The Lyapunov family of the certificate (:mod:`tsfuzzy.lyapunov`).
+    law : ControlLaw
+        The control law (:mod:`tsfuzzy.laws`; PDC).
 
     Notes
     -----
@@ -90,6 +99,8 @@ class PDCController:
     variables: tuple = field(default_factory=tuple)
     formulation: str = 'general'
     relaxation_function: Callable | None = None
+    family: LyapunovFamily = quadratic
+    law: ControlLaw = pdc_law
 
     def __post_init__(self) -> None:
         for name in ('gains', 'P', 'X'):
@@ -97,7 +108,6 @@ class PDCController:
             arr.flags.writeable = False
             object.__setattr__(self, name, arr)
         if self.relaxation_function is None:
-            from .relaxations import RELAXATIONS
             object.__setattr__(self, 'relaxation_function', RELAXATIONS[self.relaxation])
         if not self.variables:
             object.__setattr__(self, 'variables', tuple({} for _ in self.criteria))
@@ -109,13 +119,12 @@ class PDCController:
         return state
 
     def __setstate__(self, state: dict) -> None:
-        from types import MappingProxyType
         state = dict(state, variables=tuple(MappingProxyType(v) for v in state['variables']))
         for key, val in state.items():
             object.__setattr__(self, key, val)
         self.__post_init__()
 
-    def certify(self):
+    def certify(self) -> Certificate:
         """Re-check every LMI and the cost bound from the public fields (a new Certificate).
 
         Examples
@@ -128,8 +137,6 @@ class PDCController:
         >>> ctrl.certify().passed
         True
         """
-        from .synthesis import certify
-
         return certify(self)
 
     def control(self, x, s=None) -> np.ndarray:
@@ -148,6 +155,9 @@ class PDCController:
 
         """
         x = np.asarray(x, dtype=float)
+        _check_finite(x, self.ts.states, "state")
+        if s is not None:
+            _check_finite(np.asarray(s, dtype=float), self.ts.scheduling, "scheduling signal")
         w = self.ts.weights(x, s)
         if x.ndim == 1:
             r, m, n = self.gains.shape
@@ -164,9 +174,8 @@ class PDCController:
         return None
 
     def lyapunov(self, x) -> np.ndarray:
-        """``V(x) = x' P x`` at one point or N points."""
-        x = np.asarray(x, dtype=float)
-        return np.einsum('...i,ij,...j->...', x, self.P, x)
+        """``V(x) = x' P x`` at one point or N points (the certificate's family)."""
+        return self.family.evaluate(self.P, x)
 
     def iosys(self, name: str | None = None) -> control.NonlinearIOSystem:
         """The controller as a static :class:`control.NonlinearIOSystem`.
@@ -251,3 +260,14 @@ def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None,
         outputs=[str(s) for s in ts.states + ts.inputs],
         name=name or f"{ts.name}_closed_loop")
     return ctrl_sys, clsys
+
+
+def _check_finite(x: np.ndarray, names, what: str) -> None:
+    """Refuse NaN or infinite entries, naming the first culprit."""
+    if np.all(np.isfinite(x)):
+        return
+    bad = np.argwhere(~np.isfinite(np.atleast_2d(x)))[0]
+    col = int(bad[-1])
+    name = str(names[col]) if col < len(names) else f"#{col}"
+    raise ValueError(f"controller: {what} {name} is {np.atleast_2d(x)[tuple(bad)]} (not finite)"
+                     + (f" at point {int(bad[0])}" if np.ndim(x) > 1 else ""))

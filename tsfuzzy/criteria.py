@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .laws import ControlLaw, pdc_law
 from .lmi import LMIProblem, bmat
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'InputBound',
@@ -58,6 +59,9 @@ class SynthesisVariables:
         ``Y_k = F_k X``.
     extra : dict
         Variables of the criteria, keyed by ``(id(criterion), name)``.
+    law : ControlLaw
+        The control law (default PDC): :meth:`closed_loop` is its product
+        ``M_km`` of the closed loop and ``X``.
 
     Examples
     --------
@@ -69,6 +73,20 @@ class SynthesisVariables:
     X: object
     Y: list
     extra: dict = field(default_factory=dict)
+    law: ControlLaw = pdc_law
+
+    def closed_loop(self, ts, k: int, m: int):
+        """``M_km``: rule k of the plant under gain m, times ``X`` (``A_k X - B_k Y_m`` for
+        PDC).
+
+        Examples
+        --------
+        >>> import numpy as np, tsfuzzy
+        >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[1.0]]]), np.array([[1.0]]), [])
+        >>> SynthesisVariables(np.eye(1), [np.array([[3.0]])]).closed_loop(ts, 0, 0).tolist()
+        [[-2.0]]
+        """
+        return self.law.closed_loop(ts, self, k, m)
 
 
 class Criterion:
@@ -238,7 +256,7 @@ class DecayRate(Criterion):
         return cls(-np.log(rho) / dt)
 
     def pair_terms(self, ts, v, k, m):
-        if _is_discrete(ts):
+        if ts.isdtime(strict=True):
             return [(1.0 - np.exp(-2.0 * self.alpha * ts.dt)) * v.X]
         return [2.0 * self.alpha * v.X]
 
@@ -473,9 +491,9 @@ class RegionContains(Criterion):
         if self.x0.shape[1] != n:
             raise ValueError(f"RegionContains: x0 must have {n} entries per point, got "
                              f"shape {self.x0.shape}")
-        if self.box is None and ts._domain is None:
+        if self.box is None and ts.domain is None:
             raise ValueError("RegionContains: the model has no domain; give box=")
-        for _, name, lo, hi in ts._state_bounds(self.box):
+        for _, name, lo, hi in ts.state_bounds(self.box):
             if not lo < 0 < hi:
                 raise ValueError(f"RegionContains: the origin must lie strictly inside the "
                                  f"bounds of {name}, got ({lo}, {hi})")
@@ -485,7 +503,7 @@ class RegionContains(Criterion):
         out = [(f"[[level, x0'], [x0, X]] >= 0 (region, x0 #{j})",
                 bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
                for j, x in enumerate(self.x0)]
-        for i, name, lo, hi in ts._state_bounds(self.box):
+        for i, name, lo, hi in ts.state_bounds(self.box):
             e = np.zeros((1, len(ts.states)))
             e[0, i] = 1.0
             out.append((f"level X[{name},{name}] <= {min(-lo, hi):.4g}^2",
@@ -608,12 +626,12 @@ class HInfinity(Criterion):
         Cz = v.X @ C.T
         if self.D is not None:
             Cz = Cz - v.Y[m].T @ self.D[k % self.D.shape[0]].T
-        if _is_discrete(ts):
+        if ts.isdtime(strict=True):
             return [(Cz, np.eye(nz))]
         return [(E, self._gI(v, E.shape[1])), (Cz, np.eye(nz))]
 
     def pair_columns_next(self, ts, v, k, m):
-        if not _is_discrete(ts):
+        if not ts.isdtime(strict=True):
             return []
         E = self.E[k % self.E.shape[0]]
         return [(E, self._gI(v, E.shape[1]))]
@@ -701,7 +719,7 @@ class PoleRegion(Criterion):
         return self
 
     def check(self, ts) -> None:
-        if _is_discrete(ts) and (self.alpha is not None or self.angle is not None):
+        if ts.isdtime(strict=True) and (self.alpha is not None or self.angle is not None):
             raise ValueError("PoleRegion: for a discrete-time model give a disk of the z-plane "
                              "(radius=, center=); alpha= and angle= describe s-plane regions "
                              "(use DecayRate for a contraction rate)")
@@ -720,7 +738,7 @@ class PoleRegion(Criterion):
 
     def pair_lmis(self, ts, v, k, m):
         X = v.X
-        M = ts.A[k] @ X - ts.B[k] @ v.Y[m]
+        M = v.closed_loop(ts, k, m)
         out = []
         if self.alpha is not None:
             out.append(("Re s < -alpha", M + M.T + 2.0 * self.alpha * X))
@@ -760,11 +778,6 @@ def _level(level, what: str) -> float | str:
 
 def _level_text(level) -> str:
     return level if isinstance(level, str) else f"{level:g}"
-
-
-def _is_discrete(ts) -> bool:
-    """True for a discrete-time model (sampling period ``dt > 0``)."""
-    return bool(getattr(ts, 'dt', 0))
 
 
 def _per_rule(M, what: str) -> np.ndarray:

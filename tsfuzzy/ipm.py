@@ -21,8 +21,9 @@ Todd & Tütüncü 1999):
 It stops at relative primal and dual residuals and gap below ``tol``
 (1e-8); ``iterations`` and the time per iteration are in the statistics.
 Infeasibility is not detected by an embedding: a run that diverges ends
-``solver_error``, and tsfuzzy decides feasibility with its phase-I problem
-and a numerically verified certificate (see :func:`tsfuzzy.pdc`).
+``solver_error`` (``iteration_limit`` at ``max_iter``), and tsfuzzy decides
+feasibility with its phase-I problem and a numerically verified certificate
+(see :func:`tsfuzzy.pdc`).
 
 """
 
@@ -35,7 +36,7 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from .conic import ConicProblem, ConicResult, _smat_block, _svec_block
+from .conic import ITERATION_LIMIT, SOLVED, SOLVER_ERROR, ConicProblem, ConicResult, smat, svec
 
 __all__ = ['solve_ipm']
 
@@ -83,14 +84,14 @@ def solve_ipm(prob: ConicProblem, settings: dict | None = None) -> ConicResult:
     state, status, iterations, schur_time = _iterate(data, prob.q, opts)
     t2 = time.perf_counter()
     x = state.y
-    z = np.concatenate([_svec_block(Xi) for g, Xs in zip(data.groups, state.X, strict=True)
+    z = np.concatenate([svec(Xi) for g, Xs in zip(data.groups, state.X, strict=True)
                         for Xi in Xs]) if data.groups else np.zeros(0)
     z = z[data.row_order]
     stats = dict(solver='IPM', backend='ipm', setup_time=t1 - t0, solve_time=t2 - t1,
                  iterations=iterations, raw_status=status, n_variables=prob.nvar - prob.n_extra,
                  n_rows=prob.A.shape[0], n_lmis=len(prob.sizes), schur_time=schur_time,
                  time_per_iteration=(t2 - t1) / max(iterations, 1))
-    ok = status.startswith('optimal')
+    ok = status in SOLVED
     return ConicResult(status, x if np.all(np.isfinite(x)) else None,
                        z if np.all(np.isfinite(z)) else None,
                        float(prob.q @ x) if ok else None, stats)
@@ -139,9 +140,9 @@ class _Structure:
                 sl = prob.block_rows(i)
                 sub = A[sl][:, cols].toarray()             # S = C - sum x_v A_v
                 for k in range(cols.size):
-                    As[b, k] = _smat_block(sub[:, k], p)
+                    As[b, k] = smat(sub[:, k], p)
                 idx[b, :cols.size] = cols
-                Cs[b] = _smat_block(prob.b[sl], p)
+                Cs[b] = smat(prob.b[sl], p)
                 rows.append(np.arange(sl.start, sl.stop))
             nb, nv = idx.shape
             rows_g = np.broadcast_to((np.arange(nb)[:, None, None] * p * p
@@ -177,7 +178,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
     normb = 1.0 + np.linalg.norm(b)
     normC = 1.0 + np.sqrt(sum(float(np.sum(g.C ** 2)) for g in data.groups))
     schur_time = 0.0
-    status, best, history = 'solver_error', None, []
+    status, best, history = SOLVER_ERROR, None, []
     for it in range(1, opts['max_iter'] + 1):
         Rp = b - _adjoint(data, state.X)
         Rd = [g.C - _apply(g, state.y) - S for g, S in zip(data.groups, state.S, strict=True)]
@@ -210,7 +211,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
             sigma = min(1.0, (mu_aff / mu) ** 3)
             dX, dy, dS = _direction(data, state, Sinv, chol, Rp, Rd, sigma * mu, (dX, dS))
         except (np.linalg.LinAlgError, scipy.linalg.LinAlgError, ValueError):
-            status = 'solver_error'
+            status = SOLVER_ERROR
             break
         ap0, ad0 = _step(LX, dX), _step(LS, dS)
         gamma = 0.9 + 0.09 * min(1.0, ap0, ad0)
@@ -225,13 +226,13 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
                 S = exact
         state = _State(y, [_sym(X + ap * D) for X, D in zip(state.X, dX, strict=True)], S)
         if not np.all(np.isfinite(state.y)) or max(ap, ad) < 1e-10:
-            status = 'solver_error'
+            status = SOLVER_ERROR
             break
     else:
-        status = 'max_iterations'
+        status = ITERATION_LIMIT
     if best is not None and best[0] < 1e-5:
         return best[1], 'optimal_inaccurate', it, schur_time
-    return state, status if status != 'max_iterations' else 'solver_error', it, schur_time
+    return state, status, it, schur_time
 
 
 def _initial_point(data: _Structure, b: np.ndarray) -> _State:

@@ -22,9 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sps
 
-from .backend_clarabel import solve_clarabel
-from .backend_cvxpy import solve_cvxpy
-from .conic import ConicProblem, equilibrate, svec_indices
+from .conic import SOLVED, ConicProblem, equilibrate, svec_indices
+from .solvers import solve
 
 __all__ = ['Affine', 'bmat', 'LMIProblem', 'LMISolution']
 
@@ -259,7 +258,7 @@ class LMIProblem:
         Strict constraints appear as their closure ``M >= 0``; margins are
         added in equilibrated coordinates (see :mod:`tsfuzzy.conic`).
         """
-        offsets = self._offsets()
+        offsets = self.offsets()
         nvar = int(offsets[-1])
         rows, cols, vals, b = [], [], [], []
         nrow = 0
@@ -289,7 +288,7 @@ class LMIProblem:
 
     def unpack(self, x: np.ndarray) -> dict[int, np.ndarray]:
         """Variable values ``{id: flat vector}`` from the user's solution vector."""
-        offsets = self._offsets()
+        offsets = self.offsets()
         return {k: np.asarray(x[offsets[k]:offsets[k + 1]], dtype=float)
                 for k in range(len(self._sizes))}
 
@@ -297,9 +296,8 @@ class LMIProblem:
         """Objective at variable values ``{id: flat vector}`` (None without objective)."""
         return None if self._objective is None else float(self._objective.value(values)[0, 0])
 
-    def solve(self, backend: str = 'clarabel', solver: str | None = None,
-              settings: dict | None = None) -> LMISolution:
-        """Solve once, equilibrated, with Clarabel directly (default) or through cvxpy.
+    def solve(self, solver: str = 'clarabel', settings: dict | None = None) -> LMISolution:
+        """Solve once, equilibrated, with any back end of :func:`tsfuzzy.get_solver`.
 
         Strict constraints are solved as their closure: this is the plain
         solve, without the margins, back-off and certificates of
@@ -307,34 +305,31 @@ class LMIProblem:
 
         Parameters
         ----------
-        backend : {'clarabel', 'cvxpy'}
-            Direct sparse Clarabel interface, or cvxpy.
-        solver : str, optional
-            cvxpy solver name (backend 'cvxpy' only; default CLARABEL).
+        solver : str
+            ``"clarabel"`` (default), ``"ipm"``, or a cvxpy solver name.
         settings : dict, optional
-            Clarabel settings (``tol_gap_rel``, ``max_iter``, ...) or keyword
-            arguments of ``cvxpy.Problem.solve``.
+            The back end's settings (Clarabel's ``tol_gap_rel``,
+            ``max_iter``, ...; keyword arguments of ``cvxpy.Problem.solve``).
 
         Returns
         -------
         LMISolution
-            ``status`` is one of 'optimal', 'optimal_inaccurate',
-            'infeasible', 'infeasible_inaccurate', 'unbounded' or
-            'solver_error'.
+            ``status`` is one of :data:`tsfuzzy.STATUSES`.
         """
         prob = equilibrate(self.conic())
-        if backend == 'clarabel':
-            res = solve_clarabel(prob, settings)
-        elif backend == 'cvxpy':
-            res = solve_cvxpy(prob, solver or 'CLARABEL', settings)
-        else:
-            raise ValueError(f"unknown backend {backend!r}; use 'clarabel' or 'cvxpy'")
-        ok = res.status.startswith('optimal') and res.x is not None
+        res = solve(prob, solver, settings)
+        ok = res.status in SOLVED and res.x is not None
         values = self.unpack(prob.user_x(res.x)) if ok else None
         return LMISolution(res.status, values,
                            self.objective_value(values) if ok else None, res.stats)
 
-    def _offsets(self) -> np.ndarray:
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """The number of scalars of every variable block, in creation order."""
+        return tuple(self._sizes)
+
+    def offsets(self) -> np.ndarray:
+        """Where each variable block starts in the solution vector (and the total)."""
         return np.concatenate([[0], np.cumsum(self._sizes)]).astype(int)
 
 

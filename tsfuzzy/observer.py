@@ -172,7 +172,7 @@ def observer(ts: TSSystem, C, *criteria: Criterion, relaxation: str = "auto",
                 f"observer: premise {z.name} depends on {hidden}, which {C.shape[1]} output(s) "
                 "do not measure (no row of C selects them): the observer could not evaluate "
                 "its memberships; measure them or use premises of measured signals")
-    if ts._weight_fn is not None:
+    if ts.user_weights:
         raise ValueError("observer: a model with weights= memberships cannot be checked for "
                          "measured premises; build it from premises")
     for c in criteria:

@@ -77,7 +77,7 @@ def plot_memberships(ts, npoints: int = 201, labels=None) -> Figure:
     """
     labels = labels or _premise_labels(ts)
     fig, axes = _grid(len(ts.premises))
-    domain = {str(k): v for k, v in (ts._domain or {}).items()}
+    domain = {str(k): v for k, v in (ts.domain or {}).items()}
     for ax, p, lab in zip(axes, ts.premises, labels, strict=True):
         lo, hi = p.bounds
         sym = str(p.symbols[0]) if len(p.symbols) == 1 else None

@@ -19,6 +19,7 @@ is the most significant bit, so rule 0 takes every lower bound and rule
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 from typing import NamedTuple
 
 import control
@@ -688,16 +689,56 @@ class TSSystem(control.NonlinearIOSystem):
         return (f"<TSSystem {self.name}: {self.nrules} rules, premises [{prem}]; "
                 f"{list(self.input_labels)} -> {list(self.output_labels)}>")
 
-    # --- private ------------------------------------------------------
+    @property
+    def domain(self) -> Mapping | None:
+        """The validity box ``{symbol: (lo, hi)}`` (read-only), or None without one.
 
-    def _state_bounds(self, box: Mapping | None = None) -> list[tuple[int, str, float, float]]:
-        """``(index, name, lo, hi)`` of the states bounded in `box` (default: the domain)."""
+        Examples
+        --------
+        >>> import sympy as sp, tsfuzzy
+        >>> x = sp.Symbol('x')
+        >>> ts = tsfuzzy.tssys(sp.Matrix([[sp.cos(x)]]), sp.Matrix([[1]]), [x], ['u'],
+        ...                    {x: (-1, 1)})
+        >>> dict(ts.domain)
+        {x: (-1.0, 1.0)}
+        """
+        return None if self._domain is None else MappingProxyType(self._domain)
+
+    @property
+    def user_weights(self) -> bool:
+        """True if the memberships are a callable of the user's (``weights=``), not
+        products of sector memberships of premises."""
+        return self._weight_fn is not None
+
+    def state_bounds(self, box: Mapping | None = None) -> list[tuple[int, str, float, float]]:
+        """``(index, name, lo, hi)`` of the states bounded in `box` (default: the domain).
+
+        Parameters
+        ----------
+        box : dict, optional
+            ``{state name: (lo, hi)}``; default the model's domain.
+
+        Returns
+        -------
+        list of (int, str, float, float)
+
+        Examples
+        --------
+        >>> import sympy as sp, tsfuzzy
+        >>> x, y = sp.symbols('x y')
+        >>> ts = tsfuzzy.tssys(sp.Matrix([[sp.cos(x), 0], [0, -1]]), sp.Matrix([[1], [0]]),
+        ...                    [x, y], ['u'], {x: (-1, 2)})
+        >>> ts.state_bounds()
+        [(0, 'x', -1.0, 2.0)]
+        """
         if box is None:
             if self._domain is None:
                 raise ValueError("this model has no domain; give box={state: (lo, hi)}")
             box = {str(k): v for k, v in self._domain.items()}
         return [(i, str(sym), *box[str(sym)]) for i, sym in enumerate(self.states)
                 if str(sym) in box]
+
+    # --- private ------------------------------------------------------
 
     def _point(self, x, s) -> list[float]:
         """One point (states then scheduling signals) as a list of floats, checked."""
