@@ -10,6 +10,9 @@ Built only on the public tsfuzzy API:
 * :mod:`auv_example.sizing` -- the error box and input bound chosen for the mission;
 * :mod:`auv_example.guarantee` -- what a design proves about a whole mission, junctions
   included;
+* :mod:`auv_example.closed_loop` -- the simulated vehicle under feed-forward and feedback;
+* :mod:`auv_example.evaluation` -- box, saturation, convergence and verdict of a flown
+  mission (shared by the mission and the campaign);
 * :mod:`auv_example.mission` -- the pipeline and ``python -m auv_example``;
 * :mod:`auv_example.figures` -- the ten figures;
 * :mod:`auv_example.envelope` -- which error boxes make the LMIs feasible.

@@ -41,20 +41,18 @@ import numpy as np
 
 import tsfuzzy
 
+from .closed_loop import closed_loop, initial_state, saturate
 from .config import load_config
-from .guarantee import MissionGuarantee
-from .mission import (
-    _commanded,
-    _converged,
-    _in_box,
-    _initial_state,
-    _saturated_seconds,
-    _verdict,
-    _weight,
-    closed_loop,
-    run_mission,
-    saturate,
+from .evaluation import (
+    commanded_thrust,
+    converged,
+    in_box,
+    mission_verdict,
+    saturated_seconds,
+    weight_matrix,
 )
+from .guarantee import MissionGuarantee
+from .mission import run_mission
 from .reference import Reference
 from .tracking import tracking_error
 from .vehicle import AUVParameters, OceanCurrent
@@ -102,7 +100,7 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
     d = cfg['design']
     return CampaignDesign(
         reference=result.reference, controller=result.controller, params=result.params,
-        Q=_weight(d['Q']), R=_weight(d['R']), timepts=result.timepts,
+        Q=weight_matrix(d['Q']), R=weight_matrix(d['R']), timepts=result.timepts,
         simulation=dict(cfg['simulation']), error_box=result.error_box,
         campaign=dict(cfg['campaign']),
         nominal={'verdict': nominal['verdict'], 'eta': nominal['lmi']['eta'],
@@ -148,7 +146,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     noise = _noise(design, sample['noise_seed'])
     e0 = np.array(sample['initial_error'], dtype=float)
     e0[2] = np.deg2rad(e0[2])
-    x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+    x0 = np.concatenate([initial_state(e0, ref.at(0.0)), [0.0]])
     sim, t = design.simulation, design.timepts
     resp = tsfuzzy.simulate(
         closed_loop(ref, design.controller, p, design.Q, design.R, plant, current, noise), t,
@@ -157,11 +155,11 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     refd = ref.at(t)
     errors = tracking_error(resp.states[:6], refd)
     seen = errors if noise is None else tracking_error(resp.states[:6] + noise(t), refd)
-    commanded = _commanded(design.controller, refd, seen, p)
+    commanded = commanded_thrust(design.controller, refd, seen, p)
     applied = saturate(commanded, plant)
-    saturated = _saturated_seconds(commanded, plant, t)
-    inside = _in_box(errors, design.error_box)
-    verdict, _ = _verdict(NOT_PROVEN, inside, saturated)
+    saturated = saturated_seconds(commanded, plant, t)
+    inside = in_box(errors, design.error_box)
+    verdict, _ = mission_verdict(NOT_PROVEN, inside, saturated)
     pos = np.hypot(errors[0], errors[1])
     return {
         'index': index, 'sample': sample,
@@ -169,7 +167,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
         'rms_position_error_m': float(np.sqrt(np.mean(pos ** 2))),
         'max_position_error_m': float(np.max(pos)),
         'error_box_respected': inside, 'verdict': verdict,
-        'converged': _converged(errors, e0),
+        'converged': converged(errors, e0),
         'peak_Fu_N': float(np.max(np.abs(applied[0]))),
         'peak_Fr_Nm': float(np.max(np.abs(applied[1]))),
         'peak_commanded_Fu_N': float(np.max(np.abs(commanded[0]))),

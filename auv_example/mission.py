@@ -36,13 +36,23 @@ import numpy as np
 
 import tsfuzzy
 
+from .closed_loop import closed_loop, initial_state, saturate  # noqa: F401  (old path)
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
 from .dubins import plan
+from .evaluation import (
+    commanded_thrust,
+    converged,
+    in_box,
+    mission_verdict,
+    outside_box,
+    saturated_seconds,
+    weight_matrix,
+)
 from .guarantee import mission_guarantee
 from .reference import Reference, junction_slowdown, reference
-from .sizing import _INDEX, SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
-from .tracking import feedforward, tracking_error
-from .vehicle import AUVParameters, OceanCurrent, auv_dynamics
+from .sizing import SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
+from .tracking import tracking_error
+from .vehicle import AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
@@ -84,18 +94,6 @@ class MissionRefused(ValueError):
     """The mission is refused before any synthesis: the feed-forward alone exceeds an
     actuator limit (the message names the leg and what would fit), or no TS design can
     exist for it (:func:`auv_example.sizing.design_refusal`)."""
-
-
-def saturate(F: np.ndarray, params: AUVParameters) -> np.ndarray:
-    """Thrusts clipped at the actuator limits (``|Fu| <= Fu_max``, ``|Fr| <= Fr_max``).
-
-    Examples
-    --------
-    >>> saturate(np.array([2500.0, -100.0]), AUVParameters()).tolist()
-    [2000.0, -100.0]
-    """
-    lim = np.array([params.Fu_max, params.Fr_max]).reshape((2,) + (1,) * (np.ndim(F) - 1))
-    return np.clip(F, -lim, lim)
 
 
 def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> None:
@@ -150,36 +148,6 @@ def _radius_scale(waypoints, radii, v_ref, fits) -> float | None:
     return hi
 
 
-def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParameters, Q, R,
-                plant: AUVParameters | None = None, current: OceanCurrent | None = None,
-                noise=None):
-    """Right-hand side of vehicle + feed-forward + PDC feedback, and the cost.
-
-    The commanded thrusts are clipped at ``Fu_max`` and ``Fr_max`` before they
-    reach the vehicle, as real thrusters saturate (:func:`saturate`).  The
-    simulated vehicle may differ from the design's `params` (`plant`: other
-    masses and damping), drift in a `current`, and the controller may see
-    the state with measurement `noise` (a function ``noise(t) -> (6,)`` added
-    to the measured state).
-    Returns ``updfcn(t, x, u, p)`` for :func:`tsfuzzy.simulate` with the
-    state ``(x, y, psi, u, v, r, J)``; ``p['segment']`` selects the reference
-    segment so that the integration never crosses a junction.
-    """
-    true = params if plant is None else plant
-
-    def update(t, q, u, p):
-        rd = ref.at(t, segment=p.get('segment'))
-        e = tracking_error(q[:6], rd)
-        seen = e if noise is None else tracking_error(q[:6] + noise(t), rd)
-        s = np.array([rd['u_d'], rd['v_d'], rd['r_d']])
-        uc = ctrl.control(seen, s)
-        F = saturate(feedforward(seen, rd, uc, params), true)
-        Jdot = e @ Q @ e + uc @ R @ uc
-        return np.concatenate([auv_dynamics(t, q[:6], F, true, current), [Jdot]])
-
-    return update
-
-
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     """Run the whole pipeline on a configuration (default: :data:`DEFAULT_CONFIG`).
 
@@ -227,7 +195,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         ", ".join(f"{k} in [{lo:.4g}, {hi:.4g}]" for k, (lo, hi) in env.items()))
 
     d = cfg['design']
-    Q, R = _weight(d['Q']), _weight(d['R'])
+    Q, R = weight_matrix(d['Q']), weight_matrix(d['R'])
     e0 = np.asarray(cfg['initial']['error'], dtype=float)
     e0[2] = np.deg2rad(e0[2])
     box_cfg = cfg['error_box']
@@ -246,7 +214,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         nonlocal t
         grid = np.arange(0.0, ref.duration, float(m['dt']))
         timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
-        x0 = np.concatenate([_initial_state(e0, ref.at(0.0)), [0.0]])
+        x0 = np.concatenate([initial_state(e0, ref.at(0.0)), [0.0]])
         refd = ref.at(timepts)
         observed, sized = {}, None
         for rounds in range(1 + REGROW):
@@ -283,7 +251,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                 atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
             t = stage('simulation', t)
             errors = tracking_error(resp.states[:6], refd)
-            grown = _outside(errors, sized.error_box, fixed)
+            grown = outside_box(errors, sized.error_box, fixed)
             if not grown or rounds == REGROW:
                 break
             observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -291,13 +259,13 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
             log("      the tracking error left the box (" + ", ".join(
                 f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
                 "cover it and the design made again")
-        commanded = _commanded(sized.design.controller, refd, errors, params)
-        saturated = sum(_saturated_seconds(commanded, params, timepts))
-        inside = _in_box(errors, sized.error_box)
+        commanded = commanded_thrust(sized.design.controller, refd, errors, params)
+        saturated = sum(saturated_seconds(commanded, params, timepts))
+        inside = in_box(errors, sized.error_box)
         return dict(ref=ref, sized=sized, resp=resp, timepts=timepts, refd=refd,
                     errors=errors, commanded=commanded,
                     held=inside and saturated == 0,
-                    enough=saturated == 0 and (inside or _converged(errors, e0)),
+                    enough=saturated == 0 and (inside or converged(errors, e0)),
                     rank=(not inside, saturated, float(np.hypot(*errors[:2, -1]))))
 
     flights, ramp = [], JUNCTION_RAMP * params.m22 / params.d22 * v_ref
@@ -378,7 +346,7 @@ def summary(result: MissionResult) -> dict:
     ctrl = r.controller
     pos = np.hypot(r.errors[0], r.errors[1])
     box = r.error_box
-    inside = _in_box(r.errors, box)
+    inside = in_box(r.errors, box)
     # Lyapunov jumps at the reference junctions (the state is continuous, the reference not)
     jumps = []
     for j, tb in enumerate(r.reference.breakpoints[1:-1], start=1):
@@ -390,10 +358,10 @@ def summary(result: MissionResult) -> dict:
     region = tsfuzzy.certified_region(ctrl)
     report = tsfuzzy.validity_report(ctrl, r.timepts, r.errors.T, r.ref_states[3:].T,
                                      breakpoints=r.reference.breakpoints[1:-1], region=region)
-    saturated_s = _saturated_seconds(r.commanded, r.params, r.timepts)
+    saturated_s = saturated_seconds(r.commanded, r.params, r.timepts)
     proof = mission_guarantee(ctrl, r.reference, r.errors[:, 0], r.params, r.design.level,
                               r.sizing.mu)
-    verdict, reason = _verdict(proof, bool(inside), saturated_s)
+    verdict, reason = mission_verdict(proof, bool(inside), saturated_s)
     return {
         'verdict': verdict, 'verdict_reason': reason,
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
@@ -548,7 +516,7 @@ REGROW = 1
 
 #: Junction speeds (shares of v_ref) of ``mission.junction_speed = "auto"``, tried in turn
 #: until no thruster saturates and the simulated error either stays in the validity box or
-#: converges (:func:`_converged`); if none does, the best run is kept (in the box, then
+#: converges (:func:`converged`); if none does, the best run is kept (in the box, then
 #: least saturated, then smallest final position error).
 JUNCTION_SPEEDS = (1.0, 0.7, 0.5, 0.35)
 
@@ -557,20 +525,6 @@ JUNCTION_RAMP = 4.0
 
 #: Exit code of the command by verdict.
 EXIT_CODES = {'certified a priori': 0, 'certified a posteriori': 0, 'guarantee lost': 3}
-
-
-def _verdict(proof, stayed_in_box: bool, saturated_s) -> tuple[str, str]:
-    """What the guarantee covers on this run, and why (`proof`: a MissionGuarantee)."""
-    sat = [f"{name} saturated {s:.3g} s" for name, s in zip(('Fu', 'Fr'), saturated_s,
-                                                            strict=True) if s > 0]
-    if sat:
-        return 'guarantee lost', "; ".join(sat) + " (the design assumes unsaturated thrust)"
-    if not stayed_in_box:
-        return 'guarantee lost', "the tracking error left the validity box of the TS model"
-    if proof.holds:
-        return 'certified a priori', proof.reason
-    return ('certified a posteriori', "the trajectory stayed in the validity box, no "
-            f"saturation (not proven before the simulation: {proof.reason})")
 
 
 def write_outputs(result: MissionResult, out: str | Path, log=print) -> dict:
@@ -636,50 +590,3 @@ def main(argv: list[str] | None = None) -> int:
     return EXIT_CODES[summ['verdict']]
 
 
-def _in_box(errors: np.ndarray, box: dict) -> bool:
-    """True if the errors (6, N) stayed inside the validity box all along."""
-    return all(bool(np.all((errors[i] >= box[k][0]) & (errors[i] <= box[k][1])))
-               for k, i in _INDEX.items())
-
-
-def _saturated_seconds(commanded: np.ndarray, params: AUVParameters, timepts) -> list:
-    """Time each thruster spent commanded beyond its limit [s]."""
-    limits = np.array([params.Fu_max, params.Fr_max])
-    dt = np.diff(timepts, append=timepts[-1])
-    return [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
-                                                                   strict=True)]
-
-
-def _converged(errors: np.ndarray, e0) -> bool:
-    """Final position error below half the initial position offset."""
-    return bool(np.hypot(errors[0, -1], errors[1, -1]) < 0.5 * np.hypot(e0[0], e0[1]))
-
-
-def _commanded(ctrl, refd: dict, errors: np.ndarray, params: AUVParameters) -> np.ndarray:
-    """Thrusts commanded (before saturation) for the errors (6, N) the controller sees."""
-    sched = np.array([refd['u_d'], refd['v_d'], refd['r_d']]).T
-    return feedforward(errors, refd, ctrl.control(errors.T, sched).T, params)
-
-
-def _outside(errors: np.ndarray, box: dict, fixed: dict) -> dict:
-    """Largest |error| of every automatic box dimension the trajectory left."""
-    out = {}
-    for key, i in _INDEX.items():
-        lo, hi = box[key]
-        if key not in fixed and (errors[i].min() < lo or errors[i].max() > hi):
-            out[key] = float(np.max(np.abs(errors[i])))
-    return out
-
-
-def _weight(value) -> np.ndarray:
-    M = np.asarray(value, dtype=float)
-    return np.diag(M) if M.ndim == 1 else M
-
-
-def _initial_state(e0: np.ndarray, rd: dict) -> np.ndarray:
-    """Vehicle state with tracking error `e0` (inverse of Eq. 8)."""
-    xe, ye, psie, ue, ve, re = e0
-    psi = float(rd['psi_d']) + psie
-    c, s = np.cos(psi), np.sin(psi)
-    return np.array([float(rd['x_d']) + c * xe - s * ye, float(rd['y_d']) + s * xe + c * ye,
-                     psi, float(rd['u_d']) + ue, float(rd['v_d']) + ve, float(rd['r_d']) + re])

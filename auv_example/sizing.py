@@ -55,8 +55,9 @@ import numpy as np
 
 import tsfuzzy
 
+from .evaluation import ERROR_INDEX
 from .reference import Reference, junction_jumps
-from .tracking import TrackingDesign, _no_level_exists, design_controller, error_tssystem
+from .tracking import TrackingDesign, design_controller, error_tssystem, no_level_exists
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'input_bound', 'mission_box',
@@ -68,7 +69,6 @@ __all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'input_bound', 'missio
 SHRINK = (1.0, 0.7, 0.5, 0.35, 0.25)
 
 #: Index of ``psie``, ``ue``, ``re`` in the error ``e = (xe, ye, psie, ue, ve, re)``.
-_INDEX = {'psie': 2, 'ue': 3, 're': 5}
 
 
 #: The paper's decay rate, used where the vehicle allows it.
@@ -164,7 +164,7 @@ def mission_box(ref: Reference, e0, fixed: dict | None = None, scale: float = 1.
         if fixed and key in fixed:
             box[key] = tuple(float(v) for v in fixed[key])
             continue
-        h = max(scale * max(h, 2.0 * e0[_INDEX[key]]), 1.25 * e0[_INDEX[key]],
+        h = max(scale * max(h, 2.0 * e0[ERROR_INDEX[key]]), 1.25 * e0[ERROR_INDEX[key]],
                 1.2 * (floor or {}).get(key, 0.0))
         if key == 'psie':
             h = min(h, np.deg2rad(80.0))
@@ -182,7 +182,7 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
     means the search cannot succeed.  Then the decay rate with the input
     bound sized from the headroom, ``InputBound(mu, e0)``, without the cost:
     one level decides every level the search would try
-    (:func:`~auv_example.tracking._no_level_exists`).  Undecided problems are
+    (:func:`~auv_example.tracking.no_level_exists`).  Undecided problems are
     left to the search.
 
     Examples
@@ -208,7 +208,7 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
                 f"turn rate |r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay "
                 "rate (design.alpha) or a smaller initial error")
     room, mu = input_bound(ref, params, input_fraction)
-    if _no_level_exists(ts, decay, tsfuzzy.InputBound(mu, e0), (), 'auto'):
+    if no_level_exists(ts, decay, tsfuzzy.InputBound(mu, e0), (), 'auto'):
         return (f"no input-bounded design exists for this mission: DecayRate({alpha:.3g}) "
                 f"with the feedback bounded by mu = ({mu[0]:.3g} m/s^2, {mu[1]:.3g} rad/s^2) "
                 f"(input_fraction {input_fraction:g} of the headroom {room[0]:.4g} N, "

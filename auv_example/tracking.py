@@ -22,7 +22,7 @@ from tsfuzzy import DecayRate, GuaranteedCost, InputBound
 
 from .vehicle import AUVParameters
 
-__all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
+__all__ = ['no_level_exists', 'ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
            'input_bounds', 'design_controller', 'TrackingDesign']
 
@@ -187,7 +187,7 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
                      fraction * params.Fr_max / params.m33])
 
 
-def _no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
+def no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
     """True if the design without the cost is proven infeasible (one phase-I solve).
 
     Without the cost the LMIs of the decay rate, the input bound, the pole
@@ -254,7 +254,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     only from ``e0``; if no level admits them, the levels are tried again
     with ``e0`` alone (``attempts`` says so).  When the first level fails,
     one phase-I solve of the design without the cost decides whether any
-    level can work (:func:`_no_level_exists`); if none can, the other levels
+    level can work (:func:`no_level_exists`); if none can, the other levels
     are skipped.
 
     Returns
@@ -280,7 +280,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
         for i, factor in enumerate(level_factors):
             level = factor * base.eta
             extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
-            if i == 1 and _no_level_exists(ts, decay, InputBound(mu, points, level), extra,
+            if i == 1 and no_level_exists(ts, decay, InputBound(mu, points, level), extra,
                                            relaxation):
                 attempts.append((np.inf, f"every level proven infeasible without the cost "
                                          f"(input bound from {what})"))

@@ -538,14 +538,15 @@ def test_command_errors_are_one_line_with_exit_code_2(tmp_path, capsys):
 def test_verdicts():
     from types import SimpleNamespace
 
-    from auv_example.mission import EXIT_CODES, _verdict
+    from auv_example.evaluation import mission_verdict
+    from auv_example.mission import EXIT_CODES
 
     proven, unproven = (SimpleNamespace(holds=h, reason='why') for h in (True, False))
-    assert _verdict(proven, True, [0.0, 0.0]) == ('certified a priori', 'why')
-    assert _verdict(unproven, True, [0.0, 0.0])[0] == 'certified a posteriori'
-    assert _verdict(proven, False, [0.0, 0.0])[0] == 'guarantee lost'
-    assert _verdict(proven, True, [0.0, 1.5]) == ('guarantee lost', 'Fr saturated 1.5 s (the '
-                                                  'design assumes unsaturated thrust)')
+    assert mission_verdict(proven, True, [0.0, 0.0]) == ('certified a priori', 'why')
+    assert mission_verdict(unproven, True, [0.0, 0.0])[0] == 'certified a posteriori'
+    assert mission_verdict(proven, False, [0.0, 0.0])[0] == 'guarantee lost'
+    assert mission_verdict(proven, True, [0.0, 1.5]) == (
+        'guarantee lost', 'Fr saturated 1.5 s (the design assumes unsaturated thrust)')
     assert EXIT_CODES == {'certified a priori': 0, 'certified a posteriori': 0,
                           'guarantee lost': 3}
 

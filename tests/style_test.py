@@ -1,8 +1,8 @@
 """Project hygiene: lint, public API docs, exports."""
 
 import inspect
-import shutil
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -12,9 +12,10 @@ import tsfuzzy
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.mark.skipif(shutil.which("ruff") is None, reason="ruff not installed")
 def test_ruff_clean():
-    out = subprocess.run(["ruff", "check", str(ROOT)], capture_output=True, text=True)
+    """ruff (a test dependency) through this interpreter: a missing ruff fails, not skips."""
+    out = subprocess.run([sys.executable, "-m", "ruff", "check", str(ROOT)], capture_output=True,
+                         text=True)
     assert out.returncode == 0, out.stdout + out.stderr
 
 
@@ -46,3 +47,15 @@ def test_every_module_export_is_reexported():
 def test_public_name_has_examples(name):
     doc = inspect.getdoc(getattr(tsfuzzy, name)) or ""
     assert "Examples\n--------" in doc, f"{name} has no Examples section"
+
+
+def test_no_private_name_is_imported_across_modules():
+    """Modules of tsfuzzy and auv_example import no underscored name of another module."""
+    import re
+    pattern = re.compile(r"^\s*from \.+[\w.]* import \(?([^)]*?)\)?$", re.M)
+    for pkg in ("tsfuzzy", "auv_example"):
+        for path in (ROOT / pkg).glob("*.py"):
+            for names in pattern.findall(path.read_text()):
+                private = [n.strip() for n in names.replace("\n", ",").split(",")
+                           if n.strip().startswith("_") and not n.strip().startswith("__")]
+                assert not private, f"{path.name} imports private names {private}"
