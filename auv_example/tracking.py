@@ -22,9 +22,9 @@ from tsfuzzy import DecayRate, GuaranteedCost, InputBound
 
 from .vehicle import AUVParameters
 
-__all__ = ['no_level_exists', 'ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
+__all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
-           'input_bounds', 'design_controller', 'TrackingDesign']
+           'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
