@@ -236,7 +236,7 @@ class DecayRate(Criterion):
     homogeneous = True
 
     def __init__(self, alpha: float) -> None:
-        alpha = float(alpha)
+        alpha = _number(alpha, "DecayRate: alpha")
         if not np.isfinite(alpha) or alpha <= 0:
             raise ValueError(f"DecayRate: alpha must be a finite positive number, got {alpha}")
         self.alpha = alpha
@@ -774,6 +774,14 @@ def _level(level, what: str) -> float | str:
     if not np.isfinite(level) or level <= 0:
         raise ValueError(f"{what}: level must be a finite positive number, got {level}")
     return level
+
+
+def _number(value, what: str) -> float:
+    """A real number, or a ValueError naming the argument."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what} must be a number, got {value!r}") from None
 
 
 def _level_text(level) -> str:

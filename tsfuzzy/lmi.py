@@ -23,7 +23,7 @@ import numpy as np
 import scipy.sparse as sps
 
 from .conic import SOLVED, ConicProblem, equilibrate, svec_indices
-from .solvers import solve
+from .solvers import get_solver, solve
 
 __all__ = ['Affine', 'bmat', 'LMIProblem', 'LMISolution']
 
@@ -316,6 +316,7 @@ class LMIProblem:
         LMISolution
             ``status`` is one of :data:`tsfuzzy.STATUSES`.
         """
+        get_solver(solver)                      # an unknown name is refused before any work
         prob = equilibrate(self.conic())
         res = solve(prob, solver, settings)
         ok = res.status in SOLVED and res.x is not None

@@ -171,6 +171,10 @@ def simulate_pdc(ts, ctrl, timepts, x0, scheduling: Callable | None = None,
         return np.concatenate([x, ctrl.control(x, s)])
 
     names = [str(s) for s in ts.states]
-    return simulate(update, timepts, np.asarray(x0, dtype=float)[:n], outfcn=output,
+    x0 = np.asarray(x0, dtype=float).ravel()
+    if x0.shape != (n,) or not np.all(np.isfinite(x0)):
+        raise ValueError(f"simulate_pdc: x0 must be {n} finite numbers, one per state "
+                         f"{[str(v) for v in ts.states]}, got {x0.tolist()}")
+    return simulate(update, timepts, x0, outfcn=output,
                     states=names, outputs=names + [str(s) for s in ts.inputs],
                     sysname=f"{ts.name}_closed_loop", **kwargs)
