@@ -2,9 +2,9 @@
 
 import numpy as np
 import pytest
+from conftest import tanaka_wang
 
 import tsfuzzy
-from conftest import tanaka_wang
 
 
 def test_decay_rate_names_alpha():
