@@ -4,7 +4,8 @@
 The pipeline, one module each:
 
 * :mod:`tsfuzzy.premise` -- bounded premises, sector memberships, automatic bounds;
-* :mod:`tsfuzzy.tsmodel` -- exact TS models from sympy (:class:`TSSystem`);
+* :mod:`tsfuzzy.sector` -- sympy to vertex matrices (premise detection, drift factoring);
+* :mod:`tsfuzzy.tsmodel` -- the TS system at run time (:class:`TSSystem`);
 * :mod:`tsfuzzy.lmi` -- affine matrix expressions and LMI problems;
 * :mod:`tsfuzzy.conic` -- conic form: equilibration, margins, solver statuses;
 * :mod:`tsfuzzy.infeasibility` -- the re-check of a dual proof of infeasibility;
@@ -53,6 +54,7 @@ from . import plotting as _plotting
 from . import premise as _premise
 from . import relaxations as _relaxations
 from . import search as _search
+from . import sector as _sector
 from . import simulation as _simulation
 from . import solvers as _solvers
 from . import synthesis as _synthesis
@@ -79,13 +81,14 @@ from .plotting import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
 from .search import *  # noqa: F401,F403
+from .sector import *  # noqa: F401,F403
 from .simulation import *  # noqa: F401,F403
 from .solvers import *  # noqa: F401,F403
 from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
 __version__ = "0.1.0"
-_MODULES = (_premise, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
+_MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
             _relaxations, _conditions, _certificate, _coordinates, _diagnostics,
             _pipeline, _controller, _synthesis, _observer, _simulation, _analysis,

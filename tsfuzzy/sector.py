@@ -1,0 +1,506 @@
+# sector.py - sympy to vertex matrices: premise detection, affine fit, drift factoring
+"""The sector-nonlinearity construction: from a symbolic model to vertex matrices.
+
+:func:`sector_model` turns ``xdot = A(x, s) x + B(x, s) u`` (sympy) into the
+vertex matrices of an exact TS model: the premises (detected, or given and
+checked to be affine), their bounds over the domain, one vertex per
+combination of premise ends (:func:`rule_ends`).
+:func:`factor_vector_field` writes ``xdot = f(x, s, u)`` as ``A(x, s) x +
+B(x, s) u`` with the fewest distinct premises.  The run-time object built
+from them is :class:`~tsfuzzy.TSSystem` (:mod:`tsfuzzy.tsmodel`).
+
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import NamedTuple
+
+import numpy as np
+import sympy as sp
+
+from .premise import Premise, as_domain, as_expression, numeric_function
+
+__all__ = ['sector_model', 'SectorModel', 'factor_vector_field', 'rule_ends', 'MAX_PREMISES',
+           'check_rule_count', 'as_symbols', 'as_sympy_matrix', 'evaluate_matrix']
+
+#: Largest number of sector premises (2**16 = 65536 rules): beyond it the vertex
+#: matrices alone take gigabytes and the LMIs are out of reach of any solver.
+MAX_PREMISES = 16
+
+
+
+class SectorModel(NamedTuple):
+    """The result of :func:`sector_model`: vertex matrices and what they were built from.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x = sp.Symbol('x')
+    >>> model = sector_model(sp.Matrix([[sp.cos(x)]]), sp.Matrix([[1]]), [x], ['u'],
+    ...                      {x: (-1, 1)})
+    >>> model.A.shape, model.premises[0].name
+    ((2, 1, 1), 'cos(x)')
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    premises: list
+    states: tuple
+    inputs: tuple
+    scheduling: tuple
+    domain: dict
+    symbolic: tuple
+
+
+def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
+                 premises: Sequence | None = None, scheduling=()) -> SectorModel:
+    """Vertex matrices of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity.
+
+    The arguments and the errors are those of :meth:`TSSystem.from_sympy
+    <tsfuzzy.TSSystem.from_sympy>`, which calls it.
+
+    Parameters
+    ----------
+    A, B : sympy.Matrix
+    states, inputs : sequence of sympy.Symbol or str
+    domain : dict
+    premises : list, optional
+    scheduling : sequence of sympy.Symbol, optional
+
+    Returns
+    -------
+    SectorModel
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2 = sp.symbols('x1 x2')
+    >>> m = sector_model(sp.Matrix([[0, 1], [sp.sin(x1) / x1, -1]]), sp.Matrix([[0], [1]]),
+    ...                  [x1, x2], ['u'], {x1: (-2, 2)})
+    >>> len(m.premises), m.A.shape
+    (1, (2, 2, 2))
+
+    """
+    A = as_sympy_matrix(A, "A")
+    B = as_sympy_matrix(B, "B")
+    states = as_symbols(states, "states")
+    inputs = as_symbols(inputs, "inputs")
+    scheduling = as_symbols(scheduling, "scheduling")
+    n, m = len(states), len(inputs)
+    if A.shape != (n, n):
+        raise ValueError(f"A must be {n} x {n} for {n} states, got {A.shape[0]} x "
+                         f"{A.shape[1]}")
+    if B.shape != (n, m):
+        raise ValueError(f"B must be {n} x {m} for {n} states and {m} inputs, got "
+                         f"{B.shape[0]} x {B.shape[1]}")
+    clash = set(states) & set(scheduling)
+    if clash:
+        raise ValueError(f"symbols {sorted(map(str, clash))} are both states and "
+                         "scheduling symbols")
+    clash = set(inputs) & (set(states) | set(scheduling))
+    if clash:
+        raise ValueError(f"symbols {sorted(map(str, clash))} are inputs and also states or "
+                         "scheduling symbols: a premise may not depend on the control "
+                         "input")
+    AB = A.row_join(B)
+    known = set(states) | set(scheduling)
+    for (i, j), entry in np.ndenumerate(np.array(AB, dtype=object)):
+        entry = sp.sympify(entry)
+        where = f"{_entry_name(i, j, n)} = {entry}"
+        if entry.has(sp.I):
+            raise ValueError(f"{where} is complex: TS models need real matrices")
+        used_inputs = sorted(str(s) for s in entry.free_symbols & set(inputs))
+        if used_inputs:
+            raise ValueError(
+                f"{where} depends on the input(s) {used_inputs}: premises may not depend "
+                "on the control input (the PDC law would depend on its own output); "
+                "write the model affine in the inputs with B independent of them, or "
+                "make the input a state (add an integrator)")
+        extra = sorted(str(s) for s in entry.free_symbols - known)
+        if extra:
+            raise ValueError(
+                f"{where} uses {extra}, which are neither states nor scheduling "
+                "symbols; substitute their values or declare them in scheduling= "
+                "(signals measured at run time, not the control input)")
+    used = sorted(AB.free_symbols, key=str)
+    box = as_domain(domain, used, what="the model")
+    if premises is None:
+        exprs, const, coef = _detect_premises(AB)
+    else:
+        exprs = [z.expr if isinstance(z, Premise) else as_expression(z, "premise")
+                 for z in premises]
+        const, coef = _fit_affine(AB, exprs, box, n)
+    check_rule_count(len(exprs), n, m)
+    given = {i: z for i, z in enumerate(premises or []) if isinstance(z, Premise)}
+    prem = [given[i].bounded(box) if i in given else Premise(e).bounded(box)
+            for i, e in enumerate(exprs)]
+    ends = rule_ends(len(prem))
+    values = np.array([[z.bounds[e] for z, e in zip(prem, row, strict=True)]
+                       for row in ends]).reshape(len(ends), len(prem))
+    vertices = const[None] + np.einsum('ki,iab->kab', values, coef)
+    return SectorModel(vertices[:, :, :n], vertices[:, :, n:], prem, states, inputs,
+                       scheduling, box, (A, B))
+
+
+def factor_vector_field(f, states, inputs, scheduling=()) -> tuple[sp.Matrix, sp.Matrix]:
+    """``(A(x, s), B(x, s))`` with ``f(x, s, u) = A x + B u``, the fewest distinct premises.
+
+    The checks and the method are those of :meth:`TSSystem.from_vector_field
+    <tsfuzzy.TSSystem.from_vector_field>`, which calls it.
+
+    Parameters
+    ----------
+    f : sympy.Matrix or sequence of sympy expressions
+    states, inputs : sequence of sympy.Symbol
+    scheduling : sequence of sympy.Symbol, optional
+
+    Returns
+    -------
+    (sympy.Matrix, sympy.Matrix)
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x1, x2, u = sp.symbols('x1 x2 u')
+    >>> A, B = factor_vector_field([x2, -x1 * x2**2 + u], [x1, x2], [u])
+    >>> A, B.T
+    (Matrix([
+    [     0, 1],
+    [-x2**2, 0]]), Matrix([[0, 1]]))
+
+    """
+    states = as_symbols(states, "states")
+    inputs = as_symbols(inputs, "inputs")
+    scheduling = as_symbols(scheduling, "scheduling")
+    f = as_sympy_matrix(f, "f")
+    if f.shape[0] == 1 and f.shape[1] != 1:
+        f = f.T
+    n = len(states)
+    if f.shape != (n, 1):
+        raise ValueError(f"f must have {n} entries (one per state), got shape {f.shape}")
+    for i, fi in enumerate(f):
+        if sp.sympify(fi).has(sp.I):
+            raise ValueError(f"f[{i}] = {fi} is complex: TS models need real dynamics")
+    B = f.jacobian(list(inputs)) if inputs else sp.zeros(n, 0)
+    for (i, j), entry in np.ndenumerate(np.array(B, dtype=object)):
+        used = sorted(str(s) for s in sp.sympify(entry).free_symbols & set(inputs))
+        if used:
+            raise ValueError(
+                f"f is not affine in the inputs: df[{i}]/d{inputs[j]} = {entry} depends "
+                f"on {used}; TS/PDC design needs xdot = A(x) x + B(x) u (make the input a "
+                "state with an integrator if it enters nonlinearly)")
+    drift = f.subs({u: 0 for u in inputs})
+    offset = [sp.simplify(d.subs({x: 0 for x in states})) for d in drift]
+    bad = [(i, o) for i, o in enumerate(offset) if o != 0]
+    if bad:
+        where = "; ".join(f"f[{i}](0, 0) = {o}" for i, o in bad)
+        raise ValueError(
+            f"the origin is not an equilibrium: {where}. Shift to an equilibrium "
+            "(x_e, u_e) with f(x_e, u_e) = 0: write f in x~ = x - x_e, u~ = u - u_e")
+    return _factor_drift(drift, states, B), B
+
+
+def rule_ends(nprem: int) -> np.ndarray:
+    """Which end of each premise every rule takes.
+
+    Parameters
+    ----------
+    nprem : int
+        Number of premises ``q``.
+
+    Returns
+    -------
+    ndarray of int, shape (2**q, q)
+        ``ends[k, i]`` is 1 if rule `k` takes the upper bound of premise `i`
+        and 0 if it takes the lower bound.
+
+    Examples
+    --------
+    >>> rule_ends(2).tolist()
+    [[0, 0], [0, 1], [1, 0], [1, 1]]
+
+    """
+    k = np.arange(2 ** nprem)[:, None]
+    return (k >> (nprem - 1 - np.arange(nprem))[None, :]) & 1
+
+
+def check_rule_count(q: int, n: int, m: int) -> None:
+    """Refuse more than MAX_PREMISES premises up front, with what it would take.
+
+    Parameters
+    ----------
+    q : int
+        Premises.
+    n, m : int
+        States and inputs.
+
+    Returns
+    -------
+    None
+
+    Examples
+    --------
+    >>> check_rule_count(3, 2, 1) is None
+    True
+    """
+    if q > MAX_PREMISES:
+        r = 2.0 ** q
+        gib = r * n * (n + m) * 8 / 2 ** 30
+        raise ValueError(
+            f"{q} premises give 2**{q} = {r:.3g} rules, above the limit of 2**{MAX_PREMISES}: "
+            f"the vertex matrices alone would take {gib:.3g} GiB and the LMIs {r:.3g} blocks "
+            "(pairwise: r^2/2). Use fewer premises (merge entries that share a "
+            "nonlinearity, factor the vector field differently, or freeze slow ones as "
+            "scheduling signals)")
+
+
+def evaluate_matrix(M: sp.Matrix, args, pts: np.ndarray) -> np.ndarray:
+    """Evaluate a symbolic matrix at N points: array (N, rows, cols).
+
+    Parameters
+    ----------
+    M : sympy.Matrix
+    args : sequence of sympy.Symbol
+        The order of the columns of `pts`.
+    pts : ndarray, shape (N, len(args))
+
+    Returns
+    -------
+    ndarray, shape (N, rows, cols)
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x = sp.Symbol('x')
+    >>> evaluate_matrix(sp.Matrix([[x, 2 * x]]), [x], np.array([[1.0], [3.0]])).tolist()
+    [[[1.0, 2.0]], [[3.0, 6.0]]]
+    """
+    out = np.zeros((pts.shape[0],) + M.shape)
+    for (i, j), entry in np.ndenumerate(np.array(M, dtype=object)):
+        out[:, i, j] = numeric_function(sp.sympify(entry), args)(*pts.T)
+    return out
+
+
+def as_symbols(seq, what: str) -> tuple[sp.Symbol, ...]:
+    """Symbols from sympy Symbols or names, checked (no duplicates).
+
+    Parameters
+    ----------
+    seq : str, sympy.Symbol or sequence of them
+    what : str
+        What they are, for messages ("states", "inputs", ...).
+
+    Returns
+    -------
+    tuple of sympy.Symbol
+
+    Examples
+    --------
+    >>> as_symbols(['x1', 'x2'], "states")
+    (x1, x2)
+    """
+    if isinstance(seq, (str, sp.Symbol)):
+        seq = [seq]
+    out = []
+    for s in seq:
+        sym = sp.Symbol(s) if isinstance(s, str) else s
+        if not isinstance(sym, sp.Symbol):
+            raise TypeError(f"{what} must be sympy Symbols or names, got {s!r}")
+        out.append(sym)
+    if len(set(out)) != len(out):
+        raise ValueError(f"{what} contain duplicates: {[str(s) for s in out]}")
+    return tuple(out)
+
+
+def as_sympy_matrix(M, what: str) -> sp.Matrix:
+    """A sympy Matrix from a Matrix or nested lists; string entries are refused.
+
+    Parameters
+    ----------
+    M : sympy.Matrix or nested list
+    what : str
+        Its name, for messages.
+
+    Returns
+    -------
+    sympy.Matrix
+
+    Examples
+    --------
+    >>> as_sympy_matrix([[1, 0], [0, 1]], "A").shape
+    (2, 2)
+    """
+    if not isinstance(M, sp.MatrixBase):
+        raw = np.array(M, dtype=object)
+        bad = [repr(e) for e in raw.ravel() if isinstance(e, str)]
+        if bad:
+            raise ValueError(f"{what} has string entries {bad[:3]}: write the entries as "
+                             "sympy expressions (strings are never evaluated)")
+    try:
+        M = sp.Matrix(M)
+    except (TypeError, ValueError) as err:
+        raise ValueError(f"{what} must be a sympy Matrix (or nested list): {err}") from None
+    return M
+
+
+#
+# Private helpers
+#
+
+def _entry_name(i: int, j: int, n: int) -> str:
+    return f"A[{i},{j}]" if j < n else f"B[{i},{j - n}]"
+
+
+def _split(entry: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """entry = const + coef * core, core with a canonical sign and unit factor."""
+    const, rest = sp.sympify(entry).as_coeff_Add()
+    coef, core = sp.factor_terms(rest).as_coeff_Mul()
+    if core.could_extract_minus_sign():
+        coef, core = -coef, -core
+    return const, coef, core
+
+
+def _detect_premises(AB: sp.Matrix):
+    """One premise per distinct non-constant entry (up to factor and offset)."""
+    nrow, ncol = AB.shape
+    const = np.zeros((nrow, ncol))
+    cores: list[sp.Expr] = []
+    terms = []
+    for i in range(nrow):
+        for j in range(ncol):
+            entry = sp.sympify(AB[i, j])
+            if not entry.free_symbols:
+                const[i, j] = float(entry)
+                continue
+            c0, c, core = _split(entry)
+            const[i, j] = float(c0)
+            idx = next((k for k, e in enumerate(cores) if _same(e, core)), None)
+            if idx is None:
+                cores.append(core)
+                idx = len(cores) - 1
+            terms.append((idx, i, j, float(c)))
+    coef = np.zeros((len(cores), nrow, ncol))
+    for idx, i, j, c in terms:
+        coef[idx, i, j] = c
+    return cores, const, coef
+
+
+def _same(a: sp.Expr, b: sp.Expr) -> bool:
+    if a.free_symbols != b.free_symbols:
+        return False
+    diff = sp.expand(a - b)
+    return diff == 0 or sp.simplify(diff) == 0
+
+
+def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int = 1):
+    """Write every entry as const + sum_i c_i z_i by least squares, checked."""
+    syms = sorted(set().union(AB.free_symbols, *(e.free_symbols for e in exprs)), key=str)
+    missing = [str(s) for s in syms if s not in box]
+    if missing:
+        raise ValueError(f"symbols {missing} used in the premises are missing from the domain")
+    rng = np.random.default_rng(seed)
+    pts = np.column_stack([rng.uniform(*box[s], nsamples) for s in syms]) \
+        if syms else np.zeros((nsamples, 0))
+    cols = [np.ones(nsamples)]
+    for e in exprs:
+        values = numeric_function(e, syms)(*pts.T)
+        if not np.all(np.isfinite(values)):
+            raise ValueError(f"premise {e} is not finite on the domain")
+        cols.append(values)
+    basis = np.column_stack(cols)
+    nrow, ncol = AB.shape
+    const = np.zeros((nrow, ncol))
+    coef = np.zeros((len(exprs), nrow, ncol))
+    for i in range(nrow):
+        for j in range(ncol):
+            entry = sp.sympify(AB[i, j])
+            target = numeric_function(entry, syms)(*pts.T)
+            sol, *_ = np.linalg.lstsq(basis, target, rcond=None)
+            resid = np.max(np.abs(basis @ sol - target))
+            if resid > 1e-9 * max(1.0, np.max(np.abs(target))):
+                raise ValueError(
+                    f"{_entry_name(i, j, n)} = {entry} is not an affine function of the "
+                    f"given premises {[str(e) for e in exprs]} (residual {resid:.3g}); add a "
+                    "premise for it")
+            sol[np.abs(sol) < 1e-12 * max(1.0, np.max(np.abs(sol)))] = 0.0
+            const[i, j] = sol[0]
+            coef[:, i, j] = sol[1:]
+    return const, coef
+
+
+def _factor_drift(drift: sp.Matrix, states, B: sp.Matrix) -> sp.Matrix:
+    """``A(x)`` with ``A(x) x = drift``, with the fewest distinct premises in ``[A B]``."""
+    n = len(states)
+    fixed = sp.zeros(n, n)
+    choices = []                        # (row, [(column, coefficient), ...]) per term
+    for i in range(n):
+        rest = sp.Integer(0)
+        for term in sp.Add.make_args(sp.expand(drift[i])):
+            opts = [(j, sp.cancel(term / x)) for j, x in enumerate(states)
+                    if sp.simplify(term.subs(x, 0)) == 0]
+            if not opts:
+                rest += term
+            elif len(opts) == 1 or any(not c.free_symbols for _, c in opts):
+                j, c = next(((j, c) for j, c in opts if not c.free_symbols), opts[0])
+                fixed[i, j] += c
+            else:
+                choices.append((i, opts))
+        for j, c in _split_along_states(rest, states):
+            fixed[i, j] += c
+    pick = _greedy_choice(choices)
+    best = _assemble(fixed, choices, pick)
+    best_cost = _premise_cost(best, B)
+    improved = True
+    while improved:                    # local search: change one term's state at a time
+        improved = False
+        for t, (_, opts) in enumerate(choices):
+            for k in range(len(opts)):
+                if k == pick[t]:
+                    continue
+                trial = pick[:t] + [k] + pick[t + 1:]
+                A = _assemble(fixed, choices, trial)
+                cost = _premise_cost(A, B)
+                if cost < best_cost:
+                    pick, best, best_cost, improved = trial, A, cost, True
+    return best
+
+
+def _split_along_states(rest: sp.Expr, states) -> list[tuple[int, sp.Expr]]:
+    """``R(x) = sum_j [R(x_1..x_j, 0..) - R(x_1..x_j-1, 0..)]``, each bracket over x_j."""
+    if rest == 0:
+        return []
+    zero = {x: 0 for x in states}
+    out, prev = [], rest.subs(zero)
+    for j, x in enumerate(states):
+        zero.pop(x)
+        cur = rest.subs(zero)
+        diff = sp.simplify(cur - prev)
+        if diff != 0:
+            out.append((j, sp.cancel(diff / x)))
+        prev = cur
+    return out
+
+
+def _greedy_choice(choices) -> list[int]:
+    """For every term, the state whose coefficient's core the most terms can share."""
+    counts: dict[str, int] = {}
+    for _, opts in choices:
+        for key in {str(_split(c)[2]) for _, c in opts}:
+            counts[key] = counts.get(key, 0) + 1
+    return [max(range(len(opts)), key=lambda k, o=opts: (
+        counts[str(_split(o[k][1])[2])], -len(o[k][1].free_symbols))) for _, opts in choices]
+
+
+def _assemble(fixed: sp.Matrix, choices, pick) -> sp.Matrix:
+    A = fixed.copy()
+    for (i, opts), k in zip(choices, pick, strict=True):
+        j, c = opts[k]
+        A[i, j] += c
+    return A.applyfunc(sp.cancel)
+
+
+def _premise_cost(A: sp.Matrix, B: sp.Matrix) -> tuple[int, int]:
+    """(distinct premises of [A B], symbols in them): what the factorization minimises."""
+    cores, _, _ = _detect_premises(A.row_join(B))
+    return len(cores), sum(len(c.free_symbols) for c in cores)
