@@ -121,11 +121,27 @@ def vehicle_parameters(cfg: dict) -> AUVParameters:
 
 
 def _validate(cfg: dict, where: str = "config") -> dict:
-    m = cfg['mission']
+    """Every table checked before any computation, one function per table."""
+    _validate_mission(cfg['mission'], where)
+    _validate_vehicle(cfg, where)
+    _validate_error_box(cfg['error_box'], where)
+    _validate_design(cfg['design'], where)
+    _validate_initial(cfg, where)
+    _validate_campaign(cfg['campaign'], where)
+    _validate_simulation(cfg['simulation'], where)
+    return cfg
+
+
+def _validate_mission(m: dict, where: str) -> None:
     wp = _numbers(m['waypoints'], f"{where}: mission.waypoints")
     if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
         raise ValueError(f"{where}: mission.waypoints must be a list of [x, y, heading_deg] "
                          f"with at least two rows, got {m['waypoints']!r}")
+    for i in range(wp.shape[0] - 1):
+        if np.hypot(*(wp[i + 1, :2] - wp[i, :2])) < 1e-6:
+            raise ValueError(f"{where}: mission.waypoints {i + 1} and {i + 2} coincide at "
+                             f"({wp[i, 0]:g}, {wp[i, 1]:g}) m: a leg needs two distinct "
+                             "positions; remove one of them")
     radii = np.atleast_1d(_numbers(m['radii'], f"{where}: mission.radii"))
     if radii.shape != (wp.shape[0] - 1,) or np.any(radii <= 0):
         raise ValueError(f"{where}: mission.radii must hold {wp.shape[0] - 1} positive radii "
@@ -137,6 +153,9 @@ def _validate(cfg: dict, where: str = "config") -> dict:
         if m['junction_speed'] > 1:
             raise ValueError(f"{where}: mission.junction_speed must be in (0, 1] (a share of "
                              f"v_ref) or \"auto\", got {m['junction_speed']!r}")
+
+
+def _validate_vehicle(cfg: dict, where: str) -> None:
     vehicle = dict(cfg['vehicle'])
     preset = vehicle.pop('preset', 'literature')
     if preset not in PRESETS:
@@ -145,7 +164,9 @@ def _validate(cfg: dict, where: str = "config") -> dict:
     for key, value in vehicle.items():
         _positive(value, f"{where}: vehicle.{key}")
     vehicle_parameters(cfg)
-    box = cfg['error_box']
+
+
+def _validate_error_box(box: dict, where: str) -> None:
     for key in (k for k in BOX_KEYS if k in box):
         b = _numbers(box[key], f"{where}: error_box.{key}")
         if not (b.shape == (2,) and b[0] < 0 < b[1]):
@@ -153,7 +174,9 @@ def _validate(cfg: dict, where: str = "config") -> dict:
                              f"got {box[key]!r}")
     if 'psie_deg' in box and not (-90 < box['psie_deg'][0] and box['psie_deg'][1] < 90):
         raise ValueError(f"{where}: error_box.psie_deg must lie inside (-90, 90)")
-    d = cfg['design']
+
+
+def _validate_design(d: dict, where: str) -> None:
     if d['alpha'] != 'auto':
         _positive(d['alpha'], f"{where}: design.alpha (or \"auto\")")
     for key, n in (('Q', 6), ('R', 2)):
@@ -173,6 +196,10 @@ def _validate(cfg: dict, where: str = "config") -> dict:
     if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):
         raise ValueError(f"{where}: design.relaxation must be auto, single, pairwise or "
                          f"tuan2001, got {d['relaxation']!r}")
+
+
+def _validate_initial(cfg: dict, where: str) -> None:
+    box = cfg['error_box']
     e0 = _numbers(cfg['initial']['error'], f"{where}: initial.error")
     if e0.shape != (6,):
         raise ValueError(f"{where}: initial.error must be 6 numbers (xe, ye, psie_deg, ue, ve, "
@@ -183,14 +210,14 @@ def _validate(cfg: dict, where: str = "config") -> dict:
         if not lo < e0[i] < hi:
             raise ValueError(f"{where}: initial.error[{i}] = {cfg['initial']['error'][i]} lies "
                              f"outside error_box.{key} = {box[key]}")
-    _validate_campaign(cfg['campaign'], where)
-    sim = cfg['simulation']
+
+
+def _validate_simulation(sim: dict, where: str) -> None:
     if sim['method'] not in SIMULATION_METHODS:
         raise ValueError(f"{where}: simulation.method must be one of {list(SIMULATION_METHODS)}, "
                          f"got {sim['method']!r}")
     for key in ('rtol', 'atol'):
         _positive(sim[key], f"{where}: simulation.{key}")
-    return cfg
 
 
 def _validate_campaign(camp: dict, where: str) -> None:

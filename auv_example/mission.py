@@ -55,6 +55,7 @@ from .tracking import tracking_error
 from .vehicle import AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
+           'DesignSettings', 'Flight', 'fly',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
            'EXIT_CODES', 'SUMMARY_KEYS', 'main']
 
@@ -118,10 +119,7 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> 
     legs = np.concatenate([[i] * len(leg.segments) for i, leg in enumerate(mission.legs)])
     seg, ch = bad[np.argmax(peaks[bad[:, 0], bad[:, 1]] / limits[bad[:, 1]])]
     name = ('Fu', 'N', 'Fu_max') if ch == 0 else ('Fr', 'N m', 'Fr_max')
-    lo, hi = 0.0, v_ref
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if fits(mission, mid) else (lo, mid)
+    lo = tsfuzzy.bisect(lambda v: fits(mission, v), 0.0, v_ref, v_ref * 2.0 ** -30) or 0.0
     scale = _radius_scale(waypoints, radii, v_ref, fits)
     fit_r = "no radius scaling up to 64x fits" if scale is None else \
         f"radii x {scale:.3g} (smallest {scale * min(radii):.3g} m) at {v_ref:g} m/s"
@@ -141,11 +139,157 @@ def _radius_scale(waypoints, radii, v_ref, fits) -> float | None:
             return False
     if not ok(64.0):
         return None
-    lo, hi = 1.0, 64.0
-    while hi / lo > 1.01:
-        mid = np.sqrt(lo * hi)
-        lo, hi = (lo, mid) if ok(mid) else (mid, hi)
-    return hi
+    return float(np.exp(tsfuzzy.bisect(lambda t: ok(np.exp(t)), 0.0, np.log(64.0),
+                                       np.log(1.01), largest=False)))
+
+
+@dataclass
+class DesignSettings:
+    """What every flight of a mission designs and simulates with (from the mission file)."""
+
+    params: AUVParameters
+    e0: np.ndarray
+    fixed: dict
+    alpha: float
+    Q: np.ndarray
+    R: np.ndarray
+    input_fraction: float
+    relaxation: str
+    contain_e0: bool
+    pole_radius: float | None
+    simulation: dict
+    dt: float
+
+
+@dataclass
+class Flight:
+    """One flight of the mission: the sized design on a reference and its simulation."""
+
+    ref: Reference
+    sized: object                  # the MissionDesign
+    resp: object
+    timepts: np.ndarray
+    refd: dict
+    errors: np.ndarray
+    commanded: np.ndarray
+    inside: bool
+    saturated_s: float
+    converged: bool
+
+    @property
+    def held(self) -> bool:
+        """The error stayed in the box and no thruster saturated."""
+        return self.inside and self.saturated_s == 0
+
+    @property
+    def enough(self) -> bool:
+        """Unsaturated, and in the box or converged: no slower flight is needed."""
+        return self.saturated_s == 0 and (self.inside or self.converged)
+
+    @property
+    def rank(self) -> tuple:
+        """The best flight has the smallest rank: in the box, least saturated, closest."""
+        return (not self.inside, self.saturated_s, float(np.hypot(*self.errors[:2, -1])))
+
+    @property
+    def outcome(self) -> str:
+        return 'held' if self.held else 'converged, unsaturated' if self.enough else \
+            'guarantee lost'
+
+
+class _Stages:
+    """Wall time of every stage of the mission [s]."""
+
+    def __init__(self) -> None:
+        self.timings: dict[str, float] = {}
+        self.clock = time.perf_counter()
+
+    def done(self, name: str) -> None:
+        now = time.perf_counter()
+        self.timings[name] = self.timings.get(name, 0.0) + now - self.clock
+        self.clock = now
+
+
+def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
+    """The mission-sized design on `ref` (the box floored at the `observed` errors)."""
+    with warnings.catch_warnings():
+        # whether e0 lies in the certified region is reported in summary.json
+        warnings.filterwarnings('ignore', message='.*outside the certified region')
+        return size_design(ref, ds.params, ds.e0, ds.fixed, floor=observed, shrink=shrink,
+                           input_fraction=ds.input_fraction, alpha=ds.alpha, Q=ds.Q, R=ds.R,
+                           relaxation=ds.relaxation, contain_e0=ds.contain_e0,
+                           pole_radius=ds.pole_radius)
+
+
+def fly(ref: Reference, ds: DesignSettings, stages: _Stages, log=print) -> Flight:
+    """Size, certify and simulate on `ref`; the box grown once if the error left it.
+
+    Raises
+    ------
+    tsfuzzy.InfeasibleError, tsfuzzy.CertificateError
+        If no design is certified on the first box search.
+    """
+    grid = np.arange(0.0, ref.duration, ds.dt)
+    timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
+    x0 = np.concatenate([initial_state(ds.e0, ref.at(0.0)), [0.0]])
+    refd = ref.at(timepts)
+    sim = ds.simulation
+    observed, sized = {}, None
+    for rounds in range(1 + REGROW):
+        try:
+            candidate = _size(ref, ds, observed,
+                              SHRINK if sized is None else (sized.attempts[-1][0],))
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            if sized is None:
+                raise
+            log(f"      no certified design on the grown box ({type(err).__name__}); the "
+                "previous design is kept")
+            break
+        sized = candidate
+        box, ctrl = sized.error_box, sized.design.controller
+        log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
+            f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
+            f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
+            f"deg (scales tried: {[a for a, _ in sized.attempts]})")
+        log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
+            f"{sized.design.eta_unconstrained:.4g}); spectral radius "
+            f"{ctrl.spectral_radius:.3g}")
+        stages.done('synthesis')
+        log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
+        resp = tsfuzzy.simulate(
+            closed_loop(ref, ctrl, ds.params, ds.Q, ds.R), timepts, x0,
+            breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
+            atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
+        stages.done('simulation')
+        errors = tracking_error(resp.states[:6], refd)
+        grown = outside_box(errors, sized.error_box, ds.fixed)
+        if not grown or rounds == REGROW:
+            break
+        observed = {**observed, **{k: max(observed.get(k, 0.0), v)
+                                   for k, v in grown.items()}}
+        log("      the tracking error left the box (" + ", ".join(
+            f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
+            "cover it and the design made again")
+    commanded = commanded_thrust(sized.design.controller, refd, errors, ds.params)
+    return Flight(ref, sized, resp, timepts, refd, errors, commanded,
+                  inside=in_box(errors, sized.error_box),
+                  saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
+                  converged=converged(errors, ds.e0))
+
+
+def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
+    d = cfg['design']
+    e0 = np.asarray(cfg['initial']['error'], dtype=float)
+    e0[2] = np.deg2rad(e0[2])
+    box_cfg = cfg['error_box']
+    fixed = {key: tuple(np.deg2rad(box_cfg[cfg_key]) if key == 'psie' else box_cfg[cfg_key])
+             for key, cfg_key in (('re', 're'), ('ue', 'ue'), ('psie', 'psie_deg'))
+             if cfg_key in box_cfg}
+    alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
+    return DesignSettings(
+        params, e0, fixed, alpha, weight_matrix(d['Q']), weight_matrix(d['R']),
+        float(d['input_fraction']), d['relaxation'], bool(d['contain_e0']),
+        float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']))
 
 
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
@@ -163,20 +307,14 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     MissionResult
     """
     cfg = load_config() if cfg is None else cfg
-    timings = {}
-    clock = time.perf_counter()
-
-    def stage(name, t_start):
-        timings[name] = timings.get(name, 0.0) + time.perf_counter() - t_start
-        return time.perf_counter()
-
+    stages = _Stages()
     params = vehicle_parameters(cfg)
     m = cfg['mission']
     wp = np.asarray(m['waypoints'], dtype=float)
     wp[:, 2] = np.deg2rad(wp[:, 2])
     log(f"[1/6] planning {wp.shape[0] - 1} Dubins legs ...")
     mission = plan(wp, m['radii'])
-    t = stage('plan', clock)
+    stages.done('plan')
     log(f"      words {[leg.word for leg in mission.legs]}, length {mission.length:.1f} m")
 
     log(f"[2/6] reference at v_ref = {m['v_ref']} m/s (Eqs. 3-6) ...")
@@ -190,112 +328,46 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
                          f"use dt >= {ref.duration / min(speeds) / MAX_SAMPLES:.3g} s")
     precheck(mission, wp, m['radii'], v_ref, params)
     env = ref.envelope()
-    t = stage('reference', t)
+    stages.done('reference')
     log(f"      duration {ref.duration:.1f} s; envelope " +
         ", ".join(f"{k} in [{lo:.4g}, {hi:.4g}]" for k, (lo, hi) in env.items()))
 
-    d = cfg['design']
-    Q, R = weight_matrix(d['Q']), weight_matrix(d['R'])
-    e0 = np.asarray(cfg['initial']['error'], dtype=float)
-    e0[2] = np.deg2rad(e0[2])
-    box_cfg = cfg['error_box']
-    fixed = {key: tuple(np.deg2rad(box_cfg[cfg_key]) if key == 'psie' else box_cfg[cfg_key])
-             for key, cfg_key in (('re', 're'), ('ue', 'ue'), ('psie', 'psie_deg'))
-             if cfg_key in box_cfg}
+    ds = _design_settings(cfg, params)
+    e0 = ds.e0
     log("[3/6] error box and input bound for this mission, TS model (sector nonlinearity);")
-    alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
-    reason = design_refusal(ref, params, e0, fixed, alpha, float(d['input_fraction']))
+    reason = design_refusal(ref, params, e0, ds.fixed, ds.alpha, ds.input_fraction)
     if reason:
         raise MissionRefused(reason)
-    sim = cfg['simulation']
 
-    def fly(ref):
-        """Size, certify and simulate on `ref`; the box grown once if the error left it."""
-        nonlocal t
-        grid = np.arange(0.0, ref.duration, float(m['dt']))
-        timepts = np.unique(np.concatenate([grid, ref.breakpoints]))
-        x0 = np.concatenate([initial_state(e0, ref.at(0.0)), [0.0]])
-        refd = ref.at(timepts)
-        observed, sized = {}, None
-        for rounds in range(1 + REGROW):
-            try:
-                with warnings.catch_warnings():
-                    # whether e0 lies in the certified region is reported in summary.json
-                    warnings.filterwarnings('ignore', message='.*outside the certified region')
-                    candidate = size_design(
-                        ref, params, e0, fixed, floor=observed, shrink=SHRINK if sized is None
-                        else (sized.attempts[-1][0],),
-                        input_fraction=float(d['input_fraction']), alpha=alpha, Q=Q,
-                        R=R, relaxation=d['relaxation'], contain_e0=bool(d['contain_e0']),
-                        pole_radius=float(d['pole_radius']) or None)
-            except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-                if sized is None:
-                    raise
-                log(f"      no certified design on the grown box ({type(err).__name__}); the "
-                    "previous design is kept")
-                break
-            sized = candidate
-            box, ctrl = sized.error_box, sized.design.controller
-            log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
-                f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
-                f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
-                f"deg (scales tried: {[a for a, _ in sized.attempts]})")
-            log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
-                f"{sized.design.eta_unconstrained:.4g}); spectral radius "
-                f"{ctrl.spectral_radius:.3g}")
-            t = stage('synthesis', t)
-            log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
-            resp = tsfuzzy.simulate(
-                closed_loop(ref, ctrl, params, Q, R), timepts, x0,
-                breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
-                atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
-            t = stage('simulation', t)
-            errors = tracking_error(resp.states[:6], refd)
-            grown = outside_box(errors, sized.error_box, fixed)
-            if not grown or rounds == REGROW:
-                break
-            observed = {**observed, **{k: max(observed.get(k, 0.0), v)
-                                       for k, v in grown.items()}}
-            log("      the tracking error left the box (" + ", ".join(
-                f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
-                "cover it and the design made again")
-        commanded = commanded_thrust(sized.design.controller, refd, errors, params)
-        saturated = sum(saturated_seconds(commanded, params, timepts))
-        inside = in_box(errors, sized.error_box)
-        return dict(ref=ref, sized=sized, resp=resp, timepts=timepts, refd=refd,
-                    errors=errors, commanded=commanded,
-                    held=inside and saturated == 0,
-                    enough=saturated == 0 and (inside or converged(errors, e0)),
-                    rank=(not inside, saturated, float(np.hypot(*errors[:2, -1]))))
+    ramp = JUNCTION_RAMP * params.m22 / params.d22 * v_ref
 
-    flights, ramp = [], JUNCTION_RAMP * params.m22 / params.d22 * v_ref
-    for factor in speeds:
-        if factor < 1:
-            log(f"[4/6] {'again, ' if flights else ''}slowing to {factor:g} v_ref at the "
-                f"junctions (over {ramp:.3g} m each side; auv_example.reference."
-                "junction_slowdown) ...")
-            flown = reference(mission, junction_slowdown(mission, v_ref, factor, ramp), params,
-                              eq7=True)
-        else:
-            log(f"[4/6] certified PDC synthesis: DecayRate({alpha:.4g}) + GuaranteedCost + "
-                "InputBound, on the mission's box or a shrunk one ...")
-            flown = ref
+    def flown(factor: float, again: bool) -> Reference:
+        if factor >= 1:
+            log(f"[4/6] certified PDC synthesis: DecayRate({ds.alpha:.4g}) + GuaranteedCost "
+                "+ InputBound, on the mission's box or a shrunk one ...")
+            return ref
+        log(f"[4/6] {'again, ' if again else ''}slowing to {factor:g} v_ref at the "
+            f"junctions (over {ramp:.3g} m each side; auv_example.reference."
+            "junction_slowdown) ...")
+        return reference(mission, junction_slowdown(mission, v_ref, factor, ramp), params,
+                         eq7=True)
+
+    def slower(factor: float) -> Flight:
         try:
-            flights.append((factor, fly(flown)))
+            return fly(flown(factor, True), ds, stages, log)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            if not flights:
-                raise
             log(f"      no certified design at this speed ({type(err).__name__})")
-            flights.append((factor, None))
-            continue
-        if flights[-1][1]['enough']:
-            break
-    attempts = [(f, 'no design' if fl is None else 'held' if fl['held'] else 'converged, '
-                 'unsaturated' if fl['enough'] else 'guarantee lost') for f, fl in flights]
+            raise
+
+    flights = [(speeds[0], fly(flown(speeds[0], False), ds, stages, log))]
+    if not flights[0][1].enough:
+        run = tsfuzzy.first_certified(speeds[1:], slower, accept=lambda f: f.enough)
+        flights += [(f, None if isinstance(v, BaseException) else v) for f, v in run.tried]
+    attempts = [(f, 'no design' if fl is None else fl.outcome) for f, fl in flights]
     factor, best = min(((f, fl) for f, fl in flights if fl is not None),
-                       key=lambda item: item[1]['rank'])
+                       key=lambda item: item[1].rank)
     ref, sized, resp, timepts, refd, errors, commanded = (
-        best[k] for k in ('ref', 'sized', 'resp', 'timepts', 'refd', 'errors', 'commanded'))
+        best.ref, best.sized, best.resp, best.timepts, best.refd, best.errors, best.commanded)
     box, ctrl = sized.error_box, sized.design.controller
     if len(flights) > 1:
         log(f"      junction speeds tried {attempts}: kept {factor:g} v_ref")
@@ -303,7 +375,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
         f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
     region = tsfuzzy.certified_region(ctrl)
-    t = time.perf_counter()
+    stages.clock = time.perf_counter()
     log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
         f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
         + ("inside" if region.contains(e0) else "outside") + " (the whole-mission proof, "
@@ -313,7 +385,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     ref_states = np.array([refd[k] for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')])
     sched = ref_states[3:].T
     thrusts = saturate(commanded, params)
-    stage('evaluation', t)
+    stages.done('evaluation')
     return MissionResult(
         config=cfg, params=params, waypoints=wp, plan=mission, reference=ref,
         path_samples=mission.sample(1.0), ts=ts, design=design, sizing=sized, controller=ctrl,
@@ -321,7 +393,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         ref_thrusts=np.array([refd['Fu_d'], refd['Fr_d']]), errors=errors, thrusts=thrusts,
         commanded=commanded,
         premises=ts.premise_values(errors.T, sched), weights=ts.weights(errors.T, sched),
-        lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=timings,
+        lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=stages.timings,
         nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts)
 
 

@@ -292,21 +292,24 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         If no scale gives a certified design (the message lists them).
     """
     room, mu = input_bound(ref, params, input_fraction)
-    attempts, boxes = [], []
+    boxes = []
     for scale in shrink:
         box = mission_box(ref, e0, fixed, scale, floor)
         if all(box != b for _, b in boxes):
             boxes.append((scale, box))
     env, restarts = ref.envelope(), junction_jumps(ref)
-    for i, (scale, box) in enumerate(boxes):
+
+    def attempt(item):
+        i, (scale, box) = item
         ts = error_tssystem(params, box, env)
-        try:
-            design = design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
-                                       restarts=restarts, **design_kw)
-        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            attempts.append((scale, f"{type(err).__name__}: {err}"))
-            continue
-        attempts.append((scale, 'certified'))
+        return ts, design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
+                                     restarts=restarts, **design_kw)
+
+    run = tsfuzzy.first_certified(enumerate(boxes), attempt)
+    attempts = [(scale, 'certified' if not isinstance(out, BaseException) else
+                 f"{type(out).__name__}: {out}") for (_, (scale, _)), out in run.tried]
+    if run.found:
+        (_, (_, box)), (ts, design) = run.candidate, run.value
         return MissionDesign(ts, design, box, room, mu, attempts)
     raise tsfuzzy.InfeasibleError(
         f"no certified design on the mission's error box at scales {list(shrink)} (headroom "

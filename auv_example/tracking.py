@@ -225,7 +225,7 @@ class TrackingDesign:
 
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
-                      level_factors=(2.0, 4.0, 8.0, 1.5, 16.0),
+                      level_factors=tsfuzzy.AUTO_LEVEL_FACTORS,
                       contain_e0: bool = False, mu=None, hints: bool = True,
                       pole_radius: float | None = None, restarts=None) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
@@ -276,23 +276,31 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     attempts = []
     covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
         np.size(restarts) else []
+
+    def extra(level):
+        return region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
+
     for what, points in covered + [('e0', e0)]:
-        for i, factor in enumerate(level_factors):
-            level = factor * base.eta
-            extra = region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
-            if i == 1 and no_level_exists(ts, decay, InputBound(mu, points, level), extra,
-                                           relaxation):
-                attempts.append((np.inf, f"every level proven infeasible without the cost "
-                                         f"(input bound from {what})"))
-                break
-            try:
-                ctrl = tsfuzzy.pdc(ts, decay, cost, InputBound(mu, points, level), *extra,
-                                   relaxation=relaxation, hints=False)
-            except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-                attempts.append((level, f"{type(err).__name__} (input bound from {what})"))
-                continue
-            attempts.append((level, f"certified (input bound from {what})"))
-            return TrackingDesign(ctrl, base.eta, level, mu, attempts)
+        notes = []
+
+        def levels(points=points, what=what, notes=notes):
+            for i, factor in enumerate(level_factors):
+                level = factor * base.eta
+                if i == 1 and no_level_exists(ts, decay, InputBound(mu, points, level),
+                                              extra(level), relaxation):
+                    notes.append((np.inf, f"every level proven infeasible without the cost "
+                                          f"(input bound from {what})"))
+                    return
+                yield level
+
+        run = tsfuzzy.first_certified(levels(), lambda level, points=points: tsfuzzy.pdc(
+            ts, decay, cost, InputBound(mu, points, level), *extra(level),
+            relaxation=relaxation, hints=False))
+        attempts += [(level, ("certified" if not isinstance(out, BaseException) else
+                              type(out).__name__) + f" (input bound from {what})")
+                     for level, out in run.tried] + notes
+        if run.found:
+            return TrackingDesign(run.value, base.eta, run.candidate, mu, attempts)
     levels = sorted({round(a, 3) for a, _ in attempts if np.isfinite(a)})
     raise tsfuzzy.InfeasibleError(
         f"no input-bounded design found: levels tried {levels} "

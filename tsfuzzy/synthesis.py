@@ -34,7 +34,8 @@ from .search import bisect, first_certified
 from .solvers import get_solver
 from .tsmodel import TSSystem
 
-__all__ = ['pdc', 'is_feasible', 'feasibility_envelope', 'FeasibilityEnvelope']
+__all__ = ['pdc', 'is_feasible', 'feasibility_envelope', 'FeasibilityEnvelope',
+           'AUTO_LEVEL_FACTORS']
 
 #: Hints are searched only after a refusal that took at most this long [s]: each hint
 #: costs a few solves of the same size.
