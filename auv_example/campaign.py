@@ -30,10 +30,9 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import os
 import sys
 import time
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,6 +40,7 @@ import numpy as np
 
 import tsfuzzy
 
+from .cli import fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate
 from .config import load_config
 from .evaluation import (
@@ -51,17 +51,16 @@ from .evaluation import (
     saturated_seconds,
     weight_matrix,
 )
+from .executors import CONNECT_TIMEOUT, task_executor, worker_name
 from .guarantee import MissionGuarantee
 from .mission import run_mission
 from .reference import Reference
+from .report import summary
 from .tracking import tracking_error
 from .vehicle import AUVParameters, OceanCurrent
 
 __all__ = ['CampaignDesign', 'prepare', 'sample_conditions', 'run_one', 'run_campaign',
            'campaign_summary', 'write_campaign', 'main']
-
-#: Seconds to wait for a Dask scheduler before giving up.
-CONNECT_TIMEOUT = 10.0
 
 #: Percentiles reported for the position errors.
 PERCENTILES = (5, 50, 95)
@@ -92,7 +91,6 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
     >>> sorted(cfg['campaign'])[:3]
     ['current_direction_deg', 'current_speed', 'damping_scale']
     """
-    from .mission import summary
 
     cfg = load_config() if cfg is None else cfg
     result = run_mission(cfg, log=log)
@@ -173,7 +171,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
         'peak_commanded_Fu_N': float(np.max(np.abs(commanded[0]))),
         'peak_commanded_Fr_Nm': float(np.max(np.abs(commanded[1]))),
         'saturated_Fu_s': saturated[0], 'saturated_Fr_s': saturated[1],
-        'worker': _worker_name(),
+        'worker': worker_name(),
         'track': resp.states[:2, ::max(1, len(t) // 400)].tolist(),
     }
 
@@ -221,7 +219,7 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
     samples = [sample_conditions(design.campaign, np.random.default_rng(s))
                for s in np.random.SeedSequence(seed).spawn(runs)]
     records = []
-    with _executor(scheduler, workers) as (executor, shared):
+    with task_executor(scheduler, workers, CONNECT_TIMEOUT) as (executor, shared):
         futures = [executor.submit(run_one, shared(design), s, i) for i, s in enumerate(samples)]
         for done, fut in enumerate(as_completed(futures), start=1):
             records.append(fut.result())
@@ -301,9 +299,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument('--out', default='results/campaign', help="output directory")
     args = parser.parse_args(argv)
     try:
-        out = Path(args.out)
-        if out.exists() and not out.is_dir():
-            raise ValueError(f"--out {args.out}: exists and is not a directory")
+        out = output_dir(args.out, create=False)
         cfg = load_config(args.config)
         t0 = time.perf_counter()
         design = prepare(cfg, log=lambda *a: None)
@@ -313,8 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         result['timing']['design_s'] = made
         write_campaign(result, out, design)
     except (ValueError, OSError, ImportError, tsfuzzy.CertificateError) as err:
-        print(f"error: {' '.join(str(err).split())}", file=sys.stderr)
-        return 2
+        return fail(err)
     s, tm = result['summary'], result['timing']
     print(f"{s['runs']} runs in {tm['runs_s']:.1f} s ({tm['runs_per_second']:.2f} runs/s, "
           f"{result['scheduler']}): certified {s['share_certified']:.0%}, converged "
@@ -327,47 +322,6 @@ def main(argv: list[str] | None = None) -> int:
 #
 # Private helpers
 #
-
-class _executor:
-    """``with _executor(scheduler, workers) as (executor, shared)``: a local process pool
-    or a Dask client's executor; ``shared(obj)`` is what to pass for a large argument
-    sent to every task (scattered once on a Dask cluster)."""
-
-    def __init__(self, scheduler: str | None, workers: int | None) -> None:
-        self.scheduler, self.workers = scheduler, workers
-        self.client = None
-
-    def __enter__(self) -> tuple[Executor, object]:
-        if self.scheduler is None:
-            self.pool = ProcessPoolExecutor(max_workers=self.workers or os.cpu_count())
-            return self.pool, lambda obj: obj
-        try:
-            from distributed import Client
-        except ImportError:
-            raise ImportError("--scheduler needs Dask: python -m pip install -e '.[dask]'") \
-                from None
-        try:
-            self.client = Client(self.scheduler, timeout=CONNECT_TIMEOUT)
-        except OSError as err:
-            raise OSError(f"cannot reach the Dask scheduler at {self.scheduler}: {err}") \
-                from None
-        self.pool = self.client.get_executor()
-        return self.pool, lambda obj: self.client.scatter(obj, broadcast=True)
-
-    def __exit__(self, *exc) -> None:
-        self.pool.shutdown(wait=True)
-        if self.client is not None:
-            self.client.close()
-
-
-def _worker_name() -> str:
-    """The Dask worker's address, or ``local:<pid>``."""
-    try:
-        from distributed import get_worker
-        return get_worker().address
-    except (ImportError, ValueError):
-        return f"local:{os.getpid()}"
-
 
 def _noise(design: CampaignDesign, seed: int):
     """Measurement noise ``n(t)`` (6,) or (6, N): independent normal samples every

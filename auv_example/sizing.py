@@ -55,12 +55,13 @@ import numpy as np
 
 import tsfuzzy
 
+from .actuators import feedforward_peaks, headroom, input_bound  # noqa: F401  (old path)
 from .evaluation import ERROR_INDEX
 from .reference import Reference, junction_jumps
 from .tracking import TrackingDesign, design_controller, error_tssystem, no_level_exists
 from .vehicle import AUVParameters
 
-__all__ = ['decay_rate', 'feedforward_peaks', 'headroom', 'input_bound', 'mission_box',
+__all__ = ['decay_rate', 'mission_box',
            'size_design',
            'design_refusal', 'MissionDesign',
            'SHRINK']
@@ -94,34 +95,6 @@ def decay_rate(params: AUVParameters) -> float:
     0.0132
     """
     return float(min(PAPER_ALPHA, 0.5 * params.d22 / params.m22))
-
-
-def feedforward_peaks(ref: Reference) -> np.ndarray:
-    """Largest ``|Fu_d|``, ``|Fr_d|`` of every reference segment, ends included, shape
-    (segments, 2): the thrust the reference alone needs (Eqs. 5-7), with the jumps at the
-    junctions seen from both sides."""
-    out = []
-    for j in range(len(ref.breakpoints) - 1):
-        t = np.linspace(ref.breakpoints[j], ref.breakpoints[j + 1], 64)
-        d = ref.at(t, segment=j)
-        out.append([np.max(np.abs(d['Fu_d'])), np.max(np.abs(d['Fr_d']))])
-    return np.array(out)
-
-
-def headroom(ref: Reference, params: AUVParameters) -> np.ndarray:
-    """``(Fu_max - max|Fu_d|, Fr_max - max|Fr_d|)`` in N and N m: what the feedback may
-    add to the reference's feed-forward before an actuator saturates.
-
-    Examples
-    --------
-    >>> from auv_example.dubins import plan
-    >>> from auv_example.reference import reference
-    >>> mission = plan(np.array([[0.0, 0.0, 0.0], [200.0, 0.0, 0.0]]), [50.0])
-    >>> headroom(reference(mission, 5.0, AUVParameters()), AUVParameters()).round(1).tolist()
-    [1650.0, 500.0]
-    """
-    peaks = feedforward_peaks(ref).max(axis=0)
-    return np.array([params.Fu_max, params.Fr_max]) - peaks
 
 
 def mission_box(ref: Reference, e0, fixed: dict | None = None, scale: float = 1.0,
@@ -217,16 +190,6 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
                 "rate (design.alpha), a larger input_fraction, or actuators with more "
                 "headroom")
     return None
-
-
-def input_bound(ref: Reference, params: AUVParameters,
-                input_fraction: float) -> tuple[np.ndarray, np.ndarray]:
-    """The actuator headroom (N, N m) and the input bound ``mu`` sized from it:
-    ``input_fraction`` of it per channel, over ``m11`` and ``m33`` (m/s^2, rad/s^2)."""
-    if not 0 < input_fraction <= 1:
-        raise ValueError(f"input_fraction must be in (0, 1], got {input_fraction}")
-    room = headroom(ref, params)
-    return room, input_fraction * room / np.array([params.m11, params.m33])
 
 
 @dataclass

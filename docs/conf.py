@@ -36,8 +36,11 @@ autodoc_default_options = {"members": False}
 autosummary_generate = False
 exclude_patterns = ["_build", "examples/_figures/*.json"]
 html_theme = "alabaster"
-# wide enough for 88-column code (the examples) beside the sidebar
-html_theme_options = {"page_width": "1280px", "body_max_width": "none", "sidebar_width": "230px"}
+# page_width is alabaster's breakpoint of the narrow layout (the sidebar below the page):
+# 940 px, so that the sidebar stays beside the content on laptop screens; above it
+# _static/custom.css lets the page grow to 1280 px (88-column code beside the sidebar)
+html_theme_options = {"page_width": "940px", "body_max_width": "none", "sidebar_width": "230px"}
+html_static_path = ["_static"]
 suppress_warnings = ["config.cache"]
 doctest_global_setup = "import numpy as np, sympy as sp, tsfuzzy"
 

@@ -234,6 +234,8 @@ def test_feedforward_gives_the_ts_error_dynamics(seed):
      "positive number, got 'slow'"),
     ('[vehicle]\npreset = "titanic"\n',
      r"vehicle.preset must be one of \['cybership2', 'literature'\]"),
+    ("[mission]\nwaypoints = [[0.0, 0.0, 0.0], [100.0, 50.0, 0.0], [100.0, 50.0, 90.0]]\n"
+     "radii = [30.0, 30.0]\n", r"mission.waypoints 2 and 3 coincide at \(100, 50\) m"),
 ])
 def test_mission_file_errors(tmp_path, text, match):
     f = tmp_path / "m.toml"
@@ -426,6 +428,21 @@ error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
     assert summ['cost']['J'] <= summ['cost']['eta']
     assert summ['actuators']['peak_Fu_N'] <= summ['actuators']['Fu_max_N']
     assert summ['actuators']['peak_Fr_Nm'] <= summ['actuators']['Fr_max_Nm']
+    # the commanded thrusts recomputed from the trajectory: feed-forward plus the PDC law
+    from auv_example.tracking import feedforward
+    sched = result.ref_states[3:].T
+    refd = result.reference.at(result.timepts)
+    uc = result.controller.control(result.errors.T, sched).T
+    commanded = feedforward(result.errors, refd, uc, result.params)
+    act = summ['actuators']
+    assert act['peak_commanded_Fu_N'] == pytest.approx(np.max(np.abs(commanded[0])))
+    assert act['peak_commanded_Fr_Nm'] == pytest.approx(np.max(np.abs(commanded[1])))
+    within = np.max(np.abs(commanded[0])) <= act['Fu_max_N'] and \
+        np.max(np.abs(commanded[1])) <= act['Fr_max_Nm']
+    inside = all(np.all((result.errors[i] >= result.error_box[k][0])
+                        & (result.errors[i] <= result.error_box[k][1]))
+                 for k, i in (('psie', 2), ('ue', 3), ('re', 5)))
+    assert summ['verdict'].startswith('certified') == (within and inside)
     # independent recomputation of the rms position error from the stored arrays
     pos = np.hypot(result.errors[0], result.errors[1])
     assert summ['tracking']['rms_position_error_m'] == pytest.approx(np.sqrt(np.mean(pos**2)))

@@ -37,6 +37,13 @@ def test_sphinx_builds_with_warnings_as_errors(tmp_path):
     assert any((tmp_path / "html" / "_static").rglob("tex-chtml*.js"))
     for name in ("cartpole_hinf.png", "output_feedback.png"):
         assert name in html
+    index = (tmp_path / "html" / "index.html").read_text()
+    assert "python -m pip install -e . &amp;&amp; python -m auv_example" in index
+    assert "pendulum_response.png" in index and "certified_region" in index
+    # the sidebar stays beside the content down to 940 px (alabaster's narrow layout)
+    css = (tmp_path / "html" / "_static" / "alabaster.css").read_text()
+    assert "@media screen and (max-width: 940px)" in css
+    assert "max-width: 1280px" in (tmp_path / "html" / "_static" / "custom.css").read_text()
     ref = (tmp_path / "html" / "reference.html").read_text()
     for name in ("TSSystem", "pdc", "certified_region", "GuaranteedCost", "simulate"):
         assert f'id="tsfuzzy.{name}"' in ref

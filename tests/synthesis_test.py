@@ -115,10 +115,21 @@ def test_cost_bound_holds_on_simulated_trajectory():
 
 
 def test_unit_ball_cost_bounds_worst_case():
+    """The unit-ball form bounds the cost J = int x'Qx + u'Ru dt of every trajectory from
+    the unit sphere: J simulated on the TS closed loop, never above x0'Px0 <= eta."""
     ts = tanaka_wang(-5.0, 2.0)
     ctrl = pdc(ts, GuaranteedCost(np.eye(2), np.eye(1)))
-    assert ctrl.eta == pytest.approx(np.trace(ctrl.P))
-    assert np.linalg.eigvalsh(ctrl.P)[-1] <= ctrl.eta
+    rhs = _closed_loop_rhs(ts, ctrl)
+
+    def augmented(t, z):
+        u = ctrl.control(z[:2])
+        return np.concatenate([rhs(t, z[:2]), [z[:2] @ z[:2] + u @ u]])
+    for angle in np.linspace(0, np.pi, 7):
+        x0 = np.array([np.cos(angle), np.sin(angle)])
+        sol = scipy.integrate.solve_ivp(augmented, (0, 40), np.concatenate([x0, [0.0]]),
+                                        rtol=1e-9, atol=1e-12, method='LSODA')
+        assert np.linalg.norm(sol.y[:2, -1]) < 1e-5
+        assert 0 < sol.y[2, -1] <= x0 @ ctrl.P @ x0 * (1 + 1e-6) <= ctrl.eta
 
 
 def test_input_bound_holds_along_trajectories():
@@ -372,6 +383,13 @@ def test_every_criterion_and_relaxation_on_the_auv_model(auv_small, relaxation, 
         assert ctrl.eta == pytest.approx(e0 @ ctrl.P @ e0)
     if which == 'all':
         assert ctrl.spectral_radius < 100          # the input bound keeps the gains moderate
+        # the input bound, per channel, on the boundary of its level set, every rule gain
+        level, mu = 0.85, np.array([4.65, 3.1])
+        assert e0 @ ctrl.P @ e0 <= level * (1 + 1e-9)
+        d = np.random.default_rng(0).normal(size=(4000, 6))
+        x = d / np.sqrt(np.einsum('ni,ij,nj->n', d, ctrl.P, d))[:, None] * np.sqrt(level)
+        assert np.all(np.abs(np.einsum('kij,nj->nki', ctrl.gains, x)).max(axis=(0, 1))
+                      <= mu * (1 + 1e-6))
 
 
 def test_automatic_levels_give_a_working_input_bound_and_region(pendulum):
