@@ -8,7 +8,8 @@ import numpy as np
 from .tracking import feedforward
 from .vehicle import AUVParameters
 
-__all__ = ['ERROR_INDEX', 'in_box', 'outside_box', 'saturated_seconds', 'converged',
+__all__ = ['ERROR_INDEX', 'in_box', 'outside_box', 'saturated_seconds', 'first_saturation',
+           'converged',
            'commanded_thrust', 'mission_verdict', 'weight_matrix']
 
 #: Rows of the tracking error (xe, ye, psie, ue, ve, re) that the error box bounds.
@@ -27,6 +28,20 @@ def saturated_seconds(commanded: np.ndarray, params: AUVParameters, timepts) -> 
     dt = np.diff(timepts, append=timepts[-1])
     return [float(np.sum(dt[np.abs(c) > lim])) for c, lim in zip(commanded, limits,
                                                                    strict=True)]
+
+
+def first_saturation(commanded: np.ndarray, params: AUVParameters, timepts) -> float | None:
+    """The first time a thruster is commanded beyond its limit [s] (None if never).
+
+    Examples
+    --------
+    >>> F = np.array([[0.0, 2500.0, 0.0], [0.0, 0.0, 600.0]])
+    >>> first_saturation(F, AUVParameters(), np.array([0.0, 1.0, 2.0]))
+    1.0
+    """
+    limits = np.array([params.Fu_max, params.Fr_max])[:, None]
+    over = np.flatnonzero(np.any(np.abs(commanded) > limits, axis=0))
+    return float(np.asarray(timepts)[over[0]]) if over.size else None
 
 
 def converged(errors: np.ndarray, e0) -> bool:

@@ -40,6 +40,7 @@ from .dubins import plan
 from .evaluation import (
     commanded_thrust,
     converged,
+    first_saturation,
     in_box,
     outside_box,
     saturated_seconds,
@@ -351,13 +352,24 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 
     def slower(factor: float) -> Flight:
         try:
-            return fly(flown(factor, True), ds, stages, log)
+            slowed = flown(factor, True)
+            refusal = design_refusal(slowed, params, e0, ds.fixed, ds.alpha, ds.input_fraction)
+            if refusal:                 # two phase-I solves prove what a box search would find
+                raise tsfuzzy.InfeasibleError(refusal)
+            return fly(slowed, ds, stages, log)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             log(f"      no certified design at this speed ({type(err).__name__})")
             raise
 
     flights = [(speeds[0], fly(flown(speeds[0], False), ds, stages, log))]
-    if not flights[0][1].enough:
+    first = flights[0][1]
+    onset = first_saturation(first.commanded, params, first.timepts)
+    before = None if len(ref.breakpoints) < 3 else ref.breakpoints[1] - ramp / v_ref
+    if not first.enough and onset is not None and (before is None or onset < before):
+        log(f"      a thruster saturates at t = {onset:.3g} s, before the first junction "
+            "slowdown begins: slowing down at the junctions cannot help (the initial error "
+            "asks for more thrust than the actuators have); no slower flight")
+    elif not first.enough:
         run = tsfuzzy.first_certified(speeds[1:], slower, accept=lambda f: f.enough)
         flights += [(f, None if isinstance(v, BaseException) else v) for f, v in run.tried]
     attempts = [(f, 'no design' if fl is None else fl.outcome) for f, fl in flights]
@@ -371,8 +383,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     ts, design = sized.ts, sized.design
     log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
         f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
+    stages.done('retries')
     region = tsfuzzy.certified_region(ctrl)
-    stages.clock = time.perf_counter()
     log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
         f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
         + ("inside" if region.contains(e0) else "outside") + " (the whole-mission proof, "

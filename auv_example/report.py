@@ -198,6 +198,8 @@ SUMMARY_KEYS = {
     'timing_s.reference': "reference generation and pre-check [s]",
     'timing_s.synthesis': "sizing and synthesis, all rounds [s]",
     'timing_s.simulation': "closed-loop simulations, all rounds [s]",
+    'timing_s.retries': "slower junction-speed flights refused or without a design, and the "
+                        "model's exactness check [s]",
     'timing_s.evaluation': "evaluation of the errors and thrusts [s]",
     'timing_s.figures': "the ten figures [s]",
     'simulation.nfev': "right-hand-side evaluations of the final simulation",

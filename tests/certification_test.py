@@ -264,6 +264,13 @@ def test_no_false_infeasibility_near_the_boundary_of_the_auv_model(scale):
     ctrl = pdc(ts, Stability(), hints=False)
     assert ctrl.certificate.passed
     assert tsfuzzy.is_feasible(ts, Stability()) is True
+    # the P form, from the public P and gains (common B: the vertex closed loops decide)
+    assert ts.common_B
+    for A, B, F in zip(ts.A, ts.B, ctrl.gains, strict=True):
+        Acl = A - B @ F
+        M = Acl.T @ ctrl.P + ctrl.P @ Acl
+        d = 1.0 / np.sqrt(np.abs(np.diag(M)))        # a congruence: the same inertia
+        assert np.linalg.eigvalsh(M * d[:, None] * d[None, :])[-1] < -1e-12
 
 
 def test_hints_are_skipped_after_a_slow_refusal(monkeypatch):

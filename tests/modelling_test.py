@@ -181,3 +181,27 @@ def test_tssys_arguments():
     with pytest.raises(ValueError, match="needs A and B, or a vector field"):
         tssys(states=[x1], inputs=[u], domain={x1: (-1, 1)})
     assert tsfuzzy.MAX_PREMISES == 16
+
+
+@pytest.mark.parametrize("eps", [sp.Rational(1, 5), 0.2])
+def test_tora_premises_equal_up_to_a_factor_are_merged(eps):
+    """TORA from its vector field: premises equal up to a factor -1/25 share one (16 rules,
+    as the hand-factored model); the merged model is exact."""
+    x1, x2, x3, x4, u = sp.symbols('x1 x2 x3 x4 u')
+    den = 1 - eps**2 * sp.cos(x3)**2
+    f = [x2, (-x1 + eps * x4**2 * sp.sin(x3) - eps * sp.cos(x3) * u) / den, x4,
+         (eps * sp.cos(x3) * (x1 - eps * x4**2 * sp.sin(x3)) + u) / den]
+    box = {x1: (-1, 1), x2: (-1, 1), x3: (-np.pi / 3, np.pi / 3), x4: (-2, 2)}
+    ts = TSSystem.from_vector_field(f, [x1, x2, x3, x4], [u], box)
+    assert ts.nrules <= 16
+    check = ts.check_exact()
+    assert check.A < 1e-12 and check.B < 1e-12
+
+
+def test_premises_equal_up_to_sign_or_offset_share_one():
+    x = sp.Symbol('x')
+    c = sp.cos(x) ** 2
+    A = sp.Matrix([[1 / (1 - 0.04 * c), 1 / (0.04 * c - 1)], [c + 1, -3 * c]])
+    ts = tssys(A, sp.Matrix([[0], [1]]), [x, sp.Symbol('y')], ['u'], {x: (-1, 1)})
+    assert len(ts.premises) == 2 and ts.nrules == 4
+    assert ts.check_exact().A < 1e-12

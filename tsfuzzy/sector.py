@@ -374,23 +374,34 @@ def _detect_premises(AB: sp.Matrix):
                 const[i, j] = float(entry)
                 continue
             c0, c, core = _split(entry)
-            const[i, j] = float(c0)
-            idx = next((k for k, e in enumerate(cores) if _same(e, core)), None)
-            if idx is None:
+            match = next(((k, rel) for k, e in enumerate(cores)
+                          if (rel := _relation(core, e)) is not None), None)
+            if match is None:
                 cores.append(core)
-                idx = len(cores) - 1
-            terms.append((idx, i, j, float(c)))
+                idx, scale, offset = len(cores) - 1, 1.0, 0.0
+            else:                       # core = scale * cores[idx] + offset
+                idx, (scale, offset) = match
+            const[i, j] = float(c0) + float(c) * offset
+            terms.append((idx, i, j, float(c) * scale))
     coef = np.zeros((len(cores), nrow, ncol))
     for idx, i, j, c in terms:
         coef[idx, i, j] = c
     return cores, const, coef
 
 
-def _same(a: sp.Expr, b: sp.Expr) -> bool:
+def _relation(a: sp.Expr, b: sp.Expr) -> tuple[float, float] | None:
+    """``(scale, offset)`` with ``a = scale * b + offset`` identically (scale != 0), if `a`
+    equals `b` up to a constant factor (sign included) or an added constant; else None."""
     if a.free_symbols != b.free_symbols:
-        return False
-    diff = sp.expand(a - b)
-    return diff == 0 or sp.simplify(diff) == 0
+        return None
+    for simplify in (sp.cancel, sp.simplify):
+        diff = simplify(sp.expand(a - b))
+        if not diff.free_symbols:
+            return 1.0, float(diff)
+        ratio = simplify(a / b)
+        if not ratio.free_symbols and ratio != 0:
+            return float(ratio), 0.0
+    return None
 
 
 def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int = 1):
