@@ -254,8 +254,10 @@ def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = No
     and centre (plus quasi-random points in high dimension); the best
     candidates are refined by bounded local optimisation (L-BFGS-B, which
     also explores the faces of the box), and the result is checked against
-    an independent random sample.  The returned interval is padded by a
-    relative 1e-10 so that it encloses the true range.
+    an independent random sample.  The returned interval is padded by 1e-10
+    relative to the width and the magnitude of the range (so that premises of
+    any magnitude keep tight bounds), and a range that does not change sign
+    keeps its sign.
 
     Parameters
     ----------
@@ -316,8 +318,20 @@ def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = No
     values = np.concatenate([values, sample_values])
     lo = _refine(f, cand, values, lo_b, hi_b, sign=1.0)
     hi = _refine(f, cand, values, lo_b, hi_b, sign=-1.0)
-    pad = _BOUND_PAD * max(1.0, abs(lo), abs(hi))
-    return float(lo - pad), float(hi + pad)
+    return _padded(lo, hi)
+
+
+def _padded(lo: float, hi: float) -> tuple[float, float]:
+    """The range widened by a relative 1e-10 of its width and magnitude (whatever the
+    magnitude: 1e-11 premises keep 1e-11 bounds), without changing the sign of a range
+    that does not change sign (a minimum of 0 stays 0)."""
+    pad = _BOUND_PAD * max(hi - lo, abs(lo), abs(hi))
+    lo_p, hi_p = lo - pad, hi + pad
+    if lo >= 0 > lo_p:
+        lo_p = 0.0
+    if hi <= 0 < hi_p:
+        hi_p = 0.0
+    return float(lo_p), float(hi_p)
 
 
 def as_expression(expr, what: str = "expression") -> sp.Expr:
@@ -438,7 +452,7 @@ def _check_bounds(bounds, what: str) -> tuple[float, float]:
 def _widen(bounds: tuple[float, float]) -> tuple[float, float]:
     """Give a degenerate interval a tiny width so that memberships are defined."""
     lo, hi = bounds
-    eps = _BOUND_PAD * max(1.0, abs(lo), abs(hi))
+    eps = _BOUND_PAD * (max(abs(lo), abs(hi)) or 1.0)
     return (lo - eps, hi + eps) if hi - lo < eps else (lo, hi)
 
 
