@@ -114,3 +114,21 @@ def test_membership_reconstructs_premise(z):
 def test_constant_premise_rejected():
     with pytest.raises(ValueError, match="constant"):
         Premise(sp.Integer(3))
+
+
+@pytest.mark.parametrize("scale", [1e-14, 1e-11, 1e-6, 1.0, 1e6])
+def test_bounds_are_tight_and_enclosing_at_any_magnitude(scale):
+    """Arrhenius-like and square premises of any magnitude: the interval encloses dense
+    samples, is within 1e-6 of the sampled range (relative to its width), and a premise
+    that keeps its sign keeps it."""
+    T, x = sp.symbols('T x')
+    for expr, box in ((scale * sp.exp(-8750 / (T + 350)), {T: (-15, 15)}),
+                      (scale * x**2, {x: (-2, 1)})):
+        lo, hi = expression_range(expr, box)
+        (sym, (a, b)), = box.items()
+        grid = np.linspace(a, b, 20001)
+        vals = numeric_function(expr, [sym])(grid) * np.ones_like(grid)
+        assert lo <= vals.min() and vals.max() <= hi
+        width = vals.max() - vals.min()
+        assert vals.min() - lo <= 1e-6 * width and hi - vals.max() <= 1e-6 * width
+        assert lo >= 0

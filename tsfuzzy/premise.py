@@ -593,16 +593,22 @@ def _candidates(lo: np.ndarray, hi: np.ndarray, npoints: int) -> np.ndarray:
 
 
 def _refine(f, cand, values, lo_b, hi_b, sign: float, nstarts: int = 6) -> float:
-    """Minimise ``sign * f`` over the box, starting from the best candidates."""
+    """Minimise ``sign * f`` over the box, starting from the best candidates.
+
+    The objective is shifted by the best candidate and scaled by the sampled spread, so
+    that the optimiser's tolerances are relative whatever the premise's magnitude (a
+    premise of 1e-11 is refined as finely as one of order one)."""
     order = np.argsort(sign * values)
-    best = sign * values[order[0]]
+    start = sign * values[order[0]]
+    spread = float(np.ptp(values)) or max(abs(start), 1.0)
+    best = 0.0                                  # in units of spread, relative to start
     free = hi_b > lo_b
     starts = cand[order[:nstarts]]
 
     def obj(y, base):
         p = base.copy()
         p[free] = y
-        return float(sign * f(p[None])[0])
+        return (float(sign * f(p[None])[0]) - start) / spread
 
     for x0 in starts:
         if not np.any(free):
@@ -613,4 +619,4 @@ def _refine(f, cand, values, lo_b, hi_b, sign: float, nstarts: int = 6) -> float
             options={'ftol': 1e-15, 'gtol': 1e-12, 'maxiter': 500})
         if np.isfinite(res.fun):
             best = min(best, float(res.fun))
-    return sign * best
+    return sign * (start + spread * best)
