@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+import scipy.integrate
+import scipy.optimize
 import sympy as sp
 
 import tsfuzzy
@@ -205,3 +207,69 @@ def test_premises_equal_up_to_sign_or_offset_share_one():
     ts = tssys(A, sp.Matrix([[0], [1]]), [x, sp.Symbol('y')], ['u'], {x: (-1, 1)})
     assert len(ts.premises) == 2 and ts.nrules == 4
     assert ts.check_exact().A < 1e-12
+
+
+def _cstr():
+    """The exothermic CSTR (Seborg et al.): concentration CA [mol/L], temperature T [K],
+    coolant temperature Tc [K]; Arrhenius k(T) = 7.2e10 exp(-8750 / T)."""
+    CA, T, Tc = sp.symbols('CA T Tc')
+    k = 7.2e10 * sp.exp(-8750 / T)
+    f = [1.0 * (1 - CA) - k * CA,
+         1.0 * (350 - T) + 5e4 / 239 * k * CA + 5e4 / 23900 * (Tc - T)]
+    return f, [CA, T], [Tc]
+
+
+def test_cstr_at_its_unstable_operating_point_is_certified_and_the_plant_decays():
+    """Operating point refined in high precision, the model built at it (the Arrhenius
+    premise keeps tight positive bounds), a certified design, and the original nonlinear
+    plant simulated from the boundary of the certified region: V decays at the rate."""
+    f, states, inputs = _cstr()
+    op = tsfuzzy.operating_point(f, states, inputs, [0.5, 350.0], u=[300.0])
+    assert op.residual < 1e-20
+    F = sp.lambdify(states + inputs, f, 'numpy')
+    assert np.max(np.abs(F(*op.x, *op.u))) < 1e-9
+    box = {states[0]: (-0.3, 0.3), states[1]: (-15.0, 15.0)}
+    ts = TSSystem.from_vector_field(f, states, inputs, box, at=op)
+    assert ts.check_exact().A < 1e-9
+    assert np.max(np.real(np.linalg.eigvals(np.mean(ts.A, axis=0)))) > 0   # open-loop unstable
+    arrhenius = [p for p in ts.premises if str(p.expr).startswith('exp(')]
+    assert arrhenius and all(p.bounds[0] > 0 for p in arrhenius)
+    alpha = 0.2
+    ctrl = pdc(ts, DecayRate(alpha))
+    region = tsfuzzy.certified_region(ctrl)
+    rng = np.random.default_rng(0)
+    for _ in range(4):
+        d = rng.normal(size=2)
+        x0 = d / np.sqrt(d @ ctrl.P @ d) * np.sqrt(0.95 * region.level)
+
+        def plant(t, x):
+            e = x - op.x
+            return np.asarray(F(*x, *(op.u + ctrl.control(e))), dtype=float).ravel()
+        sol = scipy.integrate.solve_ivp(plant, (0, 10), op.x + x0, rtol=1e-9, atol=1e-10,
+                                        dense_output=True)
+        t = np.linspace(0, 10, 201)
+        e = sol.sol(t).T - op.x
+        V = np.einsum('ni,ij,nj->n', e, ctrl.P, e)
+        assert np.all(V <= V[0] * np.exp(-2 * alpha * t) * (1 + 1e-6) + 1e-12)
+        assert np.all(np.abs(e) <= [0.3, 15.0])
+
+
+def test_the_equilibrium_check_is_relative_and_says_how_large_the_residual_is():
+    f, states, inputs = _cstr()
+    box = {states[0]: (-0.3, 0.3), states[1]: (-15.0, 15.0)}
+    op = tsfuzzy.operating_point(f, states, inputs, [0.5, 350.0], u=[300.0])
+    # a floating-point operating point (residual near 1e-13) is accepted: rounding
+    x_e = scipy.optimize.fsolve(lambda x: sp.lambdify(states, [fi.subs(inputs[0], 300.0)
+                                                               for fi in f])(*x), [0.5, 350.0])
+    ts = TSSystem.from_vector_field(f, states, inputs, box, at=(x_e, [300.0]))
+    assert ts.check_exact().A < 1e-9
+    # an operating point off by 0.5 K is refused, with the size of the residual
+    with pytest.raises(ValueError, match=r"not an equilibrium: f\[0\]\(0, 0\) = .* of the "
+                                         r"size of f\[0\] on the domain.*operating_point"):
+        TSSystem.from_vector_field(f, states, inputs, box, at=(op.x + [0.0, 0.5], op.u))
+
+
+def test_operating_point_refuses_a_guess_without_equilibrium():
+    x, u = sp.symbols('x u')
+    with pytest.raises(ValueError, match="no equilibrium found near x_guess"):
+        tsfuzzy.operating_point([x**2 + 1], [x], [u], [0.3])

@@ -495,11 +495,32 @@ def _finite_limit(expr: sp.Expr, sym: sp.Symbol, root: sp.Expr) -> sp.Expr | Non
     try:
         lim = sp.limit(_elementary(expr), sym, root, '+-')
     except (NotImplementedError, ValueError):
-        return None
+        lim = sp.nan
     bad = (sp.oo, -sp.oo, sp.zoo, sp.nan)
     if lim.has(*bad) or lim.has(sp.AccumBounds) or lim.has(sp.Limit):
-        return None
+        return _rounded_limit(expr, sym, root)
     return lim
+
+
+def _rounded_limit(expr: sp.Expr, sym: sp.Symbol, root: sp.Expr) -> sp.Expr | None:
+    """The limit at a zero of a linear denominator whose numerator vanishes there up to
+    the rounding of its floating-point constants (``(k(T) - 1.2e-11) / (T - T_s)`` with
+    ``k(T_s)`` rounded to 1.2e-11): L'Hopital's rule, ``N'(root) / D'(root)``; None if
+    the numerator does not vanish there (a true pole)."""
+    num, den = sp.fraction(sp.together(_elementary(expr)))
+    others = sorted((num.free_symbols | den.free_symbols) - {sym}, key=str)
+    terms = sp.Add.make_args(sp.expand(num))
+    rng = np.random.default_rng(0)
+    for _ in range(3 if others else 1):     # other symbols: at a few generic values
+        values = {o: sp.Float(rng.uniform(0.3, 0.9), 30) for o in others}
+        at = [complex(sp.N(t.subs(values).subs(sym, root), 30)) for t in terms]
+        size = sum(abs(v) for v in at)
+        if size == 0 or abs(sum(at)) > 1e-12 * size:
+            return None
+    lim = sp.diff(num, sym).subs(sym, root) / sp.diff(den, sym).subs(sym, root)
+    if lim.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
+        return None
+    return sp.N(lim, 17) if others else sp.Float(complex(sp.N(lim, 30)).real, 17)
 
 
 def _regularize(expr: sp.Expr, depth: int = 0) -> sp.Expr:
@@ -550,6 +571,14 @@ def _check_poles(expr, syms, box, name) -> None:
             zero = _touching_zero(g, pts, vals, lo_b, hi_b)
         if zero is not None:
             where = ", ".join(f"{s}={v:.6g}" for s, v in zip(fsyms, zero, strict=True))
+            scale = np.maximum(np.abs(lo_b), np.abs(hi_b))
+            if np.all(np.abs(zero) <= 1e-9 * np.maximum(scale, 1.0)):
+                raise ValueError(
+                    f"premise {name} is unbounded on the domain: its denominator {factor} "
+                    f"vanishes at {where}; this is the origin, the operating point, which "
+                    "the domain must contain: write the model so that this entry stays "
+                    "bounded there (give A(x) and B(x) yourself to from_sympy), or check "
+                    "that the origin is an equilibrium (tsfuzzy.operating_point)")
             raise ValueError(
                 f"premise {name} is unbounded on the domain: its denominator {factor} "
                 f"vanishes at {where}; shrink the domain so that it excludes this point")

@@ -17,12 +17,14 @@ from collections.abc import Mapping, Sequence
 from typing import NamedTuple
 
 import numpy as np
+import scipy.optimize
 import sympy as sp
 
 from .premise import Premise, as_domain, as_expression, numeric_function
 
-__all__ = ['sector_model', 'SectorModel', 'factor_vector_field', 'rule_ends', 'MAX_PREMISES',
-           'check_rule_count', 'as_symbols', 'as_sympy_matrix', 'evaluate_matrix']
+__all__ = ['sector_model', 'SectorModel', 'factor_vector_field', 'operating_point',
+           'OperatingPoint', 'shifted_vector_field', 'EQUILIBRIUM_TOL', 'rule_ends',
+           'MAX_PREMISES', 'check_rule_count', 'as_symbols', 'as_sympy_matrix', 'evaluate_matrix']
 
 #: Largest number of sector premises (2**16 = 65536 rules): beyond it the vertex
 #: matrices alone take gigabytes and the LMIs are out of reach of any solver.
@@ -143,7 +145,8 @@ def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
                        scheduling, box, (A, B))
 
 
-def factor_vector_field(f, states, inputs, scheduling=()) -> tuple[sp.Matrix, sp.Matrix]:
+def factor_vector_field(f, states, inputs, scheduling=(),
+                        domain: Mapping | None = None) -> tuple[sp.Matrix, sp.Matrix]:
     """``(A(x, s), B(x, s))`` with ``f(x, s, u) = A x + B u``, the fewest distinct premises.
 
     The checks and the method are those of :meth:`TSSystem.from_vector_field
@@ -154,6 +157,11 @@ def factor_vector_field(f, states, inputs, scheduling=()) -> tuple[sp.Matrix, sp
     f : sympy.Matrix or sequence of sympy expressions
     states, inputs : sequence of sympy.Symbol
     scheduling : sequence of sympy.Symbol, optional
+    domain : dict, optional
+        The validity box: a residual ``f(0, 0)`` at most ``EQUILIBRIUM_TOL``
+        (1e-9) of the size of ``f`` on it is rounding and is removed (the
+        model is then of ``f - f(0, 0)``); a larger one is refused with its
+        size.  Without a domain the origin must be an exact equilibrium.
 
     Returns
     -------
@@ -190,15 +198,185 @@ def factor_vector_field(f, states, inputs, scheduling=()) -> tuple[sp.Matrix, sp
                 f"f is not affine in the inputs: df[{i}]/d{inputs[j]} = {entry} depends "
                 f"on {used}; TS/PDC design needs xdot = A(x) x + B(x) u (make the input a "
                 "state with an integrator if it enters nonlinearly)")
-    drift = f.subs({u: 0 for u in inputs})
-    offset = [sp.simplify(d.subs({x: 0 for x in states})) for d in drift]
-    bad = [(i, o) for i, o in enumerate(offset) if o != 0]
-    if bad:
-        where = "; ".join(f"f[{i}](0, 0) = {o}" for i, o in bad)
-        raise ValueError(
-            f"the origin is not an equilibrium: {where}. Shift to an equilibrium "
-            "(x_e, u_e) with f(x_e, u_e) = 0: write f in x~ = x - x_e, u~ = u - u_e")
+    drift = _without_residual(f.subs({u: 0 for u in inputs}), states, domain)
     return _factor_drift(drift, states, B), B
+
+
+#: A residual ``f(0, 0)`` at most this share of the size of ``f`` on the domain is
+#: rounding (an operating point computed in floating point) and is removed.
+EQUILIBRIUM_TOL = 1e-9
+
+
+def operating_point(f, states, inputs, x_guess, u=None, digits: int = 30) -> OperatingPoint:
+    """An equilibrium ``f(x_e, u_e) = 0`` near a guess, refined in high precision.
+
+    ``f`` is solved for the states with the inputs fixed at `u` (default 0):
+    :func:`scipy.optimize.fsolve` from `x_guess`, then Newton's method in
+    `digits` significant digits (:func:`sympy.nsolve`), so that the model built
+    at it (:meth:`TSSystem.from_vector_field` with ``at=``) has its origin an
+    equilibrium to far below the floating-point rounding of ``f``.
+
+    Parameters
+    ----------
+    f : sympy.Matrix or sequence of sympy expressions
+        The vector field in the states and inputs.
+    states, inputs : sequence of sympy.Symbol
+    x_guess : array_like, shape (n,)
+    u : array_like, shape (m,), optional
+        The inputs at the operating point (default 0).
+    digits : int
+        Precision of the refinement.
+
+    Returns
+    -------
+    OperatingPoint
+        ``x``, ``u`` (floats), ``residual`` (largest ``|f|`` at the refined
+        point, evaluated in `digits` digits) and ``exact`` (the refined
+        states as sympy Floats of `digits` digits).
+
+    Raises
+    ------
+    ValueError
+        If no equilibrium is found near the guess (with the residual reached).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, u = sp.symbols('x u')
+    >>> op = operating_point([-x**3 + 2 + u], [x], [u], [1.0], u=[6.0])
+    >>> round(float(op.x[0]), 12), op.residual < 1e-25
+    (2.0, True)
+    """
+    states = as_symbols(states, "states")
+    inputs = as_symbols(inputs, "inputs")
+    f = as_sympy_matrix(f, "f")
+    f = f.T if f.shape[0] == 1 and f.shape[1] != 1 else f
+    n, m = len(states), len(inputs)
+    x_guess = np.asarray(x_guess, dtype=float).ravel()
+    u = np.zeros(m) if u is None else np.asarray(u, dtype=float).ravel()
+    if f.shape != (n, 1) or x_guess.shape != (n,) or u.shape != (m,):
+        raise ValueError(f"operating_point: f needs {n} entries, x_guess {n} and u {m}; got "
+                         f"{f.shape[0]}, {x_guess.size} and {u.size}")
+    fu = f.subs({s: sp.Float(v, digits) for s, v in zip(inputs, u, strict=True)})
+    F = sp.lambdify(states, list(fu), 'numpy')
+    J = sp.lambdify(states, fu.jacobian(list(states)), 'numpy')
+    with np.errstate(all='ignore'):
+        x1, info, ok, _ = scipy.optimize.fsolve(
+            lambda x: np.asarray(F(*x), dtype=float).ravel(), x_guess,
+            fprime=lambda x: np.asarray(J(*x), dtype=float), full_output=True, xtol=1e-14)
+    try:
+        exact = sp.nsolve(list(fu), list(states), [float(v) for v in x1], prec=digits)
+    except (ValueError, ZeroDivisionError) as err:
+        raise ValueError(f"operating_point: no equilibrium found near x_guess = "
+                         f"{x_guess.tolist()} (the floating-point solve reached "
+                         f"|f| = {np.max(np.abs(info['fvec'])):.3g} at {x1.tolist()}: {err}); "
+                         "try another guess or inputs") from None
+    exact = tuple(sp.Float(v, digits) for v in exact)
+    values = {s: v for s, v in zip(states, exact, strict=True)}
+    residual = max(abs(complex(sp.N(fi.subs(values), digits))) for fi in fu)
+    return OperatingPoint(np.array([float(v) for v in exact]), u, float(residual), exact)
+
+
+class OperatingPoint(NamedTuple):
+    """An equilibrium of a vector field (see :func:`operating_point`).
+
+    Examples
+    --------
+    >>> op = OperatingPoint(np.array([1.0]), np.array([0.0]), 0.0, (1,))
+    >>> op.x.tolist(), op.residual
+    ([1.0], 0.0)
+    """
+
+    x: np.ndarray
+    u: np.ndarray
+    residual: float
+    exact: tuple
+
+
+def shifted_vector_field(f, states, inputs, at, digits: int = 30) -> sp.Matrix:
+    """``f(x_e + x, u_e + u)``: the vector field in coordinates centred at an operating point.
+
+    Parameters
+    ----------
+    f : sympy.Matrix or sequence of sympy expressions
+    states, inputs : sequence of sympy.Symbol
+    at : OperatingPoint or (x_e, u_e)
+        The operating point; an :class:`OperatingPoint` is used with its
+        high-precision states.
+    digits : int
+        Precision of the constants of a float operating point.
+
+    Returns
+    -------
+    sympy.Matrix
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> x, u = sp.symbols('x u')
+    >>> shifted_vector_field([-x + u], [x], [u], ([1.0], [1.0]))
+    Matrix([[u - x]])
+    """
+    states = as_symbols(states, "states")
+    inputs = as_symbols(inputs, "inputs")
+    f = as_sympy_matrix(f, "f")
+    if isinstance(at, OperatingPoint):
+        x_e, u_e = at.exact, [sp.Float(v, digits) for v in at.u]
+    else:
+        try:
+            x_e, u_e = at
+        except (TypeError, ValueError):
+            raise ValueError(f"at must be an OperatingPoint or a pair (x_e, u_e), got "
+                             f"{at!r}") from None
+        x_e = [sp.Float(float(v), digits) for v in np.ravel(x_e)]
+        u_e = [sp.Float(float(v), digits) for v in np.ravel(u_e)]
+    if len(x_e) != len(states) or len(u_e) != len(inputs):
+        raise ValueError(f"at: the operating point needs {len(states)} states and "
+                         f"{len(inputs)} inputs, got {len(x_e)} and {len(u_e)}")
+    shift = {s: s + v for s, v in zip(states + inputs, list(x_e) + list(u_e), strict=True)}
+    return f.subs(shift, simultaneous=True)
+
+
+def _without_residual(drift: sp.Matrix, states, domain: Mapping | None) -> sp.Matrix:
+    """The drift with a rounding residual at the origin removed, or a ValueError saying how
+    large the residual is against the size of f on the domain."""
+    zero = {x: 0 for x in states}
+    out, bad = [], []
+    for i, d in enumerate(drift):
+        offset = sp.simplify(d.subs(zero))
+        if offset == 0:
+            out.append(d)
+            continue
+        size = _size_on(d, domain) if not offset.free_symbols else None
+        value = None if offset.free_symbols else abs(complex(sp.N(offset, 30)))
+        if size is not None and value <= EQUILIBRIUM_TOL * size:
+            out.append(d - offset)          # rounding: f(0, 0) = 0 exactly after this
+            continue
+        share = "" if size is None else \
+            f" ({value / size:.2g} of the size of f[{i}] on the domain, |f[{i}]| up to {size:.3g})"
+        bad.append(f"f[{i}](0, 0) = {offset if value is None else f'{value:.3g}'}{share}")
+    if bad:
+        raise ValueError(
+            f"the origin is not an equilibrium: {'; '.join(bad)}. Shift to an equilibrium "
+            "(x_e, u_e) with f(x_e, u_e) = 0: from_vector_field(..., at=tsfuzzy.operating_point(f, states, "
+            "inputs, x_guess, u)) solves f(x_e, u_e) = 0 and shifts the model to it")
+    return sp.Matrix(out)
+
+
+def _size_on(expr: sp.Expr, domain: Mapping | None, npoints: int = 256) -> float | None:
+    """Largest |expr| over random points of the domain (None without a domain covering it)."""
+    syms = sorted(expr.free_symbols, key=str)
+    if domain is None or not syms:
+        return None
+    box = {str(k): v for k, v in domain.items()}
+    if any(str(s) not in box for s in syms):
+        return None
+    rng = np.random.default_rng(0)
+    pts = [rng.uniform(*map(float, box[str(s)]), npoints) for s in syms]
+    with np.errstate(all='ignore'):
+        vals = np.abs(np.asarray(numeric_function(expr, syms)(*pts), dtype=float))
+    vals = vals[np.isfinite(vals)]
+    return float(vals.max()) if vals.size and vals.max() > 0 else None
 
 
 def rule_ends(nprem: int) -> np.ndarray:

@@ -36,6 +36,7 @@ from .sector import (  # noqa: F401  (rule_ends, MAX_PREMISES: the old import pa
     factor_vector_field,
     rule_ends,
     sector_model,
+    shifted_vector_field,
 )
 
 __all__ = ['TSSystem', 'tssys', 'ExactnessCheck']
@@ -248,7 +249,7 @@ class TSSystem(control.NonlinearIOSystem):
     @classmethod
     def from_vector_field(cls, f, states, inputs, domain: Mapping, scheduling=(),
                           premises: Sequence | None = None,
-                          name: str | None = None, dt: float = 0) -> TSSystem:
+                          name: str | None = None, dt: float = 0, at=None) -> TSSystem:
         """Exact TS model of ``xdot = f(x, s, u)``, factored as ``A(x, s) x + B(x, s) u``.
 
         `f` must be affine in the inputs (``B = df/du`` free of them) and
@@ -277,7 +278,14 @@ class TSSystem(control.NonlinearIOSystem):
             As for :meth:`from_sympy`.
         name : str, optional
         dt : float, optional
-            Sampling period (0: continuous time), as for :meth:`from_sympy`.
+            Sampling period (0: continuous time), as for :meth:`from_sympy`;
+            `f` is then the next-state map ``x[k+1] = f(x[k], u[k])``.
+        at : OperatingPoint or (x_e, u_e), optional
+            Build the model at this operating point: `f` is shifted to
+            ``f(x_e + x, u_e + u)`` (the states and inputs of the model are
+            the deviations, and `domain` bounds them).  With an
+            :class:`OperatingPoint` (:func:`tsfuzzy.operating_point`) its
+            high-precision states are used.
 
         Returns
         -------
@@ -287,8 +295,9 @@ class TSSystem(control.NonlinearIOSystem):
         ------
         ValueError
             If `f` is not affine in the inputs (naming the entry), has an
-            offset at the origin (naming it, with the shift to an
-            equilibrium to make), or cannot be factored.
+            offset at the origin above ``EQUILIBRIUM_TOL`` of its size on the
+            domain (naming it and its size; smaller ones are rounding and
+            are removed), or cannot be factored.
 
         Examples
         --------
@@ -302,7 +311,9 @@ class TSSystem(control.NonlinearIOSystem):
         [-1, 1 - x1**2]]))
 
         """
-        A, B = factor_vector_field(f, states, inputs, scheduling)
+        if at is not None:
+            f = shifted_vector_field(f, states, inputs, at)
+        A, B = factor_vector_field(f, states, inputs, scheduling, domain)
         return cls.from_sympy(A, B, states, inputs, domain, premises=premises,
                               scheduling=scheduling, name=name, dt=dt)
 
