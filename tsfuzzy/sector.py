@@ -358,8 +358,8 @@ def _without_residual(drift: sp.Matrix, states, domain: Mapping | None) -> sp.Ma
     if bad:
         raise ValueError(
             f"the origin is not an equilibrium: {'; '.join(bad)}. Shift to an equilibrium "
-            "(x_e, u_e) with f(x_e, u_e) = 0: from_vector_field(..., at=tsfuzzy.operating_point(f, states, "
-            "inputs, x_guess, u)) solves f(x_e, u_e) = 0 and shifts the model to it")
+            "(x_e, u_e) with f(x_e, u_e) = 0: from_vector_field(..., at=tsfuzzy."
+            "operating_point(f, states, inputs, x_guess, u)) solves it and shifts the model")
     return sp.Matrix(out)
 
 
