@@ -214,3 +214,33 @@ def test_hinfinity_is_scale_free(scale, what):
     ctrl = pdc(TSSystem.from_vertices(A[None], B, []), HInfinity(E, C, D))
     assert ctrl.certificate.passed
     assert ctrl.gamma == pytest.approx(riccati_level(A, B, E, C, D), rel=1e-2)
+
+
+def test_pole_region_half_plane_is_the_certified_decay_rate():
+    """PoleRegion(alpha) writes the decay condition itself: ctrl.alpha reports it, and V
+    decays at that rate along the blended closed loops (P form at the vertices)."""
+    A = np.array([[[0.0, 1.0], [2.0, 0.0]], [[0.0, 1.0], [1.0, -0.5]]])
+    B = np.array([[[0.0], [1.0]], [[0.0], [1.5]]])
+    ts = TSSystem.from_vertices(A, B, [tsfuzzy.Premise('x0', bounds=(-1, 1))])
+    ctrl = pdc(ts, PoleRegion(alpha=0.3, radius=20))
+    assert ctrl.alpha == 0.3 and "alpha=0.3" in repr(ctrl)
+    for k in range(2):
+        for m in range(2):
+            Acl = 0.5 * (A[k] - B[k] @ ctrl.gains[m] + A[m] - B[m] @ ctrl.gains[k])
+            M = Acl.T @ ctrl.P + ctrl.P @ Acl + 2 * 0.3 * ctrl.P
+            assert np.linalg.eigvalsh(M)[-1] < 0
+
+
+def test_the_ipm_emits_no_numpy_warnings_on_a_diverging_problem():
+    import warnings
+
+    from tsfuzzy.lmi import LMIProblem
+    lmi = LMIProblem()
+    X = lmi.symmetric(2)
+    lmi.psd(X - np.eye(2), "X >= I")
+    lmi.psd(-X - 0.5 * np.eye(2), "X <= -I/2")             # infeasible: the IPM diverges
+    lmi.minimize(lmi.trace(X))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = tsfuzzy.solve(tsfuzzy.equilibrate(lmi.conic()), 'ipm')
+    assert res.status not in tsfuzzy.SOLVED

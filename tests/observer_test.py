@@ -36,7 +36,7 @@ def test_estimation_error_decays_at_the_certified_rate_in_output_feedback(pendul
     K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
     plant = _plant()
     cl = control.interconnect([plant, K], connections=[['plant.u', f'{K.name}.u'],
-                                                       [f'{K.name}.y0', 'plant.x1']],
+                                                       [f'{K.name}.x1', 'plant.x1']],
                               outlist=['plant.x1', 'plant.x2'])
     T = np.linspace(0, 6, 601)
     resp = control.input_output_response(cl, T, 0, [0.4, 0.0, 0.0, 0.0],
@@ -90,3 +90,11 @@ def test_observer_input_errors(pendulum_ts):
     ctrl3 = pdc(TSSystem.from_vertices(-np.eye(3)[None], np.ones((3, 1)), []), DecayRate(0.1))
     with pytest.raises(ValueError, match="must be designed for this model"):
         output_feedback(pendulum_ts, ctrl3, observer(pendulum_ts, [[1.0, 0.0]]))
+
+
+def test_measurement_inputs_are_named_after_the_measured_states(pendulum_ts):
+    ts = pendulum_ts
+    obs = observer(ts, [[1.0, 0.0]], DecayRate(1.0))
+    K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
+    assert K.input_labels == ['x1']
+    assert obs.iosys().input_labels == ['u', 'x1']

@@ -22,7 +22,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
-from .criteria import DecayRate, GuaranteedCost, SynthesisVariables
+from .criteria import DecayRate, GuaranteedCost, PoleRegion, SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 from .lyapunov import LyapunovFamily, quadratic
@@ -276,7 +276,9 @@ def cost_bound(criteria, P: np.ndarray) -> float | None:
 
 
 def decay_rate_of(criteria) -> float:
-    """The largest decay rate among the criteria (0 without a DecayRate).
+    """The decay rate of ``V`` the criteria certify: the largest of a DecayRate's alpha and
+    a continuous-time PoleRegion's half-plane alpha (its LMI ``M + M' + 2 alpha X < 0`` is
+    the decay condition itself); 0 without either.
 
     Parameters
     ----------
@@ -291,8 +293,13 @@ def decay_rate_of(criteria) -> float:
     >>> import tsfuzzy
     >>> decay_rate_of([tsfuzzy.Stability(), tsfuzzy.DecayRate(0.3)])
     0.3
+    >>> decay_rate_of([tsfuzzy.PoleRegion(alpha=0.4, radius=10)])
+    0.4
     """
-    return max([c.alpha for c in criteria if isinstance(c, DecayRate)], default=0.0)
+    rates = [c.alpha for c in criteria if isinstance(c, DecayRate)]
+    rates += [c.alpha for c in criteria
+              if isinstance(c, PoleRegion) and c.alpha is not None and c.alpha > 0]
+    return max(rates, default=0.0)
 
 
 def _gain_bound(lmi, v) -> Affine:

@@ -81,7 +81,8 @@ def solve_ipm(prob: ConicProblem, settings: dict | None = None) -> ConicResult:
     t0 = time.perf_counter()
     data = _Structure.of(prob)
     t1 = time.perf_counter()
-    state, status, iterations, schur_time = _iterate(data, prob.q, opts)
+    with np.errstate(all='ignore'):     # a diverging run ends SOLVER_ERROR, never a warning
+        state, status, iterations, schur_time = _iterate(data, prob.q, opts)
     t2 = time.perf_counter()
     x = state.y
     z = np.concatenate([svec(Xi) for g, Xs in zip(data.groups, state.X, strict=True)

@@ -106,7 +106,7 @@ class FuzzyObserver:
         states = [f"{s}_hat" for s in ts.states]
         return control.nlsys(
             upd, lambda t, x, v, params: x, name=name or f"{ts.name}_observer", states=states,
-            inputs=[str(s) for s in ts.inputs] + [f"y{i}" for i in range(p)]
+            inputs=[str(s) for s in ts.inputs] + _measurement_names(ts, self.measured)
             + [str(s) for s in ts.scheduling], outputs=states, dt=ts.dt)
 
     def __repr__(self) -> str:
@@ -242,7 +242,7 @@ def output_feedback(ts: TSSystem, ctrl, obs: FuzzyObserver, name: str | None = N
     return control.nlsys(
         upd, out, name=name or f"{ts.name}_output_feedback",
         states=[f"{s}_hat" for s in ts.states],
-        inputs=[f"y{i}" for i in range(p)] + [str(s) for s in ts.scheduling],
+        inputs=_measurement_names(ts, obs.measured) + [str(s) for s in ts.scheduling],
         outputs=[str(s) for s in ts.inputs], dt=ts.dt)
 
 
@@ -250,6 +250,13 @@ def _feedback(ctrl, obs: FuzzyObserver, xhat, y, s) -> np.ndarray:
     """``u = -sum_k w_k(z) F_k xhat`` with the memberships of the measured signals."""
     w = ctrl.ts.weights(obs.premise_point(xhat, y), s)
     return -np.tensordot(w, ctrl.gains, 1) @ xhat
+
+
+def _measurement_names(ts, measured) -> list[str]:
+    """The measurement inputs named after the states they measure (``y<i>`` for rows that
+    combine states), so that python-control connects them to the plant's outputs."""
+    return [str(ts.states[i]) if i is not None else f"y{row}"
+            for row, i in enumerate(measured)]
 
 
 def _measured_states(C: np.ndarray) -> list:

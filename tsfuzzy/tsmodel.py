@@ -709,7 +709,9 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
     premises, scheduling, name, dt
         As for :meth:`TSSystem.from_sympy` (``dt > 0``: a discrete-time model).
     f : sympy.Matrix or sequence, optional
-        A vector field ``xdot = f(x, s, u)`` instead of ``A, B``.
+        A vector field ``xdot = f(x, s, u)`` instead of ``A, B`` (see
+        :meth:`TSSystem.from_vector_field`); with ``dt > 0`` it is the
+        next-state map ``x[k+1] = f(x[k], s, u[k])``.
 
     Returns
     -------

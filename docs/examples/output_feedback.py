@@ -47,7 +47,7 @@ def pendulum(t, x, u, params):
 plant = control.nlsys(pendulum, None, states=['x1', 'x2'], inputs=['u'],
                       outputs=['x1', 'x2'], name='plant')
 loop = control.interconnect([plant, K],
-                            connections=[['plant.u', 'K.u'], ['K.y0', 'plant.x1']],
+                            connections=[['plant.u', 'K.u'], ['K.x1', 'plant.x1']],
                             outlist=['plant.x1', 'plant.x2', 'K.u'],
                             outputs=['x1', 'x2', 'u'], name='loop')
 timepts = np.linspace(0, 5, 501)
