@@ -185,3 +185,28 @@ def test_region_extents_and_short_reprs():
     with pytest.warns(UserWarning, match=r"^1 initial state\(s\)"):
         tsfuzzy.pdc(pend, tsfuzzy.GuaranteedCost(np.eye(2), np.eye(1), x0),
                     tsfuzzy.InputBound(1e4, x0, level=1e3))
+
+
+def test_bounds_on_states_no_premise_depends_on_do_not_limit_the_region(pendulum):
+    """A bound the user puts on x2 (no premise depends on it) is not part of the validity
+    box: the region is the same as without it, and trajectories from its boundary keep
+    the premise's state in its box (simulated on the TS model)."""
+    p = pendulum
+    x1, x2 = p['states']
+    free = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'], p['domain'])
+    bounded = tsfuzzy.tssys(p['A'], p['B'], p['states'], ['u'],
+                            {**p['domain'], x2: (-0.05, 0.05)})
+    assert tsfuzzy.validity_box(bounded) == {'x1': p['domain'][x1]}
+    ctrl = tsfuzzy.pdc(bounded, tsfuzzy.DecayRate(0.5))
+    ref = tsfuzzy.pdc(free, tsfuzzy.DecayRate(0.5))
+    region = tsfuzzy.certified_region(ctrl)
+    assert region.binding == 'x1'
+    assert region.level == pytest.approx(tsfuzzy.certified_region(ref).level, rel=1e-6)
+    # asked for, the bound limits it
+    assert tsfuzzy.certified_region(ctrl, box={'x1': p['domain'][x1], 'x2': (-0.05, 0.05)}
+                                    ).level < region.level
+    w, V = np.linalg.eigh(ctrl.P)
+    for d in V.T:
+        x0 = d * np.sqrt(0.99 * region.level / (d @ ctrl.P @ d))
+        resp = tsfuzzy.simulate_pdc(bounded, ctrl, np.linspace(0, 10, 201), x0)
+        assert np.all(np.abs(resp.states[0]) <= p['domain'][x1][1])

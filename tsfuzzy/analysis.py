@@ -26,7 +26,8 @@ import numpy as np
 
 from ._doc import PENDULUM_EXAMPLE, insert_at_examples
 
-__all__ = ['CertifiedRegion', 'certified_region', 'validity_report', 'ValidityReport']
+__all__ = ['CertifiedRegion', 'certified_region', 'validity_box', 'validity_report',
+           'ValidityReport']
 
 
 @dataclass(frozen=True)
@@ -86,8 +87,11 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     For a box ``lo_i <= x_i <= hi_i`` with ``lo_i < 0 < hi_i`` the ellipsoid
     ``x'Px <= c`` (centred at the origin, so symmetric) touches the face
     ``|x_i| = b_i``, ``b_i = min(-lo_i, hi_i)``, when ``c = b_i^2 / (P^-1)_ii``;
-    the region's level is the smallest of these (exact).  States without
-    bounds (those that no premise depends on) do not limit it.
+    the region's level is the smallest of these (exact).  Only the states
+    the premises depend on limit it by default: the model is exact whatever
+    the other states do, so a bound the domain gives them is not part of the
+    validity box (give `box` to impose it).  With memberships of one's own
+    (``weights=``) every bounded state of the domain limits it.
 
     Parameters
     ----------
@@ -95,7 +99,8 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
         The design; ``ctrl.ts`` must come from :meth:`TSSystem.from_sympy`
         (or give `box`).
     box : dict, optional
-        ``{state name: (lo, hi)}``; default the model's domain.
+        ``{state name: (lo, hi)}``; default the bounds of the model's domain on
+        the states its premises depend on.
 
     Returns
     -------
@@ -115,7 +120,7 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     """
     Xinv = np.linalg.inv(ctrl.P)
     limits = {}
-    for i, name, lo, hi in ctrl.ts.state_bounds(box):
+    for i, name, lo, hi in ctrl.ts.state_bounds(validity_box(ctrl.ts) if box is None else box):
         if not lo <= 0 <= hi:
             raise ValueError(f"the origin must lie inside the bounds of {name}, "
                              f"got ({lo}, {hi})")
@@ -124,6 +129,37 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     level = limits[binding] if limits else np.inf
     w, V = np.linalg.eigh(ctrl.P)
     return CertifiedRegion(ctrl.P, float(level), np.sqrt(level / w), V, binding, limits)
+
+
+def validity_box(ts) -> dict:
+    """The bounds of the domain on the states where the TS model's exactness needs them.
+
+    The states the premises depend on (with memberships of one's own,
+    ``weights=``, every bounded state of the domain).
+
+    Parameters
+    ----------
+    ts : TSSystem
+
+    Returns
+    -------
+    dict
+        ``{state name: (lo, hi)}``.
+
+    Examples
+    --------
+    >>> import sympy as sp, tsfuzzy
+    >>> x, y = sp.symbols('x y')
+    >>> ts = tsfuzzy.tssys(sp.Matrix([[sp.cos(x), 0], [0, -1]]), sp.Matrix([[1], [1]]),
+    ...                    [x, y], ['u'], {x: (-1, 1), y: (-0.1, 0.1)})
+    >>> validity_box(ts)
+    {'x': (-1.0, 1.0)}
+    """
+    if ts.domain is None:
+        raise ValueError("this model has no domain; give box={state: (lo, hi)}")
+    used = {str(s) for p in ts.premises for s in p.symbols}
+    return {name: (lo, hi) for _, name, lo, hi in ts.state_bounds()
+            if ts.user_weights or name in used}
 
 
 @dataclass(frozen=True)

@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .analysis import validity_box
 from .laws import ControlLaw, pdc_law
 from .lmi import LMIProblem, bmat
 
@@ -468,7 +469,9 @@ class RegionContains(Criterion):
         choose it of the order of the cost bound, or ``"auto"``, as for
         :class:`InputBound`.
     box : dict, optional
-        ``{state name: (lo, hi)}``; default the model's domain.
+        ``{state name: (lo, hi)}``; default the model's validity box
+        (:func:`tsfuzzy.validity_box`: the domain's bounds on the states the
+        premises depend on).
 
     Examples
     --------
@@ -493,7 +496,7 @@ class RegionContains(Criterion):
                              f"shape {self.x0.shape}")
         if self.box is None and ts.domain is None:
             raise ValueError("RegionContains: the model has no domain; give box=")
-        for _, name, lo, hi in ts.state_bounds(self.box):
+        for _, name, lo, hi in ts.state_bounds(self._box(ts)):
             if not lo < 0 < hi:
                 raise ValueError(f"RegionContains: the origin must lie strictly inside the "
                                  f"bounds of {name}, got ({lo}, {hi})")
@@ -503,12 +506,15 @@ class RegionContains(Criterion):
         out = [(f"[[level, x0'], [x0, X]] >= 0 (region, x0 #{j})",
                 bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
                for j, x in enumerate(self.x0)]
-        for i, name, lo, hi in ts.state_bounds(self.box):
+        for i, name, lo, hi in ts.state_bounds(self._box(ts)):
             e = np.zeros((1, len(ts.states)))
             e[0, i] = 1.0
             out.append((f"level X[{name},{name}] <= {min(-lo, hi):.4g}^2",
                         min(-lo, hi) ** 2 * np.ones((1, 1)) - c * (e @ v.X @ e.T)))
         return out
+
+    def _box(self, ts) -> dict:
+        return validity_box(ts) if self.box is None else self.box
 
     def __repr__(self) -> str:
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
