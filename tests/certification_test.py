@@ -281,3 +281,30 @@ def test_hints_are_skipped_after_a_slow_refusal(monkeypatch):
     with pytest.raises(InfeasibleError, match="no hints searched") as err:
         pdc(ts, DecayRate(0.1))
     assert err.value.certificate.valid
+
+
+def test_adding_a_cost_never_turns_a_proof_into_a_certificate_error(monkeypatch):
+    """An infeasible decay rate with a cost: even when every phase-I solve of the cost
+    design is undecided, the design without the cost decides it (a cost never changes
+    feasibility), and the answer is InfeasibleError with a verified certificate."""
+    from tsfuzzy import pipeline
+
+    ts = _one_rule(np.array([[1.0, 0.0], [0.0, -1.0]]), np.array([[1.0], [0.0]]))
+    crit = (DecayRate(1.5), tsfuzzy.GuaranteedCost(np.eye(2), np.eye(1), x0=[1.0, 0.0]))
+    real = pipeline.Run._phase_one_solve
+
+    def undecided(self, design):
+        if any(c.preserves_feasibility for c in design.criteria):
+            return None, None, design
+        return real(self, design)
+    monkeypatch.setattr(pipeline.Run, '_phase_one_solve', undecided)
+    monkeypatch.setattr(pipeline.Run, 'optimise',
+                        lambda self, scaled, solver=None: (None, _Undecided(), None))
+    with pytest.raises(InfeasibleError, match="proven on the feasibility problem") as err:
+        pdc(ts, *crit, hints=False)
+    assert err.value.certificate.valid
+
+
+class _Undecided:
+    status = 'solver_error'
+    z = None

@@ -314,6 +314,8 @@ class Run:
             if cert is not None and cert.valid:
                 raise self.infeasible(cert, d)
         start, cert, used = self.phase_one(d)
+        if start is None and not (cert is not None and cert.valid):
+            start, cert, used = self.without_cost(d, cert, used)
         if start is None:
             if cert is not None and cert.valid:
                 raise self.infeasible(cert, used)
@@ -412,6 +414,22 @@ class Run:
         if id(design) not in self._phase_one:
             self._phase_one[id(design)] = (design, self._phase_one_solve(design))
         return self._phase_one[id(design)][1]
+
+    def without_cost(self, design: Design, cert, used):
+        """Phase I undecided on a design with a cost: decide its feasibility design (the
+        cost left out) with the whole pipeline, whose homogeneous solve has a dual proof
+        of its own; a cost never changes feasibility, so its answer is the design's."""
+        reduced = design.feasibility_design()
+        if reduced is None:
+            return None, cert, used
+        try:
+            point, _, _ = synthesise(reduced, 'clarabel', {}, verify=True)
+        except InfeasibleError as err:
+            return None, err.certificate, reduced
+        except CertificateError:
+            return None, cert, used
+        lifted = design.lift(point)
+        return lifted, None, design
 
     def _phase_one_solve(self, design: Design):
         design = design.phase_one_design()
