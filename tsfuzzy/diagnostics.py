@@ -69,7 +69,9 @@ def infeasible_message(design, proven, cert) -> str:
     hints = []
     if design.relaxation == 'pairwise':
         hints.append("a less conservative relaxation (relaxation='tuan2001')")
-    hints.append("a smaller validity domain (tighter premise bounds)")
+    ts = getattr(design, 'user_ts', None)
+    if ts is None or ts.nrules > 1:     # a one-rule model has no premises to tighten
+        hints.append("a smaller validity domain (tighter premise bounds)")
     for c in design.criteria:
         if isinstance(c, DecayRate):
             hints.append(f"a smaller decay rate than alpha={c.alpha:g}")
