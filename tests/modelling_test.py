@@ -226,8 +226,8 @@ def test_cstr_at_its_unstable_operating_point_is_certified_and_the_plant_decays(
     f, states, inputs = _cstr()
     op = tsfuzzy.operating_point(f, states, inputs, [0.5, 350.0], u=[300.0])
     assert op.residual < 1e-20
-    F = sp.lambdify(states + inputs, f, 'numpy')
-    assert np.max(np.abs(F(*op.x, *op.u))) < 1e-9
+    residual = sp.lambdify(states + inputs, f, 'numpy')(*op.x, *op.u)
+    assert np.max(np.abs(residual)) < 1e-9
     box = {states[0]: (-0.3, 0.3), states[1]: (-15.0, 15.0)}
     ts = TSSystem.from_vector_field(f, states, inputs, box, at=op)
     assert ts.check_exact().A < 1e-9
@@ -236,22 +236,7 @@ def test_cstr_at_its_unstable_operating_point_is_certified_and_the_plant_decays(
     assert arrhenius and all(p.bounds[0] > 0 for p in arrhenius)
     alpha = 0.2
     ctrl = pdc(ts, DecayRate(alpha))
-    region = tsfuzzy.certified_region(ctrl)
-    rng = np.random.default_rng(0)
-    for _ in range(4):
-        d = rng.normal(size=2)
-        x0 = d / np.sqrt(d @ ctrl.P @ d) * np.sqrt(0.95 * region.level)
-
-        def plant(t, x):
-            e = x - op.x
-            return np.asarray(F(*x, *(op.u + ctrl.control(e))), dtype=float).ravel()
-        sol = scipy.integrate.solve_ivp(plant, (0, 10), op.x + x0, rtol=1e-9, atol=1e-10,
-                                        dense_output=True)
-        t = np.linspace(0, 10, 201)
-        e = sol.sol(t).T - op.x
-        V = np.einsum('ni,ij,nj->n', e, ctrl.P, e)
-        assert np.all(V <= V[0] * np.exp(-2 * alpha * t) * (1 + 1e-6) + 1e-12)
-        assert np.all(np.abs(e) <= [0.3, 15.0])
+    _decays_from_the_region(f, states, inputs, op, ctrl, box, alpha)
 
 
 def test_the_equilibrium_check_is_relative_and_says_how_large_the_residual_is():
@@ -273,3 +258,54 @@ def test_operating_point_refuses_a_guess_without_equilibrium():
     x, u = sp.symbols('x u')
     with pytest.raises(ValueError, match="no equilibrium found near x_guess"):
         tsfuzzy.operating_point([x**2 + 1], [x], [u], [0.3])
+
+
+def _decays_from_the_region(f, states, inputs, op, ctrl, box, alpha, horizon=10.0, n=4):
+    """The original plant under u = u_e + PDC(x - x_e) from the boundary of the certified
+    region: V(t) <= V(0) exp(-2 alpha t), the deviation inside the box."""
+    F = sp.lambdify(list(states) + list(inputs), list(f), 'numpy')
+    region = tsfuzzy.certified_region(ctrl)
+    rng = np.random.default_rng(1)
+    bound = np.array([max(-lo, hi) for lo, hi in (box.get(s, (-np.inf, np.inf))
+                                                  for s in states)])
+    for _ in range(n):
+        d = rng.normal(size=len(states))
+        x0 = d / np.sqrt(d @ ctrl.P @ d) * np.sqrt(0.95 * region.level)
+
+        def plant(t, x):
+            return np.asarray(F(*x, *(op.u + ctrl.control(x - op.x))), dtype=float).ravel()
+        sol = scipy.integrate.solve_ivp(plant, (0, horizon), op.x + x0, rtol=1e-9,
+                                        atol=1e-11, dense_output=True)
+        t = np.linspace(0, horizon, 201)
+        e = sol.sol(t).T - op.x
+        V = np.einsum('ni,ij,nj->n', e, ctrl.P, e)
+        assert np.all(V <= V[0] * np.exp(-2 * alpha * t) * (1 + 1e-6) + 1e-12)
+        assert np.all(np.abs(e) <= bound * (1 + 1e-9))
+
+
+def test_van_der_pol_at_a_shifted_operating_point():
+    """The forced Van der Pol oscillator at the equilibrium of u = 0.5 (x1 = 0.5): the
+    model is built at it and the design certified; the original plant decays."""
+    x1, x2, u = sp.symbols('x1 x2 u')
+    f = [x2, -x1 + (1 - x1**2) * x2 + u]
+    op = tsfuzzy.operating_point(f, [x1, x2], [u], [0.3, 0.1], u=[0.5])
+    assert op.x == pytest.approx([0.5, 0.0], abs=1e-14)
+    box = {x1: (-1.0, 1.0), x2: (-2.0, 2.0)}
+    ts = TSSystem.from_vector_field(f, [x1, x2], [u], box, at=op)
+    assert ts.check_exact().A < 1e-12
+    ctrl = pdc(ts, DecayRate(0.5))
+    _decays_from_the_region(f, [x1, x2], [u], op, ctrl, box, 0.5)
+
+
+def test_tora_design_holds_on_the_original_plant():
+    x1, x2, x3, x4, u = sp.symbols('x1 x2 x3 x4 u')
+    eps = 0.2
+    den = 1 - eps**2 * sp.cos(x3)**2
+    f = [x2, (-x1 + eps * x4**2 * sp.sin(x3) - eps * sp.cos(x3) * u) / den, x4,
+         (eps * sp.cos(x3) * (x1 - eps * x4**2 * sp.sin(x3)) + u) / den]
+    box = {x1: (-1, 1), x2: (-1, 1), x3: (-np.pi / 3, np.pi / 3), x4: (-2, 2)}
+    ts = TSSystem.from_vector_field(f, [x1, x2, x3, x4], [u], box)
+    ctrl = pdc(ts, DecayRate(0.05), hints=False)
+    op = tsfuzzy.OperatingPoint(np.zeros(4), np.zeros(1), 0.0, (0, 0, 0, 0))
+    _decays_from_the_region(f, [x1, x2, x3, x4], [u], op, ctrl, box, 0.05, horizon=20.0,
+                            n=3)
