@@ -308,3 +308,18 @@ def test_adding_a_cost_never_turns_a_proof_into_a_certificate_error(monkeypatch)
 class _Undecided:
     status = 'solver_error'
     z = None
+
+
+def test_a_refusal_names_the_premise_whose_interval_drives_it():
+    """xdot = (1 + x^2) x + cos(x) u on |x| <= 2: the input gain cos(x) crosses zero in
+    the box, which no controller can overcome; the refusal names that premise (frozen at
+    its centre the LMIs are feasible), not the other one."""
+    x = sp.Symbol('x')
+    ts = tsfuzzy.tssys(sp.Matrix([[1 + x**2]]), sp.Matrix([[sp.cos(x)]]), [x], ['u'],
+                       {x: (-2, 2)})
+    with pytest.raises(InfeasibleError) as err:
+        pdc(ts, Stability())
+    msg = str(err.value)
+    assert "premise cos(x) in [-0.4161, 1] drives the refusal" in msg
+    assert "premise x**2" not in msg
+    assert err.value.certificate.valid

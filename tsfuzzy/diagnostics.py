@@ -15,7 +15,7 @@ import numpy as np
 from .criteria import DecayRate, InputBound
 from .search import bisect
 
-__all__ = ['describe', 'infeasible_message', 'design_hints']
+__all__ = ['describe', 'infeasible_message', 'design_hints', 'premise_hint']
 
 
 def describe(criteria) -> str:
@@ -118,6 +118,29 @@ def design_hints(criteria: tuple, feasible: Callable[[tuple], bool]) -> list[str
                 c, lambda s, o=others, c=c: feasible(o + (InputBound(c.mu * s, c.x0, c.level),)))
             out += [hint] if hint else []
     return out
+
+
+def premise_hint(premise) -> str:
+    """The hint that a premise's interval drives a refusal.
+
+    Parameters
+    ----------
+    premise : Premise
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> import tsfuzzy
+    >>> premise_hint(tsfuzzy.Premise('x0', bounds=(-1, 2)))[:54]
+    'the interval of premise x0 in [-1, 2] drives the refusa'
+    """
+    lo, hi = premise.bounds
+    return (f"the interval of premise {premise.name} in [{lo:.4g}, {hi:.4g}] drives the "
+            "refusal: with it frozen at its centre the LMIs are feasible (a smaller domain "
+            "for its symbols, or that premise as a scheduling signal, would help)")
 
 
 def _decay_hint(c: DecayRate, feasible: Callable) -> str:

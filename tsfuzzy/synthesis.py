@@ -24,8 +24,8 @@ from .analysis import certified_region
 from .certificate import Certificate, LMICheck, certify  # noqa: F401  (the old import path)
 from .conditions import cost_bound, decay_rate_of, pair_block, resolve_formulation  # noqa: F401
 from .controller import PDCController
-from .criteria import Criterion, GuaranteedCost, Stability
-from .diagnostics import describe, design_hints
+from .criteria import Criterion, GuaranteedCost, RegionContains, Stability
+from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
 from .lyapunov import LyapunovFamily, resolve_lyapunov
 from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, synthesise
@@ -341,14 +341,43 @@ def feasibility_envelope(build: Callable, criteria: Sequence, scales=(0.0, 1.0),
 
 
 def _hints(design: Design) -> list[str]:
-    """What would work, found with a few phase-I solves on the same model and relaxation."""
-    def feasible(crit: tuple) -> bool:
+    """What would work, found with a few phase-I solves on the same model and relaxation,
+    and which premise's interval drives the refusal (up to MAX_PREMISE_HINTS premises)."""
+    def feasible(crit: tuple, ts=design.user_ts) -> bool:
         crit = tuple(crit) or (Stability(),)
-        formulation = resolve_formulation(design.user_ts, crit, design.relaxation, 'auto')
-        return bool(decide(Design.build(design.user_ts, crit, design.relaxation, design.relax,
-                                        formulation, lyapunov=design.lyapunov)))
+        name, relax = resolve_relaxation(design.relaxation, ts) if ts is not design.user_ts \
+            else (design.relaxation, design.relax)
+        formulation = resolve_formulation(ts, crit, name, 'auto')
+        return bool(decide(Design.build(ts, crit, name, relax, formulation,
+                                        lyapunov=design.lyapunov)))
 
-    return design_hints(design.user_criteria, feasible)
+    out = design_hints(design.user_criteria, feasible)
+    ts = design.user_ts
+    kept = tuple(c for c in design.user_criteria if not c.preserves_feasibility
+                 and not isinstance(c, RegionContains))
+    if ts.user_weights or not 0 < len(ts.premises) <= MAX_PREMISE_HINTS or \
+            len(kept) < len([c for c in design.user_criteria if not c.preserves_feasibility]):
+        return out
+    frozen = [i for i in range(len(ts.premises)) if feasible(kept, _frozen(ts, i))]
+    out += [premise_hint(ts.premises[i]) for i in frozen]
+    return out
+
+
+#: Premise hints (one feasibility decision per premise, frozen at its centre) are searched
+#: for models with at most this many premises.
+MAX_PREMISE_HINTS = 6
+
+
+def _frozen(ts: TSSystem, i: int) -> TSSystem:
+    """The model with premise `i` frozen at the centre of its interval: the vertex pairs
+    that differ only in its end are averaged (the relaxation's own overlap is dropped)."""
+    q = len(ts.premises)
+    shape = (2,) * q
+    A = ts.A.reshape(shape + ts.A.shape[1:]).mean(axis=i).reshape((-1,) + ts.A.shape[1:])
+    B = ts.B.reshape(shape + ts.B.shape[1:]).mean(axis=i).reshape((-1,) + ts.B.shape[1:])
+    premises = [p for j, p in enumerate(ts.premises) if j != i]
+    return TSSystem.from_vertices(A, B, premises, states=ts.states, inputs=ts.inputs,
+                                  scheduling=ts.scheduling, dt=ts.dt)
 
 
 def _pdc_auto_level(ts, criteria, kwargs: dict) -> PDCController:
