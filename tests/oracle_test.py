@@ -218,3 +218,59 @@ def test_the_oracle_catches_an_unsound_relaxation(scale):
     ctrl = pdc(ts, DecayRate(0.1), relaxation=unsound, hints=False)
     assert ctrl.certificate.passed
     assert pform_worst(ts, ctrl, 0.1) > 0
+
+
+def test_polya_zero_is_the_pairwise_relaxation():
+    ts = _bank(500, 1, 3, 2, design=lambda ts: pdc(ts, DecayRate(0.1), hints=False))[0][0]
+    blocks = {}
+
+    def T(k, m):
+        return blocks.setdefault((k, m), np.random.default_rng(10 * k + m).normal(size=(2, 2)))
+    a = tsfuzzy.pairwise(T, ts.nrules, ts.overlap)
+    b = tsfuzzy.polya(0)(T, ts.nrules, ts.overlap)
+    assert [n for n, _, _ in a] == [n for n, _, _ in b]
+    assert [s for _, _, s in a] == [s for _, _, s in b]
+    for (_, Ma, _), (_, Mb, _) in zip(a, b, strict=True):
+        assert np.allclose(Ma + Ma.T, Mb + Mb.T)
+
+
+def _largest_decay(ts, relaxation) -> float:
+    return tsfuzzy.search.bisect(
+        lambda a: tsfuzzy.is_feasible(ts, DecayRate(a), relaxation=relaxation), 0.0, 8.0, 0.02) \
+        or 0.0
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_polya_feasible_sets_are_nested_and_sound(seed):
+    """The largest decay rate is non-decreasing in the degree, and every Pólya design
+    holds in P form on the simplex (the oracle)."""
+    ts = _model(600 + seed, 3, 2)
+    rates = [_largest_decay(ts, tsfuzzy.polya(d)) for d in (0, 1, 2)]
+    assert rates[0] <= rates[1] + 0.02 and rates[1] <= rates[2] + 0.02
+    assert rates[0] == pytest.approx(_largest_decay(ts, 'pairwise'), abs=0.02)
+    for d in (1, 2):
+        if rates[d] > 0.05:
+            alpha = 0.9 * rates[d]
+            ctrl = pdc(ts, DecayRate(alpha), relaxation=tsfuzzy.polya(d), hints=False)
+            assert ctrl.relaxation == f"polya({d})"
+            assert pform_worst(ts, ctrl, alpha) < 0
+
+
+@pytest.mark.parametrize("d", [1, 3])
+def test_no_polya_degree_stabilises_the_unstabilisable(d):
+    with pytest.raises(tsfuzzy.InfeasibleError):
+        pdc(_unstabilisable(), DecayRate(0.1), relaxation=tsfuzzy.polya(d), hints=False)
+
+
+def test_polya_search_says_which_degree_it_used():
+    ts = _model(700, 3, 2)
+    ctrl = pdc(ts, DecayRate(0.1), relaxation='polya')
+    assert ctrl.relaxation.startswith('polya(') and ctrl.certificate.passed
+    with pytest.raises(tsfuzzy.InfeasibleError, match="no degree up to 6"):
+        pdc(_unstabilisable(), DecayRate(0.1), relaxation='polya')
+
+
+@pytest.mark.parametrize("bad", [-1, 1.5, True, "2"])
+def test_polya_bad_degree_names_it(bad):
+    with pytest.raises(ValueError, match="polya: the degree d must be a non-negative integer"):
+        tsfuzzy.polya(bad)

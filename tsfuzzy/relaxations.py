@@ -16,6 +16,9 @@ relaxation       conditions                           LMIs (r rules)
 ``tuan2001``     ``T_kk < 0``,                        r + r(r-1)
                  ``2/(r-1) T_kk + T_km + T_mk < 0``
                  (k != m)
+``polya(d)``     every coefficient of                 C(r + d + 1, d + 2)
+                 ``(sum_k w_k)^d sum_km w_k w_m T_km``
+                 negative definite
 ================ ==================================== ========================
 
 ``"auto"`` picks ``single`` when B is common and ``pairwise`` otherwise.
@@ -26,20 +29,26 @@ the same B, for the criteria of :mod:`tsfuzzy.criteria`), ``T_kk < 0`` and
 ``T_mm < 0`` already imply the pair condition (checked exactly on the affine
 expressions, not assumed).
 
+``polya(0)`` is ``pairwise``; the feasible sets of ``polya(d)`` are nested in
+``d`` and tend to those of the double sum itself (Pólya's theorem).
+
 References: Tanaka & Wang, *Fuzzy Control Systems Design and Analysis*
-(2001); Tuan, Apkarian, Narikiyo & Yamamoto, IEEE TFS 9(2), 2001.
+(2001); Tuan, Apkarian, Narikiyo & Yamamoto, IEEE TFS 9(2), 2001; Sala &
+Ariño, *Fuzzy Sets and Systems* 158(24), 2007 (Pólya).
 
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 
 from ._doc import insert_at_examples
 
-__all__ = ['single', 'pairwise', 'tuan2001', 'RELAXATIONS', 'resolve_relaxation']
+__all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'RELAXATIONS',
+           'resolve_relaxation']
 
 
 _SIGNATURE_DOC = """    Parameters
@@ -122,6 +131,110 @@ def tuan2001(T: Callable, r: int, overlap: np.ndarray) -> list:
     return out
 
 
+class Polya:
+    """The Pólya relaxation of degree ``d`` (Sala & Ariño 2007); see :func:`polya`.
+
+    Examples
+    --------
+    >>> Polya(2).__name__, Polya(2).d
+    ('polya(2)', 2)
+    """
+
+    def __init__(self, d: int) -> None:
+        if isinstance(d, bool) or not isinstance(d, (int, np.integer)) or d < 0:
+            raise ValueError(f"polya: the degree d must be a non-negative integer, got {d!r}")
+        self.d = int(d)
+        self.__name__ = f"polya({self.d})"
+
+    def __call__(self, T: Callable, r: int, overlap: np.ndarray) -> list:
+        d = self.d
+        out = single(T, r, overlap)
+        if d == 0 and r == 1:
+            return out
+        implied = {}
+        for alpha in _compositions(d + 2, r):
+            support = np.flatnonzero(alpha)
+            if any(not overlap[k, m] for k in support for m in support):
+                continue                      # the monomial vanishes where the model is
+            if len(support) == 1 and d == 0:
+                continue                      # T_kk < 0 is already among the constraints
+            terms = []
+            for k in support:
+                for m in support:
+                    beta = alpha.copy()
+                    beta[k] -= 1
+                    beta[m] -= 1
+                    if beta.min() < 0:
+                        continue
+                    terms.append((k, m, math.factorial(d) / math.prod(
+                        math.factorial(int(b)) for b in beta)))
+            if len(support) == 1:
+                continue                      # a positive multiple of T_kk
+            pairs = {(min(k, m), max(k, m)) for k, m, _ in terms if k != m}
+            for pair in pairs - implied.keys():
+                k, m = pair
+                implied[pair] = _implied(T(k, m) + T(m, k), T(k, k) + T(m, m))
+            if all(implied[p] for p in pairs):
+                continue                      # a positive combination of the T_kk
+            M = sum((c * T(k, m) for k, m, c in terms[1:]), terms[0][2] * T(*terms[0][:2]))
+            name = "T[{},{}]+T[{},{}]".format(*support, *support[::-1]) if d == 0 else \
+                "polya{}: w^{}".format(d, "".join(str(int(a)) for a in alpha))
+            out.append((name, 0.5 * (M + M.T), False))   # strict: the T_kk suffice
+        return out
+
+    def __repr__(self) -> str:
+        return self.__name__
+
+
+def polya(d: int) -> Polya:
+    """The Pólya relaxation of degree ``d``: ``(sum_k w_k)^d sum_km w_k w_m T_km``
+    written as a homogeneous polynomial of degree ``d + 2`` in the weights, every
+    coefficient required negative definite (Sala & Ariño, FSS 2007).
+
+    Since ``sum_k w_k = 1`` the polynomial is the double sum itself, and a
+    polynomial with negative definite coefficients is negative on the simplex:
+    the relaxation is sufficient for every convex weight vector.  ``polya(0)``
+    is the pairwise relaxation of Tanaka and Wang; the feasible sets are nested
+    in ``d`` (multiplying by ``sum_k w_k`` once more adds positive combinations
+    of the coefficients).  Monomials of rules that never fire together vanish
+    where the model holds and give no constraint; coefficients that are
+    positive combinations of the ``T_kk`` (every pair in them implied, as with
+    a common B) are implied by ``T_kk < 0`` and dropped.  Constraints:
+    ``C(r + d + 1, d + 2)`` at most.
+
+    Parameters
+    ----------
+    d : int
+        The degree (0, 1, 2, ...).
+
+    Returns
+    -------
+    Polya
+        A relaxation, usable wherever one is (``pdc(..., relaxation=polya(2))``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> T = lambda k, m: -np.eye(1) * (1 + k * m)
+    >>> [c[0] for c in polya(0)(T, 2, np.ones((2, 2), bool))]
+    ['T[0,0]', 'T[1,1]', 'T[0,1]+T[1,0]']
+    >>> len(polya(2)(T, 3, np.ones((3, 3), bool)))
+    15
+
+    """
+    return Polya(d)
+
+
+def _compositions(total: int, parts: int):
+    """Every non-negative integer vector of `parts` entries summing to `total`."""
+    if parts == 1:
+        yield np.array([total])
+        return
+    for first in range(total, -1, -1):
+        for rest in _compositions(total - first, parts - 1):
+            yield np.concatenate([[first], rest])
+
+
 def _implied(pair_sum, diag_sum, rtol: float = 1e-12) -> bool:
     """True if ``T_km + T_mk`` equals ``T_kk + T_mm`` identically."""
     diff = pair_sum - diag_sum
@@ -164,6 +277,9 @@ def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
     """
     if callable(relaxation):
         return getattr(relaxation, '__name__', 'custom'), relaxation
+    if relaxation == 'polya':
+        raise ValueError("relaxation='polya' is a search of pdc over the degree; give "
+                         "tsfuzzy.polya(d) for one degree")
     if relaxation == 'auto':
         relaxation = 'single' if ts.common_B else 'pairwise'
     if relaxation not in RELAXATIONS:

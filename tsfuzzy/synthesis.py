@@ -29,13 +29,13 @@ from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
 from .lyapunov import LyapunovFamily, resolve_lyapunov
 from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, synthesise
-from .relaxations import resolve_relaxation
+from .relaxations import polya, resolve_relaxation
 from .search import bisect, first_certified
 from .solvers import get_solver
 from .tsmodel import TSSystem
 
 __all__ = ['pdc', 'is_feasible', 'feasibility_envelope', 'FeasibilityEnvelope',
-           'AUTO_LEVEL_FACTORS']
+           'AUTO_LEVEL_FACTORS', 'POLYA_MAX_DEGREE']
 
 #: Hints are searched only after a refusal that took at most this long [s]: each hint
 #: costs a few solves of the same size.
@@ -63,7 +63,9 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         ``Stability()``.
     relaxation : str or callable
         ``"auto"`` (``"single"`` if B is common, else ``"pairwise"``),
-        ``"single"``, ``"pairwise"``, ``"tuan2001"``, or a function (see
+        ``"single"``, ``"pairwise"``, ``"tuan2001"``, ``tsfuzzy.polya(d)``,
+        ``"polya"`` (the smallest degree up to ``POLYA_MAX_DEGREE`` that
+        certifies; ``ctrl.relaxation`` says which), or a function (see
         :mod:`tsfuzzy.relaxations`).
     solver : str, optional
         None chooses: tsfuzzy's structured interior-point method
@@ -157,6 +159,10 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     criteria = _check_criteria(ts, criteria)
     family = resolve_lyapunov(lyapunov)
     solver = default_solver(ts) if solver is None else get_solver(solver).name
+    if isinstance(relaxation, str) and relaxation == 'polya':
+        return _pdc_polya(ts, criteria, dict(
+            solver=solver, verify=verify, margin=margin, formulation=formulation,
+            solver_settings=solver_settings, backoff=backoff, lyapunov=family))
     if any(getattr(c, 'level', None) == 'auto' for c in criteria):
         return _pdc_auto_level(ts, criteria, dict(
             relaxation=relaxation, solver=solver, verify=verify, margin=margin,
@@ -378,6 +384,26 @@ def _frozen(ts: TSSystem, i: int) -> TSSystem:
     premises = [p for j, p in enumerate(ts.premises) if j != i]
     return TSSystem.from_vertices(A, B, premises, states=ts.states, inputs=ts.inputs,
                                   scheduling=ts.scheduling, dt=ts.dt)
+
+
+#: Largest Pólya degree tried by ``relaxation="polya"``.
+POLYA_MAX_DEGREE = 6
+
+
+def _pdc_polya(ts, criteria, kwargs: dict) -> PDCController:
+    """pdc with the Pólya relaxation of the smallest degree that certifies (0, 1, ...)."""
+    run = first_certified(range(POLYA_MAX_DEGREE + 1),
+                          lambda d: pdc(ts, *criteria, relaxation=polya(d), hints=False,
+                                        **kwargs))
+    if run.found:
+        return run.value
+    last = run.tried[-1][1]
+    message = (f"relaxation='polya': no degree up to {POLYA_MAX_DEGREE} gives a certified "
+               f"design of {describe(criteria)}: {run.describe(lambda d: f'd={d}')}; the "
+               f"last refusal: {last}")
+    if all(isinstance(err, InfeasibleError) for _, err in run.tried):   # each one a proof
+        raise InfeasibleError(message, certificate=last.certificate)
+    raise CertificateError(message)
 
 
 def _pdc_auto_level(ts, criteria, kwargs: dict) -> PDCController:
