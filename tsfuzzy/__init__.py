@@ -23,6 +23,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.pipeline` -- the solve strategy of one design (internal);
 * :mod:`tsfuzzy.diagnostics` -- refusal messages and hints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, :func:`is_feasible`, feasibility searches;
+* :mod:`tsfuzzy.stability` -- :func:`is_stable`, stability analysis in the P form;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
 * :mod:`tsfuzzy.observer` -- fuzzy observers and observer-based output feedback;
 * :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
@@ -57,6 +58,7 @@ from . import search as _search
 from . import sector as _sector
 from . import simulation as _simulation
 from . import solvers as _solvers
+from . import stability as _stability
 from . import synthesis as _synthesis
 from . import tsmodel as _tsmodel
 from .analysis import *  # noqa: F401,F403
@@ -84,6 +86,7 @@ from .search import *  # noqa: F401,F403
 from .sector import *  # noqa: F401,F403
 from .simulation import *  # noqa: F401,F403
 from .solvers import *  # noqa: F401,F403
+from .stability import *  # noqa: F401,F403
 from .synthesis import *  # noqa: F401,F403
 from .tsmodel import *  # noqa: F401,F403
 
@@ -91,6 +94,6 @@ __version__ = "0.1.0"
 _MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
             _relaxations, _conditions, _certificate, _coordinates, _diagnostics,
-            _pipeline, _controller, _synthesis, _observer, _simulation, _analysis,
+            _pipeline, _controller, _synthesis, _stability, _observer, _simulation, _analysis,
             _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]
