@@ -24,6 +24,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.diagnostics` -- refusal messages and hints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, :func:`is_feasible`, feasibility searches;
 * :mod:`tsfuzzy.stability` -- :func:`is_stable`, stability analysis in the P form;
+* :mod:`tsfuzzy.maps` -- feasibility maps over two model parameters;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
 * :mod:`tsfuzzy.observer` -- fuzzy observers and observer-based output feedback;
 * :mod:`tsfuzzy.simulation` -- stiffness-aware piecewise simulation;
@@ -49,6 +50,7 @@ from . import ipm as _ipm
 from . import laws as _laws
 from . import lmi as _lmi
 from . import lyapunov as _lyapunov
+from . import maps as _maps
 from . import observer as _observer
 from . import pipeline as _pipeline
 from . import plotting as _plotting
@@ -77,6 +79,7 @@ from .ipm import *  # noqa: F401,F403
 from .laws import *  # noqa: F401,F403
 from .lmi import *  # noqa: F401,F403
 from .lyapunov import *  # noqa: F401,F403
+from .maps import *  # noqa: F401,F403
 from .observer import *  # noqa: F401,F403
 from .pipeline import *  # noqa: F401,F403
 from .plotting import *  # noqa: F401,F403
@@ -94,6 +97,6 @@ __version__ = "0.1.0"
 _MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
             _relaxations, _conditions, _certificate, _coordinates, _diagnostics,
-            _pipeline, _controller, _synthesis, _stability, _observer, _simulation, _analysis,
-            _plotting, _exceptions)
+            _pipeline, _controller, _synthesis, _stability, _maps, _observer, _simulation,
+            _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]
