@@ -27,7 +27,8 @@ def test_map_answers_are_is_feasible_and_nested_and_local_pools_agree():
                                                                           **kwargs)
     # pairwise is polya(0): every point it proves, polya(2) proves too
     pw, p2 = serial.results['pairwise'], serial.results['polya(2)']
-    assert all(p2[ij] is True for ij in zip(*np.nonzero(pw == True)))  # noqa: E712
+    assert all(p2[i, j] is True for i in range(pw.shape[0]) for j in range(pw.shape[1])
+               if pw[i, j] is True)
     counts = serial.counts()
     assert sum(counts['pairwise'].values()) == GRID['a'].size * GRID['b'].size
     fig = tsfuzzy.plot_feasibility_map(serial)
