@@ -510,12 +510,12 @@ def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeyp
     """A design given more thrust than the actuators have (the headroom overstated
     threefold): the plant gets the clipped thrust, the verdict is 'guarantee lost' and
     the exit code 3.  The run is flown at the paper's constant speed only."""
-    from auv_example import sizing
+    from auv_example import actuators
     from auv_example.mission import main, saturate
     from auv_example.vehicle import AUVParameters
 
-    real = sizing.headroom
-    monkeypatch.setattr(sizing, 'headroom', lambda ref, params: 3.0 * real(ref, params))
+    real = actuators.headroom
+    monkeypatch.setattr(actuators, 'headroom', lambda ref, params: 3.0 * real(ref, params))
 
     np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
                                         AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
