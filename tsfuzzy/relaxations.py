@@ -16,8 +16,8 @@ relaxation       conditions                           LMIs (r rules)
 ``tuan2001``     ``T_kk < 0``,                        r + r(r-1)
                  ``2/(r-1) T_kk + T_km + T_mk < 0``
                  (k != m)
-``polya(d)``     every coefficient of                 C(r + d + 1, d + 2)
-                 ``(sum_k w_k)^d sum_km w_k w_m T_km``
+``polya(d)``     every coefficient of the double      C(r + d + 1, d + 2)
+                 sum times ``(sum_k w_k)^d``
                  negative definite
 ================ ==================================== ========================
 
