@@ -135,7 +135,7 @@ def premise_hint(premise) -> str:
     --------
     >>> import tsfuzzy
     >>> premise_hint(tsfuzzy.Premise('x0', bounds=(-1, 2)))[:54]
-    'the interval of premise x0 in [-1, 2] drives the refusa'
+    'the interval of premise x0 in [-1, 2] drives the refus'
     """
     lo, hi = premise.bounds
     return (f"the interval of premise {premise.name} in [{lo:.4g}, {hi:.4g}] drives the "
