@@ -53,7 +53,7 @@ from .tracking import tracking_error
 from .vehicle import AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
-           'DesignSettings', 'Flight', 'fly',
+           'DesignSettings', 'Flight', 'StageTimes', 'fly',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
            'EXIT_CODES', 'SUMMARY_KEYS', 'main']
 
@@ -195,8 +195,8 @@ class Flight:
             'guarantee lost'
 
 
-class _Stages:
-    """Wall time of every stage of the mission [s]."""
+class StageTimes:
+    """Wall time of every stage of the mission [s] (``done(name)`` closes a stage)."""
 
     def __init__(self) -> None:
         self.timings: dict[str, float] = {}
@@ -219,7 +219,7 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
                            pole_radius=ds.pole_radius)
 
 
-def fly(ref: Reference, ds: DesignSettings, stages: _Stages, log=print) -> Flight:
+def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
     """Size, certify and simulate on `ref`; the box grown once if the error left it.
 
     Raises
@@ -305,7 +305,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     MissionResult
     """
     cfg = load_config() if cfg is None else cfg
-    stages = _Stages()
+    stages = StageTimes()
     params = vehicle_parameters(cfg)
     m = cfg['mission']
     wp = np.asarray(m['waypoints'], dtype=float)

@@ -149,15 +149,13 @@ class Polya:
     def __call__(self, T: Callable, r: int, overlap: np.ndarray) -> list:
         d = self.d
         out = single(T, r, overlap)
-        if d == 0 and r == 1:
-            return out
         implied = {}
         for alpha in _compositions(d + 2, r):
             support = np.flatnonzero(alpha)
             if any(not overlap[k, m] for k in support for m in support):
                 continue                      # the monomial vanishes where the model is
-            if len(support) == 1 and d == 0:
-                continue                      # T_kk < 0 is already among the constraints
+            if len(support) == 1:
+                continue                      # a positive multiple of T_kk, already there
             terms = []
             for k in support:
                 for m in support:
@@ -168,8 +166,6 @@ class Polya:
                         continue
                     terms.append((k, m, math.factorial(d) / math.prod(
                         math.factorial(int(b)) for b in beta)))
-            if len(support) == 1:
-                continue                      # a positive multiple of T_kk
             pairs = {(min(k, m), max(k, m)) for k, m, _ in terms if k != m}
             for pair in pairs - implied.keys():
                 k, m = pair
