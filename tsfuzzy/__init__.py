@@ -24,6 +24,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.diagnostics` -- refusal messages and hints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, :func:`is_feasible`, feasibility searches;
 * :mod:`tsfuzzy.stability` -- :func:`is_stable`, stability analysis in the P form;
+* :mod:`tsfuzzy.rates` -- membership rates, and the region a Lyapunov function proves;
 * :mod:`tsfuzzy.maps` -- feasibility maps over two model parameters;
 * :mod:`tsfuzzy.controller` -- PDC controllers as python-control systems;
 * :mod:`tsfuzzy.observer` -- fuzzy observers and observer-based output feedback;
@@ -55,6 +56,7 @@ from . import observer as _observer
 from . import pipeline as _pipeline
 from . import plotting as _plotting
 from . import premise as _premise
+from . import rates as _rates
 from . import relaxations as _relaxations
 from . import search as _search
 from . import sector as _sector
@@ -84,6 +86,7 @@ from .observer import *  # noqa: F401,F403
 from .pipeline import *  # noqa: F401,F403
 from .plotting import *  # noqa: F401,F403
 from .premise import *  # noqa: F401,F403
+from .rates import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
 from .search import *  # noqa: F401,F403
 from .sector import *  # noqa: F401,F403
@@ -97,6 +100,6 @@ __version__ = "0.1.0"
 _MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
             _relaxations, _conditions, _certificate, _coordinates, _diagnostics,
-            _pipeline, _controller, _synthesis, _stability, _maps, _observer, _simulation,
+            _pipeline, _controller, _synthesis, _stability, _rates, _maps, _observer, _simulation,
             _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

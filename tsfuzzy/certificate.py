@@ -178,14 +178,14 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
 
 
 def check_lmi(name: str, M: np.ndarray, sense: str) -> LMICheck:
-    """The re-check of one matrix inequality ``M < 0``, ``M <= 0`` or ``M >= 0``.
+    """The re-check of one matrix inequality ``M < 0``, ``M <= 0``, ``M >= 0`` or ``M > 0``.
 
     Parameters
     ----------
     name : str
     M : ndarray, shape (p, p)
         Symmetrised before the check.
-    sense : {'<0', '<=0', '>=0'}
+    sense : {'<0', '<=0', '>=0', '>0'}
 
     Returns
     -------
@@ -205,13 +205,13 @@ def check_lmi(name: str, M: np.ndarray, sense: str) -> LMICheck:
     w = np.linalg.eigvalsh(M * d[:, None] * d[None, :])     # congruence: same inertia
     scale = max(float(np.max(np.abs(w))), np.finfo(float).tiny)
     tol = 16 * M.shape[0] * np.finfo(float).eps
-    if sense == '>=0':
+    if sense in ('>=0', '>0'):
         margin = float(w[0]) / scale
-        passed = margin >= -tol
+        passed = margin >= -tol if sense == '>=0' else margin > tol
     else:
         margin = -float(w[-1]) / scale
         passed = margin > tol if sense == '<0' else margin >= -tol
-    return LMICheck(name, M.shape[0], sense, float(w[0] if sense == '>=0' else w[-1]), scale,
+    return LMICheck(name, M.shape[0], sense, float(w[0] if sense[0] == '>' else w[-1]), scale,
                     margin, bool(passed))
 
 

@@ -30,6 +30,18 @@ A family is a subclass of :class:`LyapunovFamily` that provides:
     The Lyapunov matrix from the variable's value, and back (the
     certificate rebuilds every LMI from the public ``P`` of a controller).
 
+For stability analysis (:func:`tsfuzzy.is_stable`), written in the P form
+of the literature:
+
+``analysis_variables(lmi, ts)``
+    A dict of its variables (matrices or lists of matrices).
+``analysis_constraints(ts, var, gains, relax)``
+    Every constraint ``(name, M, sense)`` (sense '<0', '<=0' or '>=0') on
+    those variables, symbolic or numeric alike: positivity of ``V`` and the
+    relaxed decrease conditions.  They must be homogeneous in the variables.
+``evaluate(var, x, w)``
+    ``V(x)`` from the variables' values and the weights at ``x``.
+
 A family must be sound: every LMI it writes, evaluated by the certificate at
 the returned point, must imply ``V > 0`` and the decrease of ``V`` along the
 closed loop for every convex weight vector that the relaxation covers.
@@ -38,11 +50,15 @@ closed loop for every convex weight vector that the relaxation covers.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
-from .lmi import Affine, LMIProblem
+from .lmi import Affine, LMIProblem, bmat
+from .relaxations import polya_multi
 
-__all__ = ['LyapunovFamily', 'QuadraticLyapunov', 'quadratic', 'resolve_lyapunov']
+__all__ = ['LyapunovFamily', 'QuadraticLyapunov', 'quadratic', 'FuzzyLyapunov',
+           'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix']
 
 
 class LyapunovFamily:
@@ -71,6 +87,12 @@ class LyapunovFamily:
         raise NotImplementedError
 
     def variables_at(self, P: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def analysis_variables(self, lmi: LMIProblem, ts) -> dict:
+        raise NotImplementedError
+
+    def analysis_constraints(self, ts, var: dict, gains, relax) -> list:
         raise NotImplementedError
 
     def __repr__(self) -> str:
@@ -116,22 +138,277 @@ class QuadraticLyapunov(LyapunovFamily):
     def variables_at(self, P):
         return _sym(np.linalg.inv(P))
 
-    def evaluate(self, P: np.ndarray, x) -> np.ndarray:
-        """``V(x) = x' P x`` at one point or N points (rows).
+    def evaluate(self, P, x, w=None) -> np.ndarray:
+        """``V(x) = x' P x`` at one point or N points (rows); `P` a matrix or the
+        analysis variables ``{'P': P}`` (the weights `w` are not needed).
 
         Examples
         --------
         >>> float(quadratic.evaluate(np.diag([1.0, 2.0]), [1.0, 1.0]))
         3.0
         """
+        P = P['P'] if isinstance(P, dict) else P
         x = np.asarray(x, dtype=float)
         return np.einsum('...i,ij,...j->...', x, P, x)
+
+    def analysis_variables(self, lmi, ts):
+        return {'P': lmi.symmetric(ts.A.shape[1])}
+
+    def analysis_constraints(self, ts, var, gains, relax):
+        """``P > 0`` and the relaxed ``T_km`` of :func:`tsfuzzy.stability_blocks`.
+
+        Examples
+        --------
+        >>> import tsfuzzy
+        >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[-1.0]]]), np.array([[1.0]]), [])
+        >>> [(n, M.tolist(), s) for n, M, s in
+        ...  quadratic.analysis_constraints(ts, {'P': np.eye(1)}, None, tsfuzzy.single)]
+        [('P > 0', [[1.0]], '>0'), ('T[0,0]', [[-2.0]], '<0')]
+        """
+        T = stability_blocks(ts, var['P'], gains)
+        return [("P > 0", var['P'], '>0')] + _senses(relax(T, ts.nrules, ts.overlap))
 
 
 #: The default family: one common quadratic Lyapunov function.
 quadratic = QuadraticLyapunov()
 
+
+class FuzzyLyapunov(LyapunovFamily):
+    """A fuzzy Lyapunov function ``V(x) = x' P(w) x``, ``P(w) = sum_k w_k P_k``.
+
+    Continuous time (Tanaka, Hori & Wang, IEEE TFS 11(4), 2003), in the slack
+    form of Mozelli, Palhares & Avellar (Inf. Sci. 179, 2009): with
+    ``|dw_k/dt| <= phi_k`` and ``sum_k dw_k/dt = 0``, for any symmetric ``R``
+    with ``P_k + R >= 0``, ``x' P' x = sum_k (dw_k/dt) x'(P_k + R) x <= x' P_phi
+    x``, ``P_phi = sum_k phi_k (P_k + R)``, so ``V' < 0`` follows from the sum
+    over the weights of
+
+    * inputs at zero: ``T_kl = A_k' P_l + P_l A_k + P_phi`` (a double sum,
+      relaxed like any other);
+    * a PDC loop: ``T_kml = G_km' P_l + P_l G_km + P_phi``, ``G_km = A_k -
+      B_k F_m`` (a triple sum, relaxed by :func:`tsfuzzy.polya_multi` of the
+      relaxation's Pólya degree, 0 for the others).
+
+    ``P_k = P``, ``R = -P`` gives the quadratic conditions back: the family is
+    never more conservative than :data:`quadratic`.  The bound on ``dw/dt``
+    is an assumption of the conditions: it holds only in part of the state
+    space, and :func:`tsfuzzy.lyapunov_region` computes the Lyapunov sublevel
+    set where it is proven.
+
+    Discrete time needs no bound (``phi`` may be None): ``V(x[k+1]) < V(x[k])``
+    is, for every rule ``j`` of the next step's weights, the sum over the
+    present weights of ``[[-P_l, G_km' P_j], [P_j G_km, -P_j]] < 0`` (Schur
+    complement; after Guerra & Vermeiren, Automatica 40, 2004).
+
+    Parameters
+    ----------
+    phi : float or sequence of float, optional
+        Bounds ``phi_k >= 0`` of ``|dw_k/dt|`` (one for all rules, or one per
+        rule); required in continuous time.
+
+    Examples
+    --------
+    >>> fuzzy = FuzzyLyapunov(0.5)
+    >>> fuzzy.phi_for(3).tolist(), fuzzy
+    ([0.5, 0.5, 0.5], FuzzyLyapunov(phi=0.5))
+    >>> FuzzyLyapunov(-1)
+    Traceback (most recent call last):
+    ...
+    ValueError: FuzzyLyapunov: phi must be finite and >= 0, got -1
+
+    """
+
+    name = "fuzzy"
+
+    def __init__(self, phi=None) -> None:
+        if phi is not None:
+            arr = np.asarray(phi, dtype=float) if _numeric(phi) else None
+            if arr is None or arr.ndim > 1 or not np.all(np.isfinite(arr)) or np.any(arr < 0):
+                raise ValueError(f"FuzzyLyapunov: phi must be finite and >= 0, got {phi!r}")
+            phi = float(arr) if arr.ndim == 0 else arr
+        self.phi = phi
+
+    def phi_for(self, r: int) -> np.ndarray:
+        """The bounds ``phi_k`` of a model of `r` rules.
+
+        Examples
+        --------
+        >>> FuzzyLyapunov([0.1, 0.2]).phi_for(2).tolist()
+        [0.1, 0.2]
+        """
+        if self.phi is None:
+            raise ValueError("FuzzyLyapunov: a continuous-time model needs phi, the bound of "
+                             "|dw_k/dt| (e.g. FuzzyLyapunov(phi=tsfuzzy.membership_rate_bounds("
+                             "ts).max()))")
+        phi = np.broadcast_to(np.asarray(self.phi, dtype=float), (r,)) \
+            if np.ndim(self.phi) == 0 else np.asarray(self.phi, dtype=float)
+        if phi.shape != (r,):
+            raise ValueError(f"FuzzyLyapunov: phi has {phi.size} entries but the model has {r} "
+                             "rules; give one bound or one per rule")
+        return phi
+
+    def analysis_variables(self, lmi, ts):
+        n = ts.A.shape[1]
+        var = {'P': [lmi.symmetric(n) for _ in range(ts.nrules)]}
+        if not ts.isdtime(strict=True):
+            var['R'] = lmi.symmetric(n)
+        return var
+
+    def analysis_constraints(self, ts, var, gains, relax):
+        """``P_k > 0``, ``P_k + R >= 0`` and the relaxed sums (see the class).
+
+        Examples
+        --------
+        >>> import tsfuzzy
+        >>> z = tsfuzzy.Premise('x0', (-1, 1))
+        >>> A = np.array([[[-1.0]], [[-2.0]]])
+        >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.ones((1, 1)), [z])
+        >>> var = {'P': [np.eye(1), 2 * np.eye(1)], 'R': -np.eye(1)}
+        >>> [(n, float(M[0, 0])) for n, M, _ in
+        ...  FuzzyLyapunov(1.0).analysis_constraints(ts, var, None, tsfuzzy.pairwise)][-3:]
+        [('T[0,0]', -1.0), ('T[1,1]', -7.0), ('T[0,1]+T[1,0]', -6.0)]
+        """
+        Ps, r = var['P'], ts.nrules
+        out = [(f"P[{k}] > 0", P, '>0') for k, P in enumerate(Ps)]
+        d = getattr(relax, 'd', 0)
+        if ts.isdtime(strict=True):
+            for j, Pj in enumerate(Ps):
+                def T(*idx, Pj=Pj):
+                    G = closed_loop_matrix(ts, gains, idx[0], idx[-2])
+                    return bmat([[-1.0 * Ps[idx[-1]], G.T @ Pj], [Pj @ G, -1.0 * Pj]])
+                out += [(f"next rule {j}: {name}", M, sense)
+                        for name, M, sense in self._relaxed(T, ts, gains, relax, d)]
+            return out
+        phi = self.phi_for(r)
+        R = var['R']
+        out += [(f"P[{k}] + R >= 0", P + R, '>=0') for k, P in enumerate(Ps)]
+        Pphi = sum((phi[k] * (P + R) for k, P in enumerate(Ps) if phi[k] != 0),
+                   0.0 * (Ps[0] + R))
+
+        def T(*idx):
+            G = closed_loop_matrix(ts, gains, idx[0], idx[-2])
+            PG = Ps[idx[-1]] @ G
+            return PG + PG.T + Pphi
+        return out + self._relaxed(T, ts, gains, relax, d)
+
+    @staticmethod
+    def _relaxed(T, ts, gains, relax, d) -> list:
+        """The double sum (no gains: plant rule, Lyapunov rule) relaxed by `relax`; the
+        triple sum of a PDC loop by Pólya's conditions of degree `d`."""
+        if gains is None:
+            return _senses(relax(T, ts.nrules, ts.overlap))
+        return _senses(polya_multi(T, ts.nrules, ts.overlap, 3, d))
+
+    def evaluate(self, P, x, w) -> np.ndarray:
+        """``V(x) = x' (sum_k w_k P_k) x`` at one point or N points (rows of `x` and `w`);
+        `P` the matrices ``P_k`` (r, n, n) or the analysis variables ``{'P': [...]}``.
+
+        Examples
+        --------
+        >>> P = np.array([np.eye(2), 3 * np.eye(2)])
+        >>> float(FuzzyLyapunov(1.0).evaluate(P, [1.0, 1.0], [0.5, 0.5]))
+        4.0
+        """
+        P = np.asarray(P['P'] if isinstance(P, dict) else P, dtype=float)
+        x, w = np.asarray(x, dtype=float), np.asarray(w, dtype=float)
+        return np.einsum('...i,...k,kij,...j->...', x, w, P, x)
+
+    def lower_matrix(self, P) -> np.ndarray:
+        """A matrix ``L <= P_k`` for every k, so that ``V(x) >= x' L x`` (a multiple of the
+        mean of the ``P_k``).
+
+        Examples
+        --------
+        >>> P = np.array([np.eye(2), np.diag([1.0, 3.0])])
+        >>> FuzzyLyapunov(1.0).lower_matrix(P).round(6).tolist()
+        [[0.5, 0.0], [0.0, 1.0]]
+        """
+        P = np.asarray(P['P'] if isinstance(P, dict) else P, dtype=float)
+        mean = P.mean(axis=0)
+        w, V = np.linalg.eigh(mean)
+        half = V @ np.diag(w ** -0.5) @ V.T
+        c = min(float(np.linalg.eigvalsh(half @ Pk @ half)[0]) for Pk in P)
+        return c * mean
+
+    def __repr__(self) -> str:
+        phi = self.phi.tolist() if isinstance(self.phi, np.ndarray) else self.phi
+        return f"FuzzyLyapunov(phi={phi})"
+
+
 _FAMILIES = {'quadratic': quadratic}
+
+
+def stability_blocks(ts, P, gains=None) -> Callable:
+    """``T(k, m)`` of the quadratic stability analysis, for a symbolic or a numeric ``P``.
+
+    With ``G_km = A_k - B_k F_m`` (``G_k = A_k`` without gains): ``T_km = G_km' P +
+    P G_km`` in continuous time, ``[[-P, G_km' P], [P G_km, -P]]`` in discrete time.
+
+    Parameters
+    ----------
+    ts : TSSystem
+    P : Affine or ndarray, shape (n, n)
+    gains : ndarray, shape (r, m, n), optional
+        PDC gains of the closed loop ``u = -sum_k w_k F_k x`` (None: inputs at zero).
+
+    Returns
+    -------
+    callable
+        ``T(k, m)``, the pair block.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[-1.0]]]), np.array([[1.0]]), [])
+    >>> stability_blocks(ts, np.eye(1))(0, 0).tolist()
+    [[-2.0]]
+    """
+    discrete = ts.isdtime(strict=True)
+
+    def T(k, m):
+        G = closed_loop_matrix(ts, gains, k, m)
+        if discrete:
+            return bmat([[-1.0 * P, G.T @ P], [P @ G, -1.0 * P]])
+        PG = P @ G
+        return PG + PG.T
+    return T
+
+
+def closed_loop_matrix(ts, gains, k: int, m: int) -> np.ndarray:
+    """``G_km = A_k - B_k F_m`` (``A_k`` without gains).
+
+    Parameters
+    ----------
+    ts : TSSystem
+    gains : ndarray, shape (r, m, n), or None
+    k, m : int
+        Plant rule and gain rule.
+
+    Returns
+    -------
+    ndarray, shape (n, n)
+
+    Examples
+    --------
+    >>> import tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[1.0]]]), np.array([[2.0]]), [])
+    >>> closed_loop_matrix(ts, np.array([[[1.5]]]), 0, 0).tolist()
+    [[-2.0]]
+    """
+    return ts.A[k] if gains is None else ts.A[k] - ts.B[k] @ gains[m]
+
+
+def _senses(constraints: list) -> list:
+    """A relaxation's ``(name, M, strict)`` as ``(name, M, '<0' or '<=0')``."""
+    return [(name, M, '<0' if strict else '<=0') for name, M, strict in constraints]
+
+
+def _numeric(value) -> bool:
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
 
 
 def resolve_lyapunov(lyapunov: str | LyapunovFamily) -> LyapunovFamily:
@@ -150,10 +427,10 @@ def resolve_lyapunov(lyapunov: str | LyapunovFamily) -> LyapunovFamily:
     --------
     >>> resolve_lyapunov('quadratic').name
     'quadratic'
-    >>> resolve_lyapunov('fuzzy')
+    >>> resolve_lyapunov('fuzzy')       # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: unknown Lyapunov family 'fuzzy'; use one of ['quadratic'] or a LyapunovFamily
+    ValueError: unknown Lyapunov family 'fuzzy'; use one of ['quadratic'] or a LyapunovFamily ...
 
     """
     if isinstance(lyapunov, LyapunovFamily):
@@ -161,7 +438,7 @@ def resolve_lyapunov(lyapunov: str | LyapunovFamily) -> LyapunovFamily:
     if isinstance(lyapunov, str) and lyapunov in _FAMILIES:
         return _FAMILIES[lyapunov]
     raise ValueError(f"unknown Lyapunov family {lyapunov!r}; use one of {sorted(_FAMILIES)} or "
-                     "a LyapunovFamily")
+                     "a LyapunovFamily (e.g. tsfuzzy.FuzzyLyapunov(phi))")
 
 
 def _sym(M: np.ndarray) -> np.ndarray:

@@ -40,6 +40,7 @@ Ariño, *Fuzzy Sets and Systems* 158(24), 2007 (Pólya).
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 
@@ -47,7 +48,7 @@ import numpy as np
 
 from ._doc import insert_at_examples
 
-__all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'RELAXATIONS',
+__all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'polya_multi', 'RELAXATIONS',
            'resolve_relaxation']
 
 
@@ -156,23 +157,14 @@ class Polya:
                 continue                      # the monomial vanishes where the model is
             if len(support) == 1:
                 continue                      # a positive multiple of T_kk, already there
-            terms = []
-            for k in support:
-                for m in support:
-                    beta = alpha.copy()
-                    beta[k] -= 1
-                    beta[m] -= 1
-                    if beta.min() < 0:
-                        continue
-                    terms.append((k, m, math.factorial(d) / math.prod(
-                        math.factorial(int(b)) for b in beta)))
-            pairs = {(min(k, m), max(k, m)) for k, m, _ in terms if k != m}
+            terms = list(_polya_terms(alpha, 2, d))
+            pairs = {(min(k, m), max(k, m)) for (k, m), _ in terms if k != m}
             for pair in pairs - implied.keys():
                 k, m = pair
                 implied[pair] = _implied(T(k, m) + T(m, k), T(k, k) + T(m, m))
             if all(implied[p] for p in pairs):
                 continue                      # a positive combination of the T_kk
-            M = sum((c * T(k, m) for k, m, c in terms[1:]), terms[0][2] * T(*terms[0][:2]))
+            M = _combination(T, terms)
             name = "T[{},{}]+T[{},{}]".format(*support, *support[::-1]) if d == 0 else \
                 "polya{}: w^{}".format(d, "".join(str(int(a)) for a in alpha))
             out.append((name, 0.5 * (M + M.T), False))   # strict: the T_kk suffice
@@ -219,6 +211,84 @@ def polya(d: int) -> Polya:
 
     """
     return Polya(d)
+
+
+def polya_multi(T: Callable, r: int, overlap: np.ndarray, order: int, d: int = 0) -> list:
+    """Pólya's conditions for a sum of any order: ``sum_{i in [r]^order} w_i1 ... w_iq T(i)``
+    times ``(sum_k w_k)^d``, every coefficient of the homogeneous polynomial of degree
+    ``order + d`` required negative definite.
+
+    The sums of order three arise where the Lyapunov matrix depends on the
+    weights as well as the closed loop (a fuzzy Lyapunov function ``P(w)`` of
+    a PDC loop ``sum_km w_k w_m G_km``).  The coefficient of a single weight
+    ``w_k^(order+d)`` is ``T(k, ..., k)`` (strict); the others need only be
+    non-positive.  ``order=2`` gives the conditions of :func:`polya` without its
+    pruning of implied pairs.
+
+    Parameters
+    ----------
+    T : callable
+        ``T(i_1, ..., i_order)``, the block of one index tuple.
+    r : int
+        Number of rules.
+    overlap : ndarray of bool, shape (r, r)
+        Which rule pairs can fire together (monomials of rules that never do
+        vanish where the model holds).
+    order : int
+        The number of sums (2 or more).
+    d : int
+        The Pólya degree.
+
+    Returns
+    -------
+    list of (str, matrix, bool)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> T = lambda i, j, k: -np.eye(1) * (1 + i + j + k)
+    >>> [name for name, _, _ in polya_multi(T, 2, np.ones((2, 2), bool), 3)]
+    ['T[0,0,0]', 'T[1,1,1]', 'w^21', 'w^12']
+
+    """
+    if order < 2 or d < 0:
+        raise ValueError(f"polya_multi: order must be >= 2 and d >= 0, got {order} and {d}")
+    cache: dict = {}
+
+    def block(idx):
+        if idx not in cache:
+            cache[idx] = T(*idx)
+        return cache[idx]
+
+    out = [("T[{}]".format(",".join([str(k)] * order)), block((k,) * order), True)
+           for k in range(r)]
+    for alpha in _compositions(order + d, r):
+        support = np.flatnonzero(alpha)
+        if len(support) == 1 or any(not overlap[k, m] for k in support for m in support):
+            continue
+        M = _combination(block, list(_polya_terms(alpha, order, d)), packed=True)
+        out.append(("w^" + "".join(str(int(a)) for a in alpha), 0.5 * (M + M.T), False))
+    return out
+
+
+def _polya_terms(alpha: np.ndarray, order: int, d: int):
+    """``(index tuple, coefficient)`` of the coefficient of ``w^alpha`` in ``(sum_k w_k)^d
+    sum_i w_i1 ... w_iq T(i)``: the tuples whose unit vectors fit under alpha, each with the
+    multinomial coefficient of what is left."""
+    for idx in itertools.product(np.flatnonzero(alpha).tolist(), repeat=order):
+        beta = alpha.copy()
+        for i in idx:
+            beta[i] -= 1
+        if beta.min() >= 0:
+            yield idx, math.factorial(d) / math.prod(math.factorial(int(b)) for b in beta)
+
+
+def _combination(T: Callable, terms: list, packed: bool = False):
+    """``sum c T(idx)`` over ``terms`` (the first term starts the sum, so that Affine
+    blocks stay Affine); `packed`: T takes the index tuple itself."""
+    call = T if packed else (lambda idx: T(*idx))
+    (idx0, c0), rest = terms[0], terms[1:]
+    return sum((c * call(idx) for idx, c in rest), c0 * call(idx0))
 
 
 def _compositions(total: int, parts: int):

@@ -1,72 +1,91 @@
 # stability.py - stability analysis of a TS system, in the P form of the literature
 """Stability analysis: is a TS system (inputs at zero) or a closed loop with given PDC
-gains stable, proven by a common quadratic Lyapunov function?
+gains stable, proven by a Lyapunov function of a chosen family?
 
-The conditions are written in the Lyapunov matrix ``P`` itself, as in the
-literature (the counterpart of the LMI Control Toolbox's ``quadstab``): with
-``G_km = A_k - B_k F_m`` (``G_k = A_k`` without gains),
+The conditions are written in the Lyapunov matrices themselves, as in the
+literature (the counterpart of the LMI Control Toolbox's ``quadstab`` and
+``pdlstab``), by the family (:mod:`tsfuzzy.lyapunov`):
 
-* continuous time: ``T_km = G_km' P + P G_km``;
-* discrete time: ``T_km = [[-P, G_km' P], [P G_km, -P]]``,
+* ``"quadratic"``: one ``V = x'Px`` (:func:`tsfuzzy.stability_blocks`);
+* :class:`tsfuzzy.FuzzyLyapunov`: ``V = x'P(w)x`` with a bound on ``dw/dt``
+  in continuous time, proven where :func:`tsfuzzy.lyapunov_region` says.
 
-relaxed like the synthesis blocks (:mod:`tsfuzzy.relaxations`), with
-``P >= I`` (the conditions are homogeneous in ``P``).  The answer is True only
-with a ``P`` whose every LMI passed a numpy re-check, False only with a dual
-infeasibility certificate re-checked with numpy, None otherwise.
+The conditions are homogeneous, so every strict one is solved as ``>= I``.
+The answer is True only with matrices whose every LMI passed a numpy
+re-check, False only with a dual infeasibility certificate re-checked with
+numpy, None otherwise.
 
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from .certificate import check_lmi
 from .conic import PROVEN_INFEASIBLE, SOLVED, equilibrate
 from .infeasibility import verify_infeasibility
-from .lmi import LMIProblem, bmat
+from .lmi import Affine, LMIProblem
+from .lyapunov import LyapunovFamily, resolve_lyapunov
 from .relaxations import resolve_relaxation
 from .solvers import solve
 
-__all__ = ['is_stable', 'stability_blocks']
+__all__ = ['is_stable', 'stability_analysis', 'StabilityAnalysis']
 
-def stability_blocks(ts, P, gains=None) -> Callable:
-    """``T(k, m)`` of the stability analysis, for a symbolic or a numeric ``P``.
 
-    Parameters
+@dataclass(frozen=True)
+class StabilityAnalysis:
+    """The outcome of :func:`stability_analysis`.
+
+    Attributes
     ----------
+    stable : bool or None
+        True: every LMI re-checked in numpy at ``variables``; False: a dual
+        infeasibility certificate re-checked in numpy (no Lyapunov function
+        of the family satisfies these conditions); None: neither.
     ts : TSSystem
-    P : Affine or ndarray, shape (n, n)
-    gains : ndarray, shape (r, m, n), optional
-        PDC gains of the closed loop ``u = -sum_k w_k F_k x`` (None: inputs at zero).
-
-    Returns
-    -------
-    callable
-        ``T(k, m)``, the pair block (see the module docstring).
+    gains : ndarray or None
+        The PDC gains analysed (None: inputs at zero).
+    family : LyapunovFamily
+    relaxation : str
+    variables : dict or None
+        The Lyapunov matrices (``{'P': P}``, or ``{'P': [P_k], 'R': R}`` for a
+        fuzzy Lyapunov function); None unless stable.
+    checks : tuple of LMICheck
+        The numpy re-check of every LMI (empty unless a point was found).
 
     Examples
     --------
     >>> import numpy as np, tsfuzzy
-    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[-1.0]]]), np.array([[1.0]]), [])
-    >>> stability_blocks(ts, np.eye(1))(0, 0).tolist()
-    [[-2.0]]
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[-1.0, 1.0], [0.0, -1.0]], [[-1.0, 0.0], [1.0, -1.0]]])
+    >>> res = stability_analysis(tsfuzzy.TSSystem.from_vertices(A, np.zeros((2, 1)), [z]))
+    >>> res.stable, bool(res.lyapunov([1.0, 0.0]) > 0)
+    (True, True)
     """
-    discrete = ts.isdtime(strict=True)
 
-    def T(k, m):
-        G = ts.A[k] if gains is None else ts.A[k] - ts.B[k] @ gains[m]
-        if discrete:
-            return bmat([[-1.0 * P, G.T @ P], [P @ G, -1.0 * P]])
-        PG = P @ G
-        return PG + PG.T
-    return T
+    stable: bool | None
+    ts: object
+    gains: np.ndarray | None
+    family: LyapunovFamily
+    relaxation: str
+    variables: dict | None
+    checks: tuple
+
+    def lyapunov(self, x, s=None) -> np.ndarray:
+        """``V(x)`` at one point or N points (rows), with the model's weights at `x`."""
+        if self.variables is None:
+            raise ValueError("no Lyapunov function: the analysis did not prove stability")
+        return self.family.evaluate(self.variables, x, self.ts.weights(x, s))
 
 
-def is_stable(ts, gains=None, lyapunov: str = "quadratic", relaxation: str | Callable = "auto",
-              solver_settings: dict | None = None) -> bool | None:
-    """Whether a TS system (inputs at zero) or its closed loop with PDC gains is stable.
+def stability_analysis(ts, gains=None, lyapunov: str | LyapunovFamily = "quadratic",
+                       relaxation: str | Callable = "auto",
+                       solver_settings: dict | None = None) -> StabilityAnalysis:
+    """Stability of a TS system (inputs at zero) or of its closed loop with PDC gains,
+    with the Lyapunov matrices and their re-check.
 
     Parameters
     ----------
@@ -74,21 +93,108 @@ def is_stable(ts, gains=None, lyapunov: str = "quadratic", relaxation: str | Cal
     gains : array_like, shape (r, m, n), optional
         The gains ``F_k`` of ``u = -sum_k w_k F_k x`` (e.g. ``ctrl.gains``);
         None analyses the system with its inputs at zero.
-    lyapunov : {"quadratic"}
-        The Lyapunov family (one common ``V = x'Px``).
+    lyapunov : "quadratic" or LyapunovFamily
+        The Lyapunov family: one common ``V = x'Px``, or
+        ``tsfuzzy.FuzzyLyapunov(phi)``.
     relaxation : str or callable
-        ``"auto"``: ``"single"`` without gains (the system is a single sum)
-        or with a common B, else ``"pairwise"``; any relaxation of
-        :mod:`tsfuzzy.relaxations` (``tsfuzzy.polya(d)`` among them).
+        ``"auto"``: ``"single"`` for a single sum (quadratic, without gains
+        or with a common B), else ``"pairwise"``; any relaxation of
+        :mod:`tsfuzzy.relaxations` (``tsfuzzy.polya(d)`` among them; not
+        ``"single"`` with a fuzzy Lyapunov function).
     solver_settings : dict, optional
         Clarabel settings.
 
     Returns
     -------
+    StabilityAnalysis
+
+    Examples
+    --------
+    Lee, Park & Joo's example (Inf. Sci. 185, 2012): no common quadratic
+    Lyapunov function, a fuzzy one when ``|dw/dt| <= 1``.
+
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[-2.0, 4.0], [-21.0, -2.0]], [[-2.0, 4.0], [-1.0, -2.0]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.zeros((2, 1)), [z])
+    >>> stability_analysis(ts).stable
+    False
+    >>> res = stability_analysis(ts, lyapunov=tsfuzzy.FuzzyLyapunov(1.0))
+    >>> res.stable, len(res.variables['P'])
+    (True, 2)
+
+    """
+    family = resolve_lyapunov(lyapunov)
+    r, n, m = ts.B.shape
+    if gains is not None:
+        gains = np.asarray(gains, dtype=float)
+        if gains.shape != (r, m, n):
+            raise ValueError(f"is_stable: gains must have shape {(r, m, n)} (one m x n gain "
+                             f"per rule), got {gains.shape}")
+        if not np.all(np.isfinite(gains)):
+            raise ValueError("is_stable: gains must be finite")
+    quadratic = family.name == 'quadratic'
+    if relaxation == "auto":
+        relaxation = "single" if quadratic and (gains is None or ts.common_B) else "pairwise"
+    if relaxation == "single" and not quadratic:
+        raise ValueError(f"is_stable: relaxation 'single' is not sufficient for {family!r}: "
+                         "P(w) makes the conditions a sum over pairs of rules even without "
+                         "gains; use 'pairwise', 'tuan2001' or tsfuzzy.polya(d)")
+    if relaxation == "single" and gains is None:
+        name, relax = resolve_relaxation("single", None)   # open loop: a single sum, exact
+    else:
+        name, relax = resolve_relaxation(relaxation, ts)
+    lmi = LMIProblem()
+    var = family.analysis_variables(lmi, ts)
+    for label, M, sense in family.analysis_constraints(ts, var, gains, relax):
+        lmi.psd(M if sense[0] == '>' else -M, label, strict=sense in ('<0', '>0'))
+    prob = equilibrate(lmi.conic())
+    strict = [i for i, s in enumerate(prob.strict) if s]
+    # homogeneous: strictly feasible iff feasible with every strict block shifted by 1
+    shifted = prob.shifted(strict, 1.0)
+    res = solve(shifted, 'clarabel', solver_settings)
+    outcome = dict(stable=None, ts=ts, gains=gains, family=family, relaxation=name,
+                   variables=None, checks=())
+    if res.status in SOLVED and res.x is not None:
+        values = _values(var, lmi.unpack(shifted.user_x(res.x)))
+        checks = tuple(check_lmi(label, M, sense) for label, M, sense in
+                       family.analysis_constraints(ts, values, gains, relax))
+        outcome['checks'] = checks
+        if all(c.passed for c in checks):
+            return StabilityAnalysis(**dict(outcome, stable=True, variables=values))
+    if res.status in PROVEN_INFEASIBLE:
+        cert = verify_infeasibility(shifted, res.z)
+        if cert is not None and cert.valid:
+            outcome['stable'] = False
+    return StabilityAnalysis(**outcome)
+
+
+def is_stable(ts, gains=None, lyapunov: str | LyapunovFamily = "quadratic",
+              relaxation: str | Callable = "auto",
+              solver_settings: dict | None = None) -> bool | None:
+    """Whether a TS system (inputs at zero) or its closed loop with PDC gains is stable.
+
+    The decision of :func:`stability_analysis` (which also returns the
+    Lyapunov matrices).  With a :class:`~tsfuzzy.FuzzyLyapunov` family in
+    continuous time, True means stable wherever ``|dw_k/dt| <= phi_k``;
+    :func:`tsfuzzy.lyapunov_region` gives the region where that is proven.
+
+    Parameters
+    ----------
+    ts : TSSystem
+    gains : array_like, shape (r, m, n), optional
+        The gains ``F_k`` of ``u = -sum_k w_k F_k x``; None: inputs at zero.
+    lyapunov : "quadratic" or LyapunovFamily
+    relaxation : str or callable
+    solver_settings : dict, optional
+
+    Returns
+    -------
     bool or None
-        True with a ``P`` re-checked in numpy, False with a verified
-        infeasibility certificate (no common quadratic Lyapunov function
-        exists for these conditions), None when neither was established.
+        True with Lyapunov matrices re-checked in numpy, False with a
+        verified infeasibility certificate (no Lyapunov function of the
+        family satisfies these conditions), None when neither was
+        established.
 
     Examples
     --------
@@ -103,43 +209,14 @@ def is_stable(ts, gains=None, lyapunov: str = "quadratic", relaxation: str | Cal
     False
 
     """
-    if lyapunov != "quadratic":
-        raise ValueError(f"is_stable: unknown Lyapunov family {lyapunov!r}; use 'quadratic'")
-    r, n, m = ts.B.shape
-    if gains is not None:
-        gains = np.asarray(gains, dtype=float)
-        if gains.shape != (r, m, n):
-            raise ValueError(f"is_stable: gains must have shape {(r, m, n)} (one m x n gain "
-                             f"per rule), got {gains.shape}")
-        if not np.all(np.isfinite(gains)):
-            raise ValueError("is_stable: gains must be finite")
-    if relaxation == "auto":
-        relaxation = "single" if gains is None or ts.common_B else "pairwise"
-    if relaxation == "single" and gains is None:
-        relax = resolve_relaxation("single", None)[1]     # open loop: a single sum, exact
-    else:
-        _, relax = resolve_relaxation(relaxation, ts)
-    lmi = LMIProblem()
-    P = lmi.symmetric(n)
-    constraints = relax(stability_blocks(ts, P, gains), r, ts.overlap)
-    for name, M, strict in constraints:
-        lmi.psd(-M, name, strict=strict)
-    lmi.psd(P - np.eye(n), "P >= I")
-    prob = equilibrate(lmi.conic())
-    strict = [i for i, s in enumerate(prob.strict) if s]
-    # homogeneous in P: strictly feasible iff feasible with every strict block shifted by 1
-    shifted = prob.shifted(strict, 1.0)
-    res = solve(shifted, 'clarabel', solver_settings)
-    if res.status in SOLVED and res.x is not None:
-        Pn = P.value(lmi.unpack(shifted.user_x(res.x)))
-        Pn = 0.5 * (Pn + Pn.T)
-        numeric = relax(stability_blocks(ts, Pn, gains), r, ts.overlap)
-        checks = [check_lmi("P > 0", -Pn, '<0')] + [
-            check_lmi(name, M, '<0' if s else '<=0') for name, M, s in numeric]
-        if all(c.passed for c in checks):
-            return True
-    if res.status in PROVEN_INFEASIBLE:
-        cert = verify_infeasibility(shifted, res.z)
-        if cert is not None and cert.valid:
-            return False
-    return None
+    return stability_analysis(ts, gains, lyapunov, relaxation, solver_settings).stable
+
+
+def _values(var, values: dict):
+    """The numeric value of a structure of Affine variables (symmetrised)."""
+    if isinstance(var, dict):
+        return {k: _values(v, values) for k, v in var.items()}
+    if isinstance(var, list):
+        return [_values(v, values) for v in var]
+    M = var.value(values) if isinstance(var, Affine) else np.asarray(var, dtype=float)
+    return 0.5 * (M + M.T)
