@@ -235,3 +235,163 @@ def test_bad_inputs_are_named():
     res = tsfuzzy.stability_analysis(_model(np.array([[[1.0, 0], [0, 1.0]]] * 2)))
     with pytest.raises(ValueError, match="did not prove stability"):
         tsfuzzy.lyapunov_region(res)
+
+
+# --- synthesis: V = x' X(w)^-1 x with the non-PDC law ------------------------------
+
+
+def _vdot_design_max(ctrl, phi, rng, samples=600):
+    """Largest eigenvalue (relative) of z'(M(w) + M(w)' + 2 alpha X(w) - X'(w))z, M(w) =
+    sum_km w_k w_m (A_k X_m - B_k F_m), at random weights and rates: the design's V' from
+    its public matrices alone."""
+    ts, X, F = ctrl.ts, np.array(ctrl.X), np.array(ctrl.gains)
+    worst = -np.inf
+    for w, dw in zip(_simplex(rng, ts.nrules, samples), _rate_samples(rng, phi, samples),
+                     strict=True):
+        Xw, Fw = np.tensordot(w, X, axes=1), np.tensordot(w, F, axes=1)
+        Aw, Bw = np.tensordot(w, ts.A, axes=1), np.tensordot(w, ts.B, axes=1)
+        M = Aw @ Xw - Bw @ Fw
+        S = M + M.T + 2 * ctrl.alpha * Xw - np.tensordot(dw, X, axes=1)
+        worst = max(worst, np.linalg.eigvalsh(S)[-1] / np.linalg.norm(S, 2))
+    return worst
+
+
+def _two_rule_model(seed):
+    rng = np.random.default_rng(seed)
+    A = rng.normal(scale=2.0, size=(2, 2, 2))
+    B = rng.normal(size=(2, 2, 1))
+    return tsfuzzy.TSSystem.from_vertices(A, B, [tsfuzzy.Premise('x0', bounds=(-1, 1))])
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10 ** 6), phi=st.sampled_from([0.0, 0.3, 2.0]),
+       alpha=st.sampled_from([0.1, 1.0, 3.0]))
+def test_fuzzy_designs_contain_quadratic_and_decrease(seed, phi, alpha):
+    ts = _two_rule_model(seed)
+    family = tsfuzzy.FuzzyLyapunov(phi)
+    quad = tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(alpha), relaxation='pairwise')
+    fuzzy = tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(alpha), lyapunov=family)
+    if quad:
+        assert fuzzy is True
+    if not fuzzy:
+        return
+    ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(alpha), lyapunov=family)
+    assert ctrl.certify().passed and ctrl.law is tsfuzzy.non_pdc_law
+    assert _vdot_design_max(ctrl, family.phi_for(2), np.random.default_rng(seed)) < 0
+    R = ctrl.lyapunov_variables['R']
+    assert all(np.linalg.eigvalsh(Xk + R)[0] > -1e-9 * np.linalg.norm(Xk) for Xk in ctrl.X)
+
+
+def _textbook_model():
+    A = np.array([[[2.0, -10], [1, 0]], [[-1.0, -10], [1, 0]]])
+    B = np.array([[[1.0], [0]], [[3.0], [0]]])
+    return tsfuzzy.TSSystem.from_vertices(A, B, [tsfuzzy.Premise('x0', bounds=(-1, 1))])
+
+
+def test_fuzzy_design_control_is_the_non_pdc_law():
+    ts = _textbook_model()
+    ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.2), lyapunov=tsfuzzy.FuzzyLyapunov(0.5))
+    rng = np.random.default_rng(0)
+    for x in rng.uniform(-1, 1, size=(20, 2)):
+        w = ts.weights(x)
+        Xw = np.tensordot(w, ctrl.X, axes=1)
+        u = -np.tensordot(w, ctrl.gains, axes=1) @ np.linalg.solve(Xw, x)
+        assert np.allclose(ctrl.control(x), u)
+        assert np.isclose(ctrl.lyapunov(x), x @ np.linalg.solve(Xw, x))
+    xs = rng.uniform(-1, 1, size=(5, 2))
+    assert np.allclose(ctrl.control(xs), [ctrl.control(x) for x in xs])
+
+
+def test_fuzzy_design_beats_quadratic_where_quadratic_is_proven_infeasible():
+    """Some random 2-rule models: a decay rate proven infeasible for quadratic PDC is
+    certified by the fuzzy design with phi = 0 (a fixed premise, the quadratic-free
+    limit), and with a bound the fuzzy design sits between the two."""
+    wins = 0
+    for seed in range(40):
+        ts = _two_rule_model(seed)
+        for alpha in (0.5, 2.0, 5.0):
+            quad = tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(alpha), relaxation='pairwise')
+            if quad is False and tsfuzzy.is_feasible(
+                    ts, tsfuzzy.DecayRate(alpha), lyapunov=tsfuzzy.FuzzyLyapunov(0.05)):
+                wins += 1
+                break
+        if wins >= 2:
+            break
+    assert wins >= 2
+
+
+def test_fuzzy_design_refusals_name_the_culprit():
+    ts = _two_rule_model(0)
+    family = tsfuzzy.FuzzyLyapunov(0.5)
+    with pytest.raises(ValueError, match="cannot certify PoleRegion"):
+        tsfuzzy.pdc(ts, tsfuzzy.PoleRegion(radius=10), lyapunov=family)
+    common = tsfuzzy.TSSystem.from_vertices(ts.A, ts.B[0], ts.premises)
+    with pytest.raises(ValueError, match="'single' is not sufficient"):
+        tsfuzzy.pdc(common, relaxation='single', lyapunov=family)
+    with pytest.raises(ValueError, match="formulation='general'"):
+        tsfuzzy.pdc(ts, formulation='eliminated', lyapunov=family)
+    with pytest.raises(ValueError, match="needs phi"):
+        tsfuzzy.pdc(ts, lyapunov=tsfuzzy.FuzzyLyapunov())
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_guerra_vermeiren_discrete_design(seed):
+    """Discrete time: V(x+) < V(x) for the non-PDC closed loop at random present and next
+    weights, from the public matrices."""
+    rng = np.random.default_rng(seed)
+    A = rng.normal(scale=0.9, size=(2, 2, 2))
+    B = rng.normal(size=(2, 2, 1))
+    ts = tsfuzzy.TSSystem.from_vertices(A, B, [tsfuzzy.Premise('x0', bounds=(-1, 1))], dt=0.1)
+    quad = tsfuzzy.is_feasible(ts, relaxation='pairwise')
+    fuzzy = tsfuzzy.is_feasible(ts, lyapunov=tsfuzzy.FuzzyLyapunov())
+    if quad:
+        assert fuzzy is True
+    if not fuzzy:
+        return
+    ctrl = tsfuzzy.pdc(ts, lyapunov=tsfuzzy.FuzzyLyapunov())
+    assert ctrl.certify().passed
+    for w, wn in zip(_simplex(rng, 2, 400), _simplex(rng, 2, 400), strict=True):
+        Xw, Xn = np.tensordot(w, ctrl.X, axes=1), np.tensordot(wn, ctrl.X, axes=1)
+        Acl = np.tensordot(w, A, axes=1) - np.tensordot(w, B, axes=1) @ np.linalg.solve(
+            Xw.T, np.tensordot(w, ctrl.gains, axes=1).T).T
+        M = Acl.T @ np.linalg.inv(Xn) @ Acl - np.linalg.inv(Xw)
+        assert np.linalg.eigvalsh(M)[-1] < 0
+
+
+def test_designed_fuzzy_region_is_invariant_on_the_true_plant():
+    """A fuzzy design for a pendulum-like plant: its proven region computed from the
+    controller, then trajectories of the sympy plant under ctrl.control from the edge of
+    the region stay in it with V decreasing and |dw/dt| <= phi."""
+    from scipy.integrate import solve_ivp
+    x1, x2 = sp.symbols('x1 x2')
+    f = sp.Matrix([x2, 9.81 * sp.sin(x1) - 0.5 * x2])
+    ts = tsfuzzy.tssys(sp.Matrix([[0, 1], [9.81 * sp.sin(x1) / x1, -0.5]]),
+                       sp.Matrix([[0], [1 + 0.5 * sp.cos(x1)]]), [x1, x2], ['u'],
+                       {x1: (-1.2, 1.2)})
+    phi = 2.0
+    ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5), lyapunov=tsfuzzy.FuzzyLyapunov(phi))
+    region = tsfuzzy.lyapunov_region(ctrl)
+    assert np.all(region.rates <= phi)
+    g = sp.lambdify((x1, x2), list(f), 'numpy')
+    b = sp.lambdify((x1,), 1 + 0.5 * sp.cos(x1), 'numpy')
+
+    def plant(t, x):
+        return np.array(g(*x), dtype=float) + np.array([0.0, b(x[0])]) * ctrl.control(x)[0]
+    rng = np.random.default_rng(2)
+    for _ in range(8):
+        d = rng.normal(size=2)
+        d /= np.linalg.norm(d)
+        lo, hi = 0.0, 10.0
+        for _ in range(40):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if region.contains(mid * d) else (lo, mid)
+        sol = solve_ivp(plant, (0, 4), 0.999 * lo * d, max_step=0.01, rtol=1e-9, atol=1e-12)
+        V = ctrl.lyapunov(sol.y.T)
+        assert np.all(np.diff(V) <= 1e-9 * V[0])
+        assert np.all(V[1:] <= V[0] * np.exp(-2 * 0.5 * sol.t[1:]) * (1 + 1e-6))
+        assert np.all(region.contains(sol.y.T))
+        h = 1e-6
+        for x in sol.y.T[::20]:
+            fx = plant(0, x)
+            rate = (ts.weights(x + h * fx) - ts.weights(x - h * fx)) / (2 * h)
+            assert np.all(np.abs(rate) <= phi * (1 + 1e-6))

@@ -17,6 +17,7 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.laws` -- control laws (PDC);
 * :mod:`tsfuzzy.criteria` -- design criteria contributing LMI blocks;
 * :mod:`tsfuzzy.relaxations` -- from pair blocks to constraints;
+* :mod:`tsfuzzy.shapes` -- a relaxation that uses the memberships' shapes;
 * :mod:`tsfuzzy.conditions` -- the LMIs of one design;
 * :mod:`tsfuzzy.certificate` -- the numpy re-check of a design (no solver);
 * :mod:`tsfuzzy.coordinates` -- the state coordinates a design is solved in;
@@ -60,6 +61,7 @@ from . import rates as _rates
 from . import relaxations as _relaxations
 from . import search as _search
 from . import sector as _sector
+from . import shapes as _shapes
 from . import simulation as _simulation
 from . import solvers as _solvers
 from . import stability as _stability
@@ -90,6 +92,7 @@ from .rates import *  # noqa: F401,F403
 from .relaxations import *  # noqa: F401,F403
 from .search import *  # noqa: F401,F403
 from .sector import *  # noqa: F401,F403
+from .shapes import *  # noqa: F401,F403
 from .simulation import *  # noqa: F401,F403
 from .solvers import *  # noqa: F401,F403
 from .stability import *  # noqa: F401,F403
@@ -99,7 +102,7 @@ from .tsmodel import *  # noqa: F401,F403
 __version__ = "0.1.0"
 _MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
-            _relaxations, _conditions, _certificate, _coordinates, _diagnostics,
+            _relaxations, _shapes, _conditions, _certificate, _coordinates, _diagnostics,
             _pipeline, _controller, _synthesis, _stability, _rates, _maps, _observer, _simulation,
             _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

@@ -118,6 +118,9 @@ def certified_region(ctrl, box: dict | None = None) -> CertifiedRegion:
     ('x1', True)
 
     """
+    if np.ndim(ctrl.P) != 2:
+        raise ValueError("certified_region: a fuzzy Lyapunov design's level sets are not "
+                         "ellipsoids; use tsfuzzy.lyapunov_region(ctrl)")
     Xinv = np.linalg.inv(ctrl.P)
     limits = {}
     for i, name, lo, hi in ctrl.ts.state_bounds(validity_box(ctrl.ts) if box is None else box):

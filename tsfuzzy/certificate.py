@@ -16,6 +16,7 @@ import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
 from .conditions import cost_bound, design_constraints
+from .conic import symmetric_part
 from .criteria import SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lyapunov import LyapunovFamily, quadratic
@@ -111,10 +112,12 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
     criteria : sequence of Criterion
     relax : callable
         The relaxation function.
-    P : ndarray, shape (n, n)
-        Lyapunov matrix.
+    P : ndarray, shape (n, n) or (r, n, n)
+        Lyapunov matrix (the rule matrices ``P_k = X_k^-1`` of a fuzzy
+        Lyapunov design).
     gains : ndarray, shape (r, m, n)
-        PDC gains.
+        The law's gains (PDC: ``F_k``; non-PDC: the ``F_k`` of ``u = -F(w)
+        X(w)^-1 x``).
     extra : dict, optional
         Values of the criteria's own variables, keyed ``(id(criterion),
         name)`` (e.g. the cost bound); omitted, the smallest values the
@@ -149,6 +152,8 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
         fold = ctrl.formulation == 'eliminated'
         extra = {(id(c), name): val for c, vals in zip(criteria, ctrl.variables, strict=True)
                  for name, val in vals.items()}
+        extra.update({(None, name): val for name, val in ctrl.lyapunov_variables.items()})
+        lyapunov, law = ctrl.family, ctrl.law
         bound = cost_bound(criteria, P)
         if bound is not None:
             eta = np.nan if ctrl.eta is None else ctrl.eta
@@ -156,17 +161,23 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
                                     '>=0'))
     elif criteria is None or relax is None or P is None or gains is None:
         raise TypeError("certify needs a PDCController, or ts, criteria, relax, P and gains")
-    P = _sym(np.asarray(P, dtype=float))
+    P = symmetric_part(np.asarray(P, dtype=float))
     gains = np.asarray(gains, dtype=float)
     n = ts.A.shape[1]
-    if P.shape != (n, n) or gains.shape != (ts.nrules,) + ts.B.shape[:0:-1]:
-        raise ValueError(f"certify: P must have shape {(n, n)} and gains "
+    shape = (n, n) if P.ndim == 2 else (ts.nrules, n, n)
+    if P.shape != shape or gains.shape != (ts.nrules,) + ts.B.shape[:0:-1]:
+        raise ValueError(f"certify: P must have shape {shape} and gains "
                          f"{(ts.nrules,) + ts.B.shape[:0:-1]}, got {P.shape} and {gains.shape}")
-    checks.insert(0, check_lmi("P > 0", -P, '<0'))
-    if not np.all(np.isfinite(P)) or not checks[0].passed:
-        return Certificate(tuple(checks), False, checks[0].margin, "P > 0")
+    stack = P if P.ndim == 3 else P[None]
+    positive = [check_lmi("P > 0" if P.ndim == 2 else f"P[{k}] > 0", -Pk, '<0')
+                for k, Pk in enumerate(stack)]
+    checks[:0] = positive
+    if not all(c.passed for c in positive):
+        bad = min(positive, key=lambda c: c.margin)
+        return Certificate(tuple(checks), False, bad.margin, bad.name)
     X = lyapunov.variables_at(P)
-    values = {key: val for c in criteria for key, val in c.certified_values(P).items()}
+    top = lyapunov.upper_matrix(P) if P.ndim == 3 else P      # V <= x' top x
+    values = {key: val for c in criteria for key, val in c.certified_values(top).items()}
     if extra is not None:
         _check_extra(criteria, values, extra)
         values = dict(extra)
@@ -197,7 +208,7 @@ def check_lmi(name: str, M: np.ndarray, sense: str) -> LMICheck:
     >>> check_lmi("M < 0", -np.eye(2), '<0').passed, check_lmi("M >= 0", -np.eye(2), '>=0').passed
     (True, False)
     """
-    M = _sym(np.asarray(M, dtype=float))
+    M = symmetric_part(np.asarray(M, dtype=float))
     if not np.all(np.isfinite(M)):
         return LMICheck(name, M.shape[0], sense, np.nan, np.nan, -np.inf, False)
     d = np.sqrt(np.abs(np.diag(M)))
@@ -232,6 +243,3 @@ def _is_controller(obj) -> bool:
     return all(hasattr(obj, a) for a in ('ts', 'gains', 'P', 'criteria',
                                          'relaxation_function', 'variables'))
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + M.T)

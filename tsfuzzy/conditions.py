@@ -36,7 +36,7 @@ GAIN_BOUND = (None, 'gain bound')
 
 @insert_at_examples(TWO_RULE_EXAMPLE, before=False)
 def pair_block(ts, criteria, v: SynthesisVariables, k: int, m: int, fold: bool = False,
-               lyapunov: LyapunovFamily = quadratic) -> Affine | np.ndarray:
+               lyapunov: LyapunovFamily = quadratic, j=None) -> Affine | np.ndarray:
     """The pair block ``T_km`` of the given criteria (Affine or ndarray).
 
     ``T_km = [[Ups_km + terms, C_1, ...], [C_1', -D_1, ...], ...]`` with
@@ -59,6 +59,9 @@ def pair_block(ts, criteria, v: SynthesisVariables, k: int, m: int, fold: bool =
         Fold constant Schur columns.
     lyapunov : LyapunovFamily
         The Lyapunov family (default quadratic).
+    j : optional
+        One of the family's ``outer(ts)`` indices (the next step's rule of a
+        discrete fuzzy Lyapunov function).
 
     Returns
     -------
@@ -73,23 +76,24 @@ def pair_block(ts, criteria, v: SynthesisVariables, k: int, m: int, fold: bool =
     [[5.0, -9.0], [-9.0, 1.0]]
 
     """
-    M = v.closed_loop(ts, k, m)
-    H, nxt = lyapunov.pair_core(ts, v, M, k, m)
+    view = lyapunov.pair_view(v, k, m)
+    M = view.closed_loop(ts, k, m)
+    H, nxt, Xnext = lyapunov.pair_core(ts, v, M, k, m, j)
     for c in criteria:
-        for term in c.pair_terms(ts, v, k, m):
+        for term in c.pair_terms(ts, view, k, m):
             H = H + term
     cols = []
     for c in criteria:
-        for C, D in c.pair_columns(ts, v, k, m):
+        for C, D in c.pair_columns(ts, view, k, m):
             if not fold or isinstance(C, Affine):
                 cols.append((C, D))
             else:
                 H = H + C @ np.linalg.solve(D, C.T)
     if nxt is not None:     # [[H, M'], [M, -X]]: x[k] and x[k+1] rows, then the columns
-        later = [col for c in criteria for col in c.pair_columns_next(ts, v, k, m)]
+        later = [col for c in criteria for col in c.pair_columns_next(ts, view, k, m)]
         cols = [(C, D, 0) for C, D in cols] + [(C, D, 1) for C, D in later]
         head = [[H, nxt.T] + [C if r == 0 else None for C, _, r in cols],
-                [nxt, -v.X] + [C if r == 1 else None for C, _, r in cols]]
+                [nxt, -Xnext] + [C if r == 1 else None for C, _, r in cols]]
         return bmat(head + [[C.T if r == 0 else None, C.T if r == 1 else None]
                             + [-D if j == i else None for j in range(len(cols))]
                             for i, (C, D, r) in enumerate(cols)])
@@ -135,27 +139,35 @@ def design_constraints(ts, criteria, relax: Callable, v: SynthesisVariables,
     ['T[0,0]', 'T[1,1]']
 
     """
-    cache = {}
+    out = []
+    outer = lyapunov.outer(ts)
+    for j in outer:
+        cache = {}
 
-    def T(k, m):
-        if (k, m) not in cache:
-            cache[(k, m)] = pair_block(ts, criteria, v, k, m, fold, lyapunov)
-        return cache[(k, m)]
-
-    out = [(name, M, '<0' if strict else '<=0')
-           for name, M, strict in relax(T, ts.nrules, ts.overlap)]
+        def T(k, m, j=j, cache=cache):
+            if (k, m) not in cache:
+                cache[(k, m)] = pair_block(ts, criteria, v, k, m, fold, lyapunov, j)
+            return cache[(k, m)]
+        prefix = "" if len(outer) == 1 else f"next rule {j}: "
+        out += [(prefix + name, M, '<0' if strict else '<=0')
+                for name, M, strict in relax(T, ts.nrules, ts.overlap)]
     for c in criteria:                  # a criterion's own pair families, relaxed alike
         blocks: dict = {}
 
         def family(k, m, c=c, blocks=blocks):
             if (k, m) not in blocks:
-                blocks[(k, m)] = c.pair_lmis(ts, v, k, m)
+                blocks[(k, m)] = c.pair_lmis(ts, lyapunov.pair_view(v, k, m), k, m)
             return blocks[(k, m)]
-        for j, (label, _) in enumerate(family(0, 0)):
+        for i, (label, _) in enumerate(family(0, 0)):
             out += [(f"{label}: {name}", M, '<0' if strict else '<=0')
-                    for name, M, strict in relax(lambda k, m, j=j: family(k, m)[j][1],
+                    for name, M, strict in relax(lambda k, m, i=i: family(k, m)[i][1],
                                                  ts.nrules, ts.overlap)]
-    out += [(name, M, '>=0') for c in criteria for name, M in c.constraints(ts, v)]
+    views = lyapunov.rule_views(v)
+    for c in criteria:
+        for idx, view in enumerate(views):
+            suffix = "" if len(views) == 1 else f" (X[{idx}])"
+            out += [(name + suffix, M, '>=0') for name, M in c.constraints(ts, view)]
+    out += [(name, M, '>=0') for name, M in lyapunov.constraints(ts, v)]
     return out
 
 
@@ -196,8 +208,9 @@ def assemble(ts, criteria, relax: Callable, formulation: str, gain_bound: bool =
     X = lyapunov.variables(lmi, ts)
     v = SynthesisVariables(X, [], law=law)
     v.Y = law.variables(lmi, ts, criteria, formulation)
+    lyapunov.setup(lmi, ts, v)
     for c in criteria:
-        c.setup(lmi, ts, v)
+        c.setup(lmi, ts, lyapunov.rule_views(v)[0])
     for name, M, sense in design_constraints(ts, criteria, relax, v,
                                              formulation == 'eliminated', lyapunov):
         if sense == '>=0':
@@ -211,7 +224,7 @@ def assemble(ts, criteria, relax: Callable, formulation: str, gain_bound: bool =
     if objectives:                  # several (a cost and an L2 gain): their sum
         lmi.minimize(sum(objectives[1:], objectives[0]))
     elif gain_bound:
-        v.extra[GAIN_BOUND] = _gain_bound(lmi, v)
+        v.extra[GAIN_BOUND] = _gain_bound(lmi, lyapunov.rule_views(v))
         lmi.minimize((1.0 / v.Y[0].shape[0]) * LMIProblem.trace(v.extra[GAIN_BOUND]))
     return lmi, v, homogeneous
 
@@ -255,10 +268,13 @@ def resolve_formulation(ts, criteria, relaxation: str, formulation: str) -> str:
 def cost_bound(criteria, P: np.ndarray) -> float | None:
     """The cost bound of the design's GuaranteedCost at ``P`` (None without one).
 
+    For the rule matrices ``P_k = X_k^-1`` of a fuzzy Lyapunov design, the
+    largest of their bounds (``x0' X(w)^-1 x0 <= max_k x0' X_k^-1 x0``).
+
     Parameters
     ----------
     criteria : sequence of Criterion
-    P : ndarray, shape (n, n)
+    P : ndarray, shape (n, n) or (r, n, n)
 
     Returns
     -------
@@ -272,7 +288,10 @@ def cost_bound(criteria, P: np.ndarray) -> float | None:
     13.0
     """
     cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
-    return None if cost is None else cost.bound(P)
+    if cost is None:
+        return None
+    P = np.asarray(P, dtype=float)    # rule matrices of a fuzzy Lyapunov function: the worst
+    return max(cost.bound(Pk) for Pk in P) if P.ndim == 3 else cost.bound(P)
 
 
 def decay_rate_of(criteria) -> float:
@@ -302,9 +321,11 @@ def decay_rate_of(criteria) -> float:
     return max(rates, default=0.0)
 
 
-def _gain_bound(lmi, v) -> Affine:
-    """``t I`` with ``[[X, Y_k'], [Y_k, t I]] >= 0``: keeps ``|F_k|^2 <= t`` (X >= I)."""
-    tI = lmi.scaled(np.eye(v.Y[0].shape[0]))
-    for Y in {id(Y): Y for Y in v.Y}.values():
-        lmi.psd(bmat([[v.X, Y.T], [Y, tI]]), "gain bound")
+def _gain_bound(lmi, views) -> Affine:
+    """``t I`` with ``[[X, Y_k'], [Y_k, t I]] >= 0`` at every view's X: keeps ``|F_k|^2 <=
+    t`` (X >= I)."""
+    tI = lmi.scaled(np.eye(views[0].Y[0].shape[0]))
+    for v in views:
+        for Y in {id(Y): Y for Y in v.Y}.values():
+            lmi.psd(bmat([[v.X, Y.T], [Y, tI]]), "gain bound")
     return tI

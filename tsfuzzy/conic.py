@@ -32,7 +32,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sps
 
-__all__ = ['ConicProblem', 'ConicResult', 'equilibrate', 'svec', 'smat',
+__all__ = ['ConicProblem', 'ConicResult', 'equilibrate', 'svec', 'smat', 'symmetric_part',
            'OPTIMAL', 'OPTIMAL_INACCURATE', 'INFEASIBLE', 'INFEASIBLE_INACCURATE', 'UNBOUNDED',
            'UNBOUNDED_INACCURATE', 'ITERATION_LIMIT', 'TIME_LIMIT', 'SOLVER_ERROR',
            'STATUSES', 'SOLVED', 'PROVEN_INFEASIBLE']
@@ -345,6 +345,26 @@ def smat(v: np.ndarray, p: int) -> np.ndarray:
     M[i, j] = scale * v
     M[j, i] = scale * v
     return M
+
+
+def symmetric_part(M: np.ndarray) -> np.ndarray:
+    """``(M + M')/2``, of one matrix or of a stack of them (the last two axes).
+
+    Parameters
+    ----------
+    M : array_like, shape (..., p, p)
+
+    Returns
+    -------
+    ndarray
+
+    Examples
+    --------
+    >>> symmetric_part(np.array([[1.0, 2.0], [0.0, 1.0]])).tolist()
+    [[1.0, 1.0], [1.0, 1.0]]
+    """
+    M = np.asarray(M, dtype=float)
+    return 0.5 * (M + np.swapaxes(M, -1, -2))
 
 
 def svec(M: np.ndarray) -> np.ndarray:

@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
@@ -69,7 +69,14 @@ class PDCController:
     family : LyapunovFamily
         The Lyapunov family of the certificate (:mod:`tsfuzzy.lyapunov`).
     law : ControlLaw
-        The control law (:mod:`tsfuzzy.laws`; PDC).
+        The control law (:mod:`tsfuzzy.laws`): PDC, or with a
+        :class:`~tsfuzzy.FuzzyLyapunov` family the non-PDC law ``u = -F(w)
+        X(w)^-1 x`` (then ``gains`` holds the ``F_k``, ``X`` the ``X_k`` and
+        ``P`` their inverses, each of shape ``(r, n, n)``, and
+        ``V = x' X(w)^-1 x``).
+    lyapunov_variables : mapping
+        The family's own variables at the solution (the slack ``R`` of a
+        fuzzy Lyapunov design), read-only.
 
     Notes
     -----
@@ -101,12 +108,13 @@ class PDCController:
     relaxation_function: Callable | None = None
     family: LyapunovFamily = quadratic
     law: ControlLaw = pdc_law
+    lyapunov_variables: Mapping = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name in ('gains', 'P', 'X'):
-            arr = np.array(getattr(self, name), dtype=float)
-            arr.flags.writeable = False
-            object.__setattr__(self, name, arr)
+            object.__setattr__(self, name, _readonly(getattr(self, name)))
+        object.__setattr__(self, 'lyapunov_variables', MappingProxyType(
+            {k: _readonly(v) for k, v in dict(self.lyapunov_variables).items()}))
         if self.relaxation_function is None:
             object.__setattr__(self, 'relaxation_function', RELAXATIONS[self.relaxation])
         if not self.variables:
@@ -116,6 +124,7 @@ class PDCController:
         # read-only views do not pickle: plain dicts, made read-only again on loading
         state = dict(self.__dict__)
         state['variables'] = tuple(dict(v) for v in self.variables)
+        state['lyapunov_variables'] = dict(self.lyapunov_variables)
         return state
 
     def __setstate__(self, state: dict) -> None:
@@ -159,10 +168,11 @@ class PDCController:
         if s is not None:
             _check_finite(np.asarray(s, dtype=float), self.ts.scheduling, "scheduling signal")
         w = self.ts.weights(x, s)
-        if x.ndim == 1:
+        if x.ndim == 1 and self.law is pdc_law:      # the common case, without einsum
             r, m, n = self.gains.shape
             return -(w @ self.gains.reshape(r, m * n)).reshape(m, n) @ x
-        return -np.einsum('nk,kij,nj->ni', w, self.gains, x)
+        u = self.law.control(self.gains, self.X, np.atleast_2d(w), np.atleast_2d(x))
+        return u[0] if x.ndim == 1 else u
 
     @property
     def gamma(self) -> float | None:
@@ -173,9 +183,10 @@ class PDCController:
                 return crit.gain_bound(values)
         return None
 
-    def lyapunov(self, x) -> np.ndarray:
-        """``V(x) = x' P x`` at one point or N points (the certificate's family)."""
-        return self.family.evaluate(self.P, x)
+    def lyapunov(self, x, s=None) -> np.ndarray:
+        """``V(x)`` at one point or N points (rows): ``x' P x``, or ``x' X(w)^-1 x`` for a
+        fuzzy Lyapunov design (the certificate's family)."""
+        return self.family.controller_lyapunov(self, x, s)
 
     def iosys(self, name: str | None = None) -> control.NonlinearIOSystem:
         """The controller as a static :class:`control.NonlinearIOSystem`.
@@ -198,8 +209,9 @@ class PDCController:
         eta = "" if self.eta is None else f", eta={self.eta:.6g}"
         cert = "uncertified" if self.certificate is None else \
             ("certified" if self.certificate.passed else "CERTIFICATE FAILED")
+        family = "" if self.family.name == 'quadratic' else f", lyapunov={self.family!r}"
         return (f"<PDCController {self.ts.name}: {self.gains.shape[0]} rules, "
-                f"relaxation={self.relaxation}, alpha={self.alpha:g}{eta}, "
+                f"relaxation={self.relaxation}{family}, alpha={self.alpha:g}{eta}, "
                 f"spectral_radius={self.spectral_radius:.4g}, {cert}>")
 
 
@@ -260,6 +272,12 @@ def create_pdc_iosystem(ts, ctrl: PDCController, name: str | None = None,
         outputs=[str(s) for s in ts.states + ts.inputs],
         name=name or f"{ts.name}_closed_loop")
     return ctrl_sys, clsys
+
+
+def _readonly(a) -> np.ndarray:
+    arr = np.array(a, dtype=float)
+    arr.flags.writeable = False
+    return arr
 
 
 def _check_finite(x: np.ndarray, names, what: str) -> None:

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.linalg import solve_continuous_are, solve_discrete_are
 
 from .conditions import decay_rate_of
+from .conic import symmetric_part
 
 __all__ = ['Coordinates', 'VertexModel']
 
@@ -109,9 +110,9 @@ class Coordinates:
             with np.errstate(all='ignore'):
                 if ts.isdtime(strict=True):          # V[k+1] <= rho^2 V[k]: A / rho stable
                     rho = np.exp(-alpha * ts.dt)
-                    P = _sym(solve_discrete_are(A / rho, B / rho, Q, R))
+                    P = symmetric_part(solve_discrete_are(A / rho, B / rho, Q, R))
                 else:
-                    P = _sym(solve_continuous_are(A + alpha * np.eye(n), B, Q, R))
+                    P = symmetric_part(solve_continuous_are(A + alpha * np.eye(n), B, Q, R))
             L = np.linalg.inv(np.linalg.cholesky(P)).T
         except (np.linalg.LinAlgError, ValueError):
             return identity
@@ -136,16 +137,14 @@ class Coordinates:
         """
         Li = np.linalg.inv(self.L)
         keys = {id(t): id(u) for t, u in zip(self.criteria, self.user_criteria, strict=True)}
+        keys[None] = None           # the Lyapunov family's own variables (identity only)
         extra = {(keys[cid], name): val for (cid, name), val in extra.items() if cid in keys}
-        return (_sym(Li.T @ P @ Li), np.einsum('ij,kjl,lm->kim', self.T, gains, Li),
-                _sym(self.L @ X @ self.L.T), extra)
+        return (symmetric_part(Li.T @ P @ Li), np.einsum('ij,kjl,lm->kim', self.T, gains, Li),
+                symmetric_part(self.L @ X @ self.L.T), extra)
 
     def apply_point(self, P: np.ndarray, gains: np.ndarray):
         """``P``, gains and ``X`` of the user's coordinates in these."""
-        Pd = _sym(self.L.T @ P @ self.L)
+        Pd = symmetric_part(self.L.T @ P @ self.L)
         Fd = np.einsum('ij,kjl,lm->kim', np.linalg.inv(self.T), gains, self.L)
-        return Pd, Fd, _sym(np.linalg.inv(Pd))
+        return Pd, Fd, symmetric_part(np.linalg.inv(Pd))
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + M.T)

@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .analysis import validity_box
+from .conic import symmetric_part
 from .laws import ControlLaw, pdc_law
 from .lmi import LMIProblem, bmat
 
@@ -304,7 +305,7 @@ class GuaranteedCost(Criterion):
         self._ball = np.eye(self.Q.shape[0])   # unit-ball form: [[M, W'], [W, X]] >= 0
 
     def transformed(self, L):
-        new = GuaranteedCost(_sym(L.T @ self.Q @ L), self.R,
+        new = GuaranteedCost(symmetric_part(L.T @ self.Q @ L), self.R,
                              None if self.x0 is None else np.linalg.solve(L, self.x0.T).T)
         new._ball = np.linalg.solve(L, self._ball)
         return new
@@ -825,9 +826,6 @@ def _spd(M, what: str) -> np.ndarray:
         raise ValueError(f"{what} must be positive definite (smallest eigenvalue {eig[0]:.3g})")
     return 0.5 * (M + M.T)
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + M.T)
 
 
 def _sqrtm(M: np.ndarray) -> np.ndarray:

@@ -36,7 +36,16 @@ import numpy as np
 import scipy.linalg
 import scipy.sparse
 
-from .conic import ITERATION_LIMIT, SOLVED, SOLVER_ERROR, ConicProblem, ConicResult, smat, svec
+from .conic import (
+    ITERATION_LIMIT,
+    SOLVED,
+    SOLVER_ERROR,
+    ConicProblem,
+    ConicResult,
+    smat,
+    svec,
+    symmetric_part,
+)
 
 __all__ = ['solve_ipm']
 
@@ -201,7 +210,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
         try:
             t0 = time.perf_counter()
             LX, LS = _inverse_factors(state.X), _inverse_factors(state.S)
-            Sinv = [_sym(np.swapaxes(L, -1, -2) @ L) for L in LS]
+            Sinv = [symmetric_part(np.swapaxes(L, -1, -2) @ L) for L in LS]
             chol = _schur_factor(data, state.X, Sinv)
             schur_time += time.perf_counter() - t0
             # predictor (sigma = 0), then Mehrotra's corrector with the same factor
@@ -220,12 +229,13 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
         if opts.get('verbose'):
             print(f'    steps {ap:.3f} {ad:.3f} sigma {sigma:.3f}')
         y = state.y + ad * dy
-        S = [_sym(S + ad * D) for S, D in zip(state.S, dS, strict=True)]
+        S = [symmetric_part(S + ad * D) for S, D in zip(state.S, dS, strict=True)]
         if dres < 1e-6:          # dual feasible: keep S = C - A(y) exactly, if still > 0
-            exact = [_sym(g.C - _apply(g, y)) for g in data.groups]
+            exact = [symmetric_part(g.C - _apply(g, y)) for g in data.groups]
             if all(_is_pd(Sg) for Sg in exact):
                 S = exact
-        state = _State(y, [_sym(X + ap * D) for X, D in zip(state.X, dX, strict=True)], S)
+        state = _State(y, [symmetric_part(X + ap * D)
+                           for X, D in zip(state.X, dX, strict=True)], S)
         if not np.all(np.isfinite(state.y)) or max(ap, ad) < 1e-10:
             status = SOLVER_ERROR
             break
@@ -273,8 +283,8 @@ def _direction(data, state, Sinv, chol, Rp, Rd, target, corrector):
     for k, (Xg, Sg, Rg) in enumerate(zip(state.X, Sinv, Rd, strict=True)):
         comp = target * Sg - Xg
         if corrector is not None:
-            comp = comp - _sym(corrector[0][k] @ corrector[1][k] @ Sg)
-        K.append(_sym(Xg @ Rg @ Sg) - comp)
+            comp = comp - symmetric_part(corrector[0][k] @ corrector[1][k] @ Sg)
+        K.append(symmetric_part(Xg @ Rg @ Sg) - comp)
     dy = scipy.linalg.cho_solve(chol, Rp + _adjoint(data, K))
     for _ in range(3):            # iterative refinement against <A, dX> = Rp itself
         dS = [Rg - _apply(g, dy) for g, Rg in zip(data.groups, Rd, strict=True)]
@@ -283,7 +293,7 @@ def _direction(data, state, Sinv, chol, Rp, Rd, target, corrector):
             D = target * Sg - Xg - Xg @ dSg @ Sg
             if corrector is not None:
                 D = D - corrector[0][k] @ corrector[1][k] @ Sg
-            dX.append(_sym(D))
+            dX.append(symmetric_part(D))
         miss = Rp - _adjoint(data, dX)
         if np.linalg.norm(miss) <= 1e-14 * (1.0 + np.linalg.norm(Rp)):
             break
@@ -301,7 +311,7 @@ def _step(Linv: list, D: list) -> float:
     alpha = np.inf
     for Lg, Dg in zip(Linv, D, strict=True):
         W = Lg @ Dg @ np.swapaxes(Lg, -1, -2)
-        lam = np.linalg.eigvalsh(_sym(W))[:, 0].min(initial=np.inf)
+        lam = np.linalg.eigvalsh(symmetric_part(W))[:, 0].min(initial=np.inf)
         if lam < 0:
             alpha = min(alpha, -1.0 / lam)
     return float(alpha)
@@ -339,6 +349,3 @@ def _inner(U: list, V: list) -> float:
 def _inner_C(data: _Structure, X: list) -> float:
     return float(sum(np.sum(g.C * Xg) for g, Xg in zip(data.groups, X, strict=True)))
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + np.swapaxes(M, -1, -2))

@@ -20,15 +20,32 @@ A family is a subclass of :class:`LyapunovFamily` that provides:
     Its own constraints as ``(name, M, strict)`` meaning ``M >= 0`` (or
     ``> 0``): positivity of ``V``, or ``X >= I`` when every criterion is
     homogeneous in the variables (then scaling loses nothing).
-``pair_core(ts, v, M, k, m)``
+``pair_core(ts, v, M, k, m, j)``
     The core of the pair block for the closed-loop product ``M = M_km``:
-    ``(H, next_row)`` with ``H`` the (n x n) block of ``x`` and
+    ``(H, next_row, next_X)`` with ``H`` the (n x n) block of ``x`` and
     ``next_row`` None in continuous time (``H = M + M'``: ``V' < 0``), or
-    the row of ``x[k+1]`` in discrete time (``H = -X``, ``next_row = M``:
-    ``V(x[k+1]) < V(x[k])`` by a Schur complement).
+    the row of ``x[k+1]`` in discrete time (``H = -X``, ``next_row = M``,
+    ``next_X = X``: ``V(x[k+1]) < V(x[k])`` by a Schur complement); ``j`` is
+    one of ``outer(ts)``.
+``outer(ts)``
+    The indices over which the relaxed double sum is repeated: ``(None,)``,
+    or the rules of the next step's weights for a discrete fuzzy function.
+``pair_view(v, k, m)``
+    The variables the criteria see in the pair ``(k, m)``: ``v`` itself, or
+    ``v`` with ``X`` the matrix of rule ``m``.
+``rule_views(v)``
+    The variables the criteria's own constraints must hold for: ``[v]``, or
+    one view per rule (an LMI affine in ``X`` that holds at every ``X_k``
+    holds at their convex combinations).
+``setup(lmi, ts, v)`` and ``constraints(ts, v)``
+    Further variables (kept in ``v.extra`` under ``(None, name)``) and the
+    constraints ``(name, M)`` meaning ``M >= 0`` that soundness needs (the
+    certificate re-checks them).
 ``matrix(X)`` and ``variables_at(P)``
     The Lyapunov matrix from the variable's value, and back (the
     certificate rebuilds every LMI from the public ``P`` of a controller).
+``controller_lyapunov(ctrl, x, s)``
+    ``V(x)`` of a controller of the family.
 
 For stability analysis (:func:`tsfuzzy.is_stable`), written in the P form
 of the literature:
@@ -51,14 +68,17 @@ closed loop for every convex weight vector that the relaxation covers.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
+from .conic import symmetric_part
+from .laws import non_pdc_law, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 from .relaxations import polya_multi
 
 __all__ = ['LyapunovFamily', 'QuadraticLyapunov', 'quadratic', 'FuzzyLyapunov',
-           'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix']
+           'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix', 'SLACK']
 
 
 class LyapunovFamily:
@@ -73,6 +93,10 @@ class LyapunovFamily:
 
     #: Name shown in the controller and its messages.
     name = "lyapunov"
+    #: True if designs may be solved in the Riccati coordinates of
+    #: :class:`tsfuzzy.coordinates.Coordinates` (the family's variables and
+    #: its law's gains transform like the quadratic PDC ones).
+    transformable = True
 
     def variables(self, lmi: LMIProblem, ts) -> Affine:
         raise NotImplementedError
@@ -80,8 +104,29 @@ class LyapunovFamily:
     def normalisation(self, v, homogeneous: bool) -> list:
         raise NotImplementedError
 
-    def pair_core(self, ts, v, M, k: int, m: int) -> tuple:
+    def pair_core(self, ts, v, M, k: int, m: int, j=None) -> tuple:
         raise NotImplementedError
+
+    def outer(self, ts) -> tuple:
+        return (None,)
+
+    def pair_view(self, v, k: int, m: int):
+        return v
+
+    def rule_views(self, v) -> list:
+        return [v]
+
+    def setup(self, lmi: LMIProblem, ts, v) -> None:
+        """Create the family's further variables (none by default)."""
+
+    #: The control law of the family's designs.
+    law = pdc_law
+
+    def check_design(self, ts, criteria, relaxation: str, formulation: str) -> None:
+        """Refuse a design the family cannot certify (ValueError naming the culprit)."""
+
+    def constraints(self, ts, v) -> list:
+        return []
 
     def matrix(self, X: np.ndarray) -> np.ndarray:
         raise NotImplementedError
@@ -111,7 +156,7 @@ class QuadraticLyapunov(LyapunovFamily):
     >>> import numpy as np
     >>> from tsfuzzy.criteria import SynthesisVariables
     >>> v = SynthesisVariables(np.eye(2), [np.zeros((1, 2))])
-    >>> H, nxt = quadratic.pair_core(None, v, np.array([[-1.0, 2.0], [0.0, -3.0]]), 0, 0)
+    >>> H, nxt, _ = quadratic.pair_core(None, v, np.array([[-1.0, 2.0], [0.0, -3.0]]), 0, 0)
     >>> H.tolist(), nxt is None
     ([[-2.0, 2.0], [2.0, -6.0]], True)
     """
@@ -127,16 +172,19 @@ class QuadraticLyapunov(LyapunovFamily):
             return [("X >= I (normalisation)", v.X - np.eye(n), False)]
         return [("X > 0", v.X, True)]
 
-    def pair_core(self, ts, v, M, k, m):
+    def pair_core(self, ts, v, M, k, m, j=None):
         if ts is not None and ts.isdtime(strict=True):
-            return -v.X, M
-        return M + M.T, None
+            return -v.X, M, v.X
+        return M + M.T, None, None
 
     def matrix(self, X):
-        return _sym(np.linalg.inv(X))
+        return symmetric_part(np.linalg.inv(X))
 
     def variables_at(self, P):
-        return _sym(np.linalg.inv(P))
+        return symmetric_part(np.linalg.inv(P))
+
+    def controller_lyapunov(self, ctrl, x, s=None) -> np.ndarray:
+        return self.evaluate(ctrl.P, x)
 
     def evaluate(self, P, x, w=None) -> np.ndarray:
         """``V(x) = x' P x`` at one point or N points (rows); `P` a matrix or the
@@ -172,6 +220,9 @@ class QuadraticLyapunov(LyapunovFamily):
 #: The default family: one common quadratic Lyapunov function.
 quadratic = QuadraticLyapunov()
 
+#: Key of a fuzzy Lyapunov design's slack matrix ``R`` among the variables.
+SLACK = (None, 'R')
+
 
 class FuzzyLyapunov(LyapunovFamily):
     """A fuzzy Lyapunov function ``V(x) = x' P(w) x``, ``P(w) = sum_k w_k P_k``.
@@ -200,6 +251,17 @@ class FuzzyLyapunov(LyapunovFamily):
     present weights of ``[[-P_l, G_km' P_j], [P_j G_km, -P_j]] < 0`` (Schur
     complement; after Guerra & Vermeiren, Automatica 40, 2004).
 
+    Synthesis (:func:`tsfuzzy.pdc` with ``lyapunov=FuzzyLyapunov(phi)``) is
+    written in the dual form ``V = x' X(w)^-1 x``, ``X(w) = sum_k w_k X_k``,
+    with the non-PDC law ``u = -F(w) X(w)^-1 x`` (:data:`tsfuzzy.non_pdc_law`):
+    with ``z = X(w)^-1 x``, ``V' = z'(M(w) + M(w)' - X')z``, ``M(w) = sum_km w_k
+    w_m (A_k X_m - B_k F_m)``, and ``-X' <= sum_k phi_k (X_k + R)`` when
+    ``X_k + R >= 0``: the pair blocks are the quadratic ones written in
+    ``X_m`` plus ``X_phi = sum_k phi_k (X_k + R)``, relaxed over ``(k, m)``.
+    In discrete time, for every rule ``j`` of the next step,
+    ``[[-X_m, M_km'], [M_km, -X_j]]`` (Guerra & Vermeiren 2004), with no
+    bound.  Every ``X_k = X``, ``R = -X`` is the quadratic PDC design.
+
     Parameters
     ----------
     phi : float or sequence of float, optional
@@ -219,6 +281,7 @@ class FuzzyLyapunov(LyapunovFamily):
     """
 
     name = "fuzzy"
+    transformable = False
 
     def __init__(self, phi=None) -> None:
         if phi is not None:
@@ -298,6 +361,101 @@ class FuzzyLyapunov(LyapunovFamily):
         if gains is None:
             return _senses(relax(T, ts.nrules, ts.overlap))
         return _senses(polya_multi(T, ts.nrules, ts.overlap, 3, d))
+
+    # --- synthesis: V = x' X(w)^-1 x with the non-PDC law ---------------
+
+    law = non_pdc_law
+
+    #: Criteria whose conditions keep their meaning with ``X(w)``: the pair
+    #: blocks carry the bound of ``-X'``, and constraints affine in ``X`` that
+    #: hold at every ``X_k`` hold at ``X(w)``.
+    SUPPORTED = ('Stability', 'DecayRate', 'GuaranteedCost', 'InputBound', 'RegionContains')
+
+    def check_design(self, ts, criteria, relaxation, formulation):
+        """Refuse the single relaxation, the eliminated formulation and criteria whose
+        conditions are not derivative conditions of ``V`` (PoleRegion's disc, HInfinity's
+        columns of the next step).
+
+        Examples
+        --------
+        >>> import tsfuzzy
+        >>> FuzzyLyapunov(1.0).check_design(None, [tsfuzzy.PoleRegion(radius=5)], 'pairwise',
+        ...                                 'general')       # doctest: +ELLIPSIS
+        Traceback (most recent call last):
+        ...
+        ValueError: FuzzyLyapunov(phi=1.0) cannot certify PoleRegion(...): ...
+        """
+        for c in criteria:
+            if type(c).__name__ not in self.SUPPORTED:
+                raise ValueError(f"{self!r} cannot certify {c!r}: with X(w) its conditions are "
+                                 "no longer conditions on V; use one of "
+                                 f"{', '.join(self.SUPPORTED)}, or lyapunov='quadratic'")
+        if relaxation == 'single':
+            raise ValueError(f"relaxation 'single' is not sufficient for {self!r}: A_k X_m makes "
+                             "the conditions a sum over pairs of rules; use 'pairwise', "
+                             "'tuan2001' or tsfuzzy.polya(d)")
+        if formulation == 'eliminated':
+            raise ValueError(f"{self!r} designs one gain per rule: formulation='general'")
+
+    def variables(self, lmi, ts):
+        return [lmi.symmetric(ts.A.shape[1]) for _ in range(ts.nrules)]
+
+    def setup(self, lmi, ts, v):
+        if not ts.isdtime(strict=True):
+            v.extra[SLACK] = lmi.symmetric(ts.A.shape[1])
+
+    def pair_view(self, v, k, m):
+        return replace(v, X=v.X[m])
+
+    def rule_views(self, v):
+        return [replace(v, X=Xk) for Xk in v.X]
+
+    def outer(self, ts):
+        return tuple(range(ts.nrules)) if ts.isdtime(strict=True) else (None,)
+
+    def pair_core(self, ts, v, M, k, m, j=None):
+        if ts.isdtime(strict=True):
+            return -v.X[m], M, v.X[j]
+        R = v.extra[SLACK]
+        phi = self.phi_for(len(v.X))
+        Xphi = sum((phi[i] * (Xi + R) for i, Xi in enumerate(v.X) if phi[i] != 0),
+                   0.0 * (v.X[0] + R))
+        return M + M.T + Xphi, None, None
+
+    def constraints(self, ts, v):
+        if ts.isdtime(strict=True):
+            return []
+        return [(f"X[{k}] + R >= 0", Xk + v.extra[SLACK]) for k, Xk in enumerate(v.X)]
+
+    def normalisation(self, v, homogeneous):
+        n = v.X[0].shape[0]
+        if homogeneous:
+            return [(f"X[{k}] >= I (normalisation)", Xk - np.eye(n), False)
+                    for k, Xk in enumerate(v.X)]
+        return [(f"X[{k}] > 0", Xk, True) for k, Xk in enumerate(v.X)]
+
+    def matrix(self, X):
+        return np.array([symmetric_part(np.linalg.inv(Xk)) for Xk in X])
+
+    def variables_at(self, P):
+        return [symmetric_part(np.linalg.inv(Pk)) for Pk in P]
+
+    def controller_lyapunov(self, ctrl, x, s=None) -> np.ndarray:
+        """``V(x) = x' X(w)^-1 x`` of a non-PDC controller, at one point or N points."""
+        x = np.asarray(x, dtype=float)
+        w = np.atleast_2d(ctrl.ts.weights(x, s))
+        xs = np.atleast_2d(x)
+        Xw = np.einsum('nk,kij->nij', w, ctrl.X)
+        V = np.einsum('ni,ni->n', xs, np.linalg.solve(Xw, xs[..., None])[..., 0])
+        return V[0] if x.ndim == 1 else V
+
+    def upper_matrix(self, P) -> np.ndarray:
+        """A matrix ``U >= P_k`` for every k (a multiple of their mean)."""
+        P = np.asarray(P, dtype=float)
+        mean = P.mean(axis=0)
+        w, V = np.linalg.eigh(mean)
+        half = V @ np.diag(w ** -0.5) @ V.T
+        return max(float(np.linalg.eigvalsh(half @ Pk @ half)[-1]) for Pk in P) * mean
 
     def evaluate(self, P, x, w) -> np.ndarray:
         """``V(x) = x' (sum_k w_k P_k) x`` at one point or N points (rows of `x` and `w`);
@@ -440,6 +598,3 @@ def resolve_lyapunov(lyapunov: str | LyapunovFamily) -> LyapunovFamily:
     raise ValueError(f"unknown Lyapunov family {lyapunov!r}; use one of {sorted(_FAMILIES)} or "
                      "a LyapunovFamily (e.g. tsfuzzy.FuzzyLyapunov(phi))")
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + M.T)

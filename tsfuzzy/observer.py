@@ -226,6 +226,9 @@ def output_feedback(ts: TSSystem, ctrl, obs: FuzzyObserver, name: str | None = N
 
     """
     r, n, m = ts.B.shape
+    if ctrl.law.name != 'pdc':
+        raise ValueError(f"output_feedback: the controller's law is {ctrl.law.name!r}; the "
+                         "observer-based loop is built for PDC gains (a quadratic design)")
     if ctrl.gains.shape != (r, m, n) or obs.gains.shape[:2] != (r, n):
         raise ValueError(f"output_feedback: the controller gains {ctrl.gains.shape} and the "
                          f"observer gains {obs.gains.shape} must be designed for this model "

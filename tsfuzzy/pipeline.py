@@ -26,7 +26,7 @@ import numpy as np
 
 from .certificate import Certificate, certify
 from .conditions import GAIN_BOUND, assemble, resolve_formulation
-from .conic import PROVEN_INFEASIBLE, SOLVED, ConicProblem, equilibrate
+from .conic import PROVEN_INFEASIBLE, SOLVED, ConicProblem, equilibrate, symmetric_part
 from .coordinates import Coordinates
 from .criteria import Stability, SynthesisVariables
 from .diagnostics import describe, infeasible_message
@@ -103,7 +103,7 @@ class Point:
     def lyapunov_and_gains(self):
         """``P``, gains and ``X`` in the design's (scaled) coordinates."""
         d = self.design
-        X = _sym(_value(self.values, d.v.X))
+        X = symmetric_part(_value(self.values, d.v.X))      # a stack for a fuzzy family
         P = d.lyapunov.matrix(X)
         gains = d.law.gains(X, [_value(self.values, Y) for Y in d.v.Y])
         return P, gains, X
@@ -136,15 +136,17 @@ class Design:
     @classmethod
     def build(cls, ts, criteria, relaxation, relax, formulation,
               gain_bound: bool = True, transform: bool = True,
-              lyapunov: LyapunovFamily = quadratic, law: ControlLaw = pdc_law) -> Design:
+              lyapunov: LyapunovFamily = quadratic, law: ControlLaw | None = None) -> Design:
         """The LMIs, in the Riccati coordinates (with `transform`) or the user's.
 
         Without an objective of their own, the criteria minimise a bound on
-        the gains (unless `gain_bound` is False, as for phase I).
+        the gains (unless `gain_bound` is False, as for phase I).  The law
+        defaults to the Lyapunov family's.
         """
         t0 = time.perf_counter()
-        coords = Coordinates.riccati(ts, criteria) if transform else \
-            Coordinates.identity(ts, criteria)
+        law = lyapunov.law if law is None else law
+        coords = Coordinates.riccati(ts, criteria) if transform and lyapunov.transformable \
+            else Coordinates.identity(ts, criteria)
         lmi, v, homogeneous = assemble(coords.ts, coords.criteria, relax, formulation,
                                        gain_bound, lyapunov, law)
         prob = lmi.conic()
@@ -201,7 +203,9 @@ class Design:
         """The variable vector (user coordinates) holding the given values."""
         x = np.zeros(self.prob.nvar)
         offsets = self.lmi.offsets()
-        pairs = [(self.v.X, X)] + list(zip(self.v.Y, Y, strict=True)) + \
+        Xs = list(zip(self.v.X, X, strict=True)) if isinstance(self.v.X, list) else \
+            [(self.v.X, X)]
+        pairs = Xs + list(zip(self.v.Y, Y, strict=True)) + \
             [(self.v.extra[key], val) for key, val in extra.items() if key in self.v.extra]
         for expr, val in pairs:
             if not isinstance(expr, Affine):
@@ -214,12 +218,14 @@ class Design:
 
     def pack_gains(self, X: np.ndarray, gains: np.ndarray, extra: dict | None = None
                    ) -> np.ndarray:
-        """The variable vector of ``X``, ``Y_k = F_k X``, the criteria's variables and the
-        gain bound ``max_k |F_k X F_k'|`` (where the design has one)."""
+        """The variable vector of ``X`` (or the ``X_k``), the law's ``Y_k``, the criteria's
+        variables and the gain bound ``max |Y_j X_k^-1 Y_j'|`` (where the design has one)."""
         extra = dict(extra or {})
+        Y = self.law.variables_at(gains, X)
         extra[GAIN_BOUND] = np.eye(gains.shape[1]) * max(
-            float(np.linalg.eigvalsh(F @ X @ F.T)[-1]) for F in gains)
-        return self.pack(X, self.law.variables_at(gains, X), extra)
+            float(np.linalg.eigvalsh(Yj @ np.linalg.solve(Xk, Yj.T))[-1])
+            for Xk in (X if np.ndim(X) == 3 else [X]) for Yj in Y)
+        return self.pack(X, Y, extra)
 
     def scaled_at(self, x: np.ndarray) -> ConicProblem:
         """The problem with its variables scaled by the magnitudes of ``x`` and its rows
@@ -258,8 +264,8 @@ class Design:
     def feasibility_design(self) -> Design | None:
         """The design without the criteria that never change feasibility (costs)."""
         kept = tuple(c for c in self.user_criteria if not c.preserves_feasibility)
-        if len(kept) == len(self.user_criteria):
-            return None
+        if len(kept) == len(self.user_criteria) or not self.lyapunov.transformable:
+            return None             # (lifting scales P and the PDC gains alone)
         kept = kept or (Stability(),)
         formulation = resolve_formulation(self.user_ts, kept, self.relaxation, 'auto')
         return Design.build(self.user_ts, kept, self.relaxation, self.relax, formulation,
@@ -328,8 +334,10 @@ class Run:
                 + ": the problem lies at the boundary of feasibility. Try a slightly "
                 "smaller decay rate or validity box, or another solver (solver='SCS')")
         if start.design is not d:
-            _, gains, X = d.from_user(*start.user()[:2])
-            start = d.point(d.pack_gains(X, gains), start.margin)
+            P, gains, X, extra = start.user()
+            _, gains, X = d.from_user(P, gains)
+            family = {key: val for key, val in extra.items() if key[0] is None}
+            start = d.point(d.pack_gains(X, gains, family), start.margin)
         rescaled = d.scaled_at(start.x_user)
         retry = 'clarabel' if self.solver == 'ipm' else None   # Clarabel, the robust one
         point, _, _ = self.optimise(rescaled, retry)
@@ -520,11 +528,10 @@ def _magnitudes(lmi: LMIProblem, x: np.ndarray) -> np.ndarray:
 
 
 def _value(values: dict, expr):
+    if isinstance(expr, list):
+        return np.array([_value(values, e) for e in expr])
     return expr.value(values) if isinstance(expr, Affine) else np.asarray(expr, dtype=float)
 
-
-def _sym(M: np.ndarray) -> np.ndarray:
-    return 0.5 * (M + M.T)
 
 
 def _readonly(a) -> np.ndarray:

@@ -209,8 +209,9 @@ def plot_eigenvalues(ctrl) -> Figure:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     cmap = plt.get_cmap('viridis')
     norm = plt.Normalize(0, max(ts.nrules - 1, 1))
+    K = ctrl.law.vertex_gains(ctrl.gains, ctrl.X)
     for k in range(ts.nrules):
-        ev = np.linalg.eigvals(ts.A[k] - ts.B[k] @ ctrl.gains[k])
+        ev = np.linalg.eigvals(ts.A[k] - ts.B[k] @ K[k])
         ax1.scatter(ev.real, ev.imag, s=12, color=cmap(norm(k)))
     if getattr(ts, 'dt', 0):
         th = np.linspace(0, 2 * np.pi, 200)
@@ -227,7 +228,7 @@ def plot_eigenvalues(ctrl) -> Figure:
     ax1.grid(alpha=0.3)
     ax1.legend(fontsize=8)
     fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax1, label="rule k")
-    eigP = np.linalg.eigvalsh(ctrl.P)
+    eigP = np.sort(np.linalg.eigvalsh(ctrl.P).ravel())    # every P_k of a fuzzy design
     ax2.bar(np.arange(1, eigP.size + 1), eigP)
     ax2.set_yscale('log')
     ax2.set_xlabel("eigenvalue number (ascending)")

@@ -23,8 +23,8 @@ import scipy.optimize
 import sympy as sp
 from scipy.stats import qmc
 
-__all__ = ['Premise', 'premise', 'expression_range', 'as_domain', 'numeric_function',
-           'as_expression']
+__all__ = ['Premise', 'premise', 'expression_range', 'function_range', 'as_domain',
+           'numeric_function', 'as_expression']
 
 #: Relative padding added to computed bounds so that they enclose the range
 #: even after rounding in the optimiser (far below the 1e-6 tightness goal).
@@ -308,17 +308,56 @@ def expression_range(expr: sp.Expr | str, domain: Mapping, name: str | None = No
         return np.broadcast_to(fun(*points.T), points.shape[:1])
 
     _check_poles(expr, syms, box, name)
+    return function_range(f, lo_b, hi_b, name, [str(s) for s in syms], npoints, seed)
+
+
+def function_range(f: Callable, lo: np.ndarray, hi: np.ndarray, name: str = "function",
+                   names: Sequence[str] | None = None, npoints: int = 4096,
+                   seed: int = 0) -> tuple[float, float]:
+    """Range of a vectorised numeric function over a box, like :func:`expression_range`.
+
+    The enclosure of :func:`expression_range` without its symbolic checks:
+    a grid with the corners and centre, an independent random sample, local
+    refinement from the best candidates, and the padding.
+
+    Parameters
+    ----------
+    f : callable
+        ``f(points)`` with points of shape (N, d), returning shape (N,).
+    lo, hi : array_like, shape (d,)
+        The box.
+    name : str
+        Name of the function for error messages.
+    names : sequence of str, optional
+        Names of the coordinates (for error messages).
+    npoints : int
+        Approximate number of grid points.
+    seed : int
+        Seed of the random sample.
+
+    Returns
+    -------
+    (float, float)
+
+    Examples
+    --------
+    >>> lo, hi = function_range(lambda p: p[:, 0] * p[:, 1], [-1, 0], [2, 3])
+    >>> round(lo, 6), round(hi, 6)             # padded by 1e-10 of the range
+    (-3.0, 6.0)
+    """
+    lo_b, hi_b = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    names = [f"x{i}" for i in range(lo_b.size)] if names is None else list(names)
     cand = _candidates(lo_b, hi_b, npoints)
     values = f(cand)
-    _check_finite(values, cand, syms, name)
-    sample = lo_b + (hi_b - lo_b) * np.random.default_rng(seed).random((2000, len(syms)))
+    _check_finite(values, cand, names, name)
+    sample = lo_b + (hi_b - lo_b) * np.random.default_rng(seed).random((2000, lo_b.size))
     sample_values = f(sample)
-    _check_finite(sample_values, sample, syms, name)
+    _check_finite(sample_values, sample, names, name)
     cand = np.vstack([cand, sample])
     values = np.concatenate([values, sample_values])
-    lo = _refine(f, cand, values, lo_b, hi_b, sign=1.0)
-    hi = _refine(f, cand, values, lo_b, hi_b, sign=-1.0)
-    return _padded(lo, hi)
+    lo_v = _refine(f, cand, values, lo_b, hi_b, sign=1.0)
+    hi_v = _refine(f, cand, values, lo_b, hi_b, sign=-1.0)
+    return _padded(lo_v, hi_v)
 
 
 def _padded(lo: float, hi: float) -> tuple[float, float]:

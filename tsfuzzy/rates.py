@@ -27,7 +27,7 @@ import numpy as np
 import sympy as sp
 
 from .lyapunov import closed_loop_matrix
-from .premise import expression_range
+from .premise import expression_range, function_range, numeric_function
 from .search import bisect
 
 __all__ = ['membership_expressions', 'membership_rates', 'membership_rate_bounds',
@@ -112,7 +112,8 @@ def membership_rates(ts, gains=None) -> list:
 
 
 def membership_rate_bounds(ts, gains=None, box: Mapping | None = None) -> np.ndarray:
-    """``max |dw_k/dt|`` over a box of the states, per rule.
+    """``max |dw_k/dt|`` over a box of the states, per rule, along the open loop or a PDC
+    closed loop.
 
     Parameters
     ----------
@@ -120,8 +121,7 @@ def membership_rate_bounds(ts, gains=None, box: Mapping | None = None) -> np.nda
     gains : ndarray, shape (r, m, n), optional
         PDC gains (None: inputs at zero).
     box : dict, optional
-        ``{state: (lo, hi)}`` for every state the rates depend on; default
-        the model's domain.
+        ``{state: (lo, hi)}`` for every state; default the model's domain.
 
     Returns
     -------
@@ -140,7 +140,12 @@ def membership_rate_bounds(ts, gains=None, box: Mapping | None = None) -> np.nda
             raise ValueError("membership_rate_bounds: this model has no domain; give "
                              "box={state: (lo, hi)}")
         box = ts.domain
-    return _rate_maxima(membership_rates(ts, gains), _named(ts, box))
+    by_name = {str(k): v for k, v in box.items()}
+    missing = [str(s) for s in ts.states if str(s) not in by_name]
+    if missing:
+        raise ValueError(f"membership_rate_bounds: the box must bound every state; it lacks "
+                         f"{missing}")
+    return _rate_maxima(_rate_functions(ts, _loop(ts, gains)), by_name, ts)
 
 
 @dataclass(frozen=True)
@@ -162,8 +167,8 @@ class LyapunovRegion:
         ``max |dw_k/dt|`` over ``box`` (None when the family needs no bound).
     phi : ndarray or None
         The family's bounds.
-    analysis : StabilityAnalysis
-        The analysis it belongs to.
+    result : StabilityAnalysis or PDCController
+        The analysis or the controller it belongs to.
 
     Examples
     --------
@@ -185,7 +190,7 @@ class LyapunovRegion:
     binding: str
     rates: np.ndarray | None
     phi: np.ndarray | None
-    analysis: object
+    result: object
 
     def contains(self, x) -> np.ndarray | bool:
         """Whether points (rows) lie in the region ``{V <= level}``."""
@@ -195,24 +200,27 @@ class LyapunovRegion:
         inside = np.all((x >= lo) & (x <= hi), axis=1)
         V = np.full(x.shape[0], np.inf)
         if np.any(inside):
-            V[inside] = self.analysis.lyapunov(x[inside])
+            V[inside] = self.result.lyapunov(x[inside])
         out = inside & (V <= self.level)
         return bool(out[0]) if out.size == 1 else out
 
 
-def lyapunov_region(analysis, tol: float = 1e-3) -> LyapunovRegion:
-    """The largest sublevel set ``{V <= c}`` of a stability analysis's Lyapunov function
-    on which its guarantee is proven.
+def lyapunov_region(result, tol: float = 1e-3) -> LyapunovRegion:
+    """The largest sublevel set ``{V <= c}`` of a certified Lyapunov function on which its
+    guarantee is proven.
 
     Inside it the model is exact (every premise within its bounds) and, for a
     continuous-time fuzzy Lyapunov function, ``|dw_k/dt| <= phi_k`` along the
-    analysed system; ``V`` decreases there, so the set is invariant and every
-    trajectory that starts in it converges to the origin.
+    analysed or designed closed loop (computed from the model's vector field
+    and the controller itself); ``V`` decreases there, so the set is
+    invariant, and the design's guarantees (decay rate, cost bound, input
+    bound) hold for every trajectory that starts in it.
 
     Parameters
     ----------
-    analysis : StabilityAnalysis
-        A stable result of :func:`tsfuzzy.stability_analysis`.
+    result : StabilityAnalysis or PDCController
+        A stable analysis (:func:`tsfuzzy.stability_analysis`) or a
+        certified controller (:func:`tsfuzzy.pdc`).
     tol : float
         Relative accuracy of the level (bisection).
 
@@ -235,16 +243,21 @@ def lyapunov_region(analysis, tol: float = 1e-3) -> LyapunovRegion:
     >>> region.binding, np.round(region.box['x0'], 2).tolist()
     ('premise x0', [-1.0, 1.0])
     """
-    if not analysis.stable:
+    controller = hasattr(result, 'control')
+    if not controller and not result.stable:
         raise ValueError("lyapunov_region: the analysis did not prove stability "
-                         f"(stable={analysis.stable})")
-    ts, family = analysis.ts, analysis.family
+                         f"(stable={result.stable})")
+    ts, family = result.ts, result.family
     fuzzy = family.name != 'quadratic'
-    L = family.lower_matrix(analysis.variables) if fuzzy else analysis.variables['P']
+    if controller:
+        L = np.linalg.inv(family.upper_matrix(result.X)) if fuzzy else result.P
+    else:
+        L = family.lower_matrix(result.variables) if fuzzy else result.variables['P']
     radii = np.sqrt(np.diag(np.linalg.inv(L)))
     names = [str(s) for s in ts.states]
     needs_rates = fuzzy and not ts.isdtime(strict=True)
-    rates = membership_rates(ts, analysis.gains) if needs_rates else None
+    rates = _rate_functions(ts, _loop(ts, None, result) if controller
+                            else _loop(ts, result.gains)) if needs_rates else None
     phi = family.phi_for(ts.nrules) if needs_rates else None
 
     def box_at(c):
@@ -259,7 +272,7 @@ def lyapunov_region(analysis, tol: float = 1e-3) -> LyapunovRegion:
             if lo < p.bounds[0] or hi > p.bounds[1]:
                 return f"premise {p.name}"
         if rates is not None:
-            over = np.flatnonzero(_rate_maxima(rates, _named(ts, box)) > phi)
+            over = np.flatnonzero(_rate_maxima(rates, box, ts) > phi)
             if over.size:
                 return f"rate of rule {int(over[0])}"
         return None
@@ -278,17 +291,47 @@ def lyapunov_region(analysis, tol: float = 1e-3) -> LyapunovRegion:
         level *= 1.0 - tol
     box = box_at(level)
     return LyapunovRegion(float(level), box, limit(hi) or "none",
-                          None if rates is None else _rate_maxima(rates, _named(ts, box)),
-                          phi, analysis)
+                          None if rates is None else _rate_maxima(rates, box, ts),
+                          phi, result)
 
 
-def _rate_maxima(rates: list, box: dict) -> np.ndarray:
-    """``max |rate|`` of each expression over the box (0 for a constant 0)."""
+def _loop(ts, gains=None, ctrl=None):
+    """The vector field ``f(points)`` of the open loop, a PDC loop or a controller's."""
+    def f(x):
+        w = ts.weights(x)
+        Ax = np.einsum('nk,kij,nj->ni', w, ts.A, x)
+        if ctrl is not None:
+            return Ax + np.einsum('nk,kij,nj->ni', w, ts.B, ctrl.control(x))
+        if gains is None:
+            return Ax
+        Bw = np.einsum('nk,kij->nij', w, ts.B)
+        Fw = np.einsum('nk,kij->nij', w, gains)
+        return Ax - np.einsum('nij,njl,nl->ni', Bw, Fw, x)
+    return f
+
+
+def _rate_functions(ts, field) -> list:
+    """``dw_k/dt(points) = grad w_k . f`` for every rule, numerically."""
+    w = membership_expressions(ts)
+    grads = [[numeric_function(sp.diff(wk, s), ts.states) for s in ts.states] for wk in w]
+
+    def rate(k):
+        def g(points):
+            f = field(points)
+            cols = [np.broadcast_to(d(*points.T), points.shape[:1]) for d in grads[k]]
+            return np.sum(np.column_stack(cols) * f, axis=1)
+        return g
+    return [rate(k) for k in range(len(w))]
+
+
+def _rate_maxima(rates: list, box: Mapping, ts) -> np.ndarray:
+    """``max |rate|`` of each rate function over the box (keyed by state name)."""
+    lo = np.array([box[str(s)][0] for s in ts.states], dtype=float)
+    hi = np.array([box[str(s)][1] for s in ts.states], dtype=float)
     out = []
-    for k, expr in enumerate(rates):
-        lo, hi = expression_range(expr, box, name=f"dw_{k}/dt") if expr.free_symbols \
-            else (float(expr), float(expr))
-        out.append(max(-lo, hi))
+    for k, g in enumerate(rates):
+        a, b = function_range(g, lo, hi, f"dw_{k}/dt", [str(s) for s in ts.states])
+        out.append(max(-a, b))
     return np.array(out)
 
 

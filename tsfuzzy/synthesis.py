@@ -22,7 +22,7 @@ import numpy as np
 
 from .analysis import certified_region
 from .certificate import Certificate, LMICheck, certify  # noqa: F401  (the old import path)
-from .conditions import cost_bound, decay_rate_of, pair_block, resolve_formulation  # noqa: F401
+from .conditions import GAIN_BOUND, cost_bound, decay_rate_of, pair_block, resolve_formulation  # noqa: F401
 from .controller import PDCController
 from .criteria import Criterion, GuaranteedCost, RegionContains, Stability
 from .diagnostics import describe, design_hints, premise_hint
@@ -106,7 +106,13 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         bound scaling that works, the criterion that makes the difference.
     lyapunov : str or LyapunovFamily
         The Lyapunov family (:mod:`tsfuzzy.lyapunov`); ``"quadratic"``, one
-        common ``V = x'Px``, is the default.
+        common ``V = x'Px``, is the default.  ``tsfuzzy.FuzzyLyapunov(phi)``
+        designs ``V = x' X(w)^-1 x`` with the non-PDC law ``u = -F(w)
+        X(w)^-1 x`` (never more conservative than quadratic PDC); in
+        continuous time its guarantee holds where ``|dw_k/dt| <= phi_k``
+        along the closed loop: :func:`tsfuzzy.lyapunov_region` gives the
+        sublevel set where that is proven.  ``"auto"`` relaxation means
+        ``"pairwise"`` for it.
 
     Returns
     -------
@@ -168,8 +174,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
             relaxation=relaxation, solver=solver, verify=verify, margin=margin,
             formulation=formulation, solver_settings=solver_settings, backoff=backoff,
             lyapunov=family))
-    name, relax = resolve_relaxation(relaxation, ts)
-    formulation = resolve_formulation(ts, criteria, name, formulation)
+    name, relax, formulation = _resolve(ts, criteria, relaxation, formulation, family)
     if margin is not None and not (np.isfinite(margin) and margin >= 0):
         raise ValueError(f"margin must be a finite non-negative number, got {margin}")
     if not (np.isfinite(backoff) and backoff > 0):
@@ -198,12 +203,26 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
             "is not optimal", stacklevel=2)
     ctrl = PDCController(
         ts=ts, gains=gains, P=P, X=X, eta=cost_bound(criteria, P), alpha=decay_rate_of(criteria),
-        relaxation=name, spectral_radius=_spectral_radius(ts, gains),
+        relaxation=name, spectral_radius=_spectral_radius(ts, gains, X, design.law),
         solver_stats=run.stats(status), certificate=point.certificate, criteria=criteria,
         variables=design.public_variables(extra), formulation=formulation,
-        relaxation_function=relax, family=family, law=design.law)
-    _warn_outside_region(ctrl)
+        relaxation_function=relax, family=family, law=design.law,
+        lyapunov_variables={name: val for (cid, name), val in extra.items()
+                            if cid is None and (None, name) != GAIN_BOUND})
+    if family.transformable:
+        _warn_outside_region(ctrl)
     return ctrl
+
+
+def _resolve(ts, criteria, relaxation, formulation: str, family) -> tuple:
+    """``(name, relax, formulation)`` of a design, checked by its Lyapunov family."""
+    if not family.transformable and relaxation == 'auto':
+        relaxation = 'pairwise'
+    name, relax = resolve_relaxation(relaxation, ts)
+    family.check_design(ts, criteria, name, formulation)
+    if not family.transformable and formulation == 'auto':
+        return name, relax, 'general'
+    return name, relax, resolve_formulation(ts, criteria, name, formulation)
 
 
 def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
@@ -238,10 +257,10 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     if any(getattr(c, 'level', None) == 'auto' for c in criteria):
         raise ValueError("is_feasible: give the criteria a level (level='auto' is a search "
                          "of pdc)")
-    name, relax = resolve_relaxation(relaxation, ts)
-    formulation = resolve_formulation(ts, criteria, name, formulation)
-    return decide(Design.build(ts, criteria, name, relax, formulation,
-                               lyapunov=resolve_lyapunov(lyapunov)), solver_settings)
+    family = resolve_lyapunov(lyapunov)
+    name, relax, formulation = _resolve(ts, criteria, relaxation, formulation, family)
+    return decide(Design.build(ts, criteria, name, relax, formulation, lyapunov=family),
+                  solver_settings)
 
 
 
@@ -351,9 +370,8 @@ def _hints(design: Design) -> list[str]:
     and which premise's interval drives the refusal (up to MAX_PREMISE_HINTS premises)."""
     def feasible(crit: tuple, ts=design.user_ts) -> bool:
         crit = tuple(crit) or (Stability(),)
-        name, relax = resolve_relaxation(design.relaxation, ts) if ts is not design.user_ts \
-            else (design.relaxation, design.relax)
-        formulation = resolve_formulation(ts, crit, name, 'auto')
+        name, relax, formulation = _resolve(ts, crit, design.relaxation, 'auto',
+                                            design.lyapunov)
         return bool(decide(Design.build(ts, crit, name, relax, formulation,
                                         lyapunov=design.lyapunov)))
 
@@ -430,7 +448,9 @@ def _pdc_auto_level(ts, criteria, kwargs: dict) -> PDCController:
         f"x0'Px0 = {level0:.4g} of the design without them); give a level, or a larger bound mu")
 
 
-def _spectral_radius(ts, gains) -> float:
+def _spectral_radius(ts, gains, X, law) -> float:
+    """Largest ``|eig|`` of the rules' closed loops (each rule with its own gain)."""
+    gains = law.vertex_gains(gains, X)
     closed = ts.A - np.einsum('kij,kjl->kil', ts.B, gains)
     return float(max(np.max(np.abs(np.linalg.eigvals(Acl))) for Acl in closed))
 

@@ -325,7 +325,7 @@ class TSSystem(control.NonlinearIOSystem):
     @classmethod
     def from_vertices(cls, A, B, premises: Sequence[Premise] = (), states=None, inputs=None,
                       scheduling=(), name: str | None = None, overlap=None,
-                      weights=None, dt: float = 0) -> TSSystem:
+                      weights=None, dt: float = 0, domain: Mapping | None = None) -> TSSystem:
         """TS system from vertex matrices and bounded premises.
 
         Parameters
@@ -355,6 +355,10 @@ class TSSystem(control.NonlinearIOSystem):
             number of rules ``r = len(A)`` (non-negative, summing to one;
             checked at every evaluation).  ``s`` is None without scheduling
             signals.  The relaxations then use this ``r``.
+        domain : dict, optional
+            ``{state: (lo, hi)}``: where the model holds (the validity box of
+            memberships of one's own, which :func:`tsfuzzy.membership_dependent`
+            partitions).
 
         Returns
         -------
@@ -385,7 +389,7 @@ class TSSystem(control.NonlinearIOSystem):
         states = [f"x{i}" for i in range(n)] if states is None else states
         inputs = [f"u{i}" for i in range(m)] if inputs is None else inputs
         return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap,
-                   weights=weights, dt=dt)
+                   weights=weights, dt=dt, domain=domain)
 
     # --- evaluation ---------------------------------------------------
 
