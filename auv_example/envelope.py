@@ -8,10 +8,19 @@ reference envelope, for (a) quadratic stabilisation and (b) the paper's
 criteria DecayRate(0.05) + GuaranteedCost(0.1 I, 0.03 I, e0); then, for (b),
 each dimension alone (the others at the default mission box).
 
+``--family fuzzy`` does the same with a fuzzy Lyapunov function
+(``tsfuzzy.FuzzyLyapunov(phi)``, ``--phi``, default 0.1 1/s) and the non-PDC law,
+without the per-dimension searches.  Slow: one decision of the 32-rule fuzzy
+design takes about a minute (Clarabel), a bisection several.  The
+membership-dependent relaxation is not offered: its cells of the six premise
+variables (two each: 64 cells of up to 32 weight vertices, some 33,000 pair
+blocks) are far beyond a solve of this size.
+
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 import warnings
@@ -28,7 +37,8 @@ from .tracking import PAPER_ERROR_BOX, error_tssystem
 __all__ = ['mission_envelope', 'main']
 
 
-def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
+def mission_envelope(cfg: dict | None = None, tol: float = 0.01,
+                     lyapunov: str | tsfuzzy.LyapunovFamily = 'quadratic') -> dict:
     """Feasibility envelopes as a dictionary (see the module docstring)."""
     from .dubins import plan
 
@@ -52,15 +62,19 @@ def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
     alpha = decay_rate(params) if d['alpha'] == 'auto' else float(d['alpha'])
     cost = (tsfuzzy.DecayRate(alpha),
             tsfuzzy.GuaranteedCost(0.1 * np.eye(6), 0.03 * np.eye(2), e0))
+    family = tsfuzzy.resolve_lyapunov(lyapunov)
+    quadratic = family.name == 'quadratic'
     out = {'paper_box': {k: list(v) for k, v in PAPER_ERROR_BOX.items()},
-           'default_box': {k: list(v) for k, v in default.items()}, 'envelope': env}
+           'default_box': {k: list(v) for k, v in default.items()}, 'envelope': env,
+           'lyapunov': repr(family)}
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
         for name, crit, dims in (('stability', (tsfuzzy.Stability(),), None),
-                                 ('decay_and_cost', cost, ['re', 'ue', 'psie'])):
+                                 ('decay_and_cost', cost,
+                                  ['re', 'ue', 'psie'] if quadratic else None)):
             t0 = time.perf_counter()
             res = tsfuzzy.feasibility_envelope(build, crit, (0.0, 1.0), tol=tol,
-                                               dimensions=dims)
+                                               dimensions=dims, lyapunov=family)
             out[name] = {'scale': res.scale, 'infeasible_above': res.infeasible_above,
                          'largest_box': {k: [res.scale * lo, res.scale * hi]
                                          for k, (lo, hi) in PAPER_ERROR_BOX.items()},
@@ -72,9 +86,18 @@ def mission_envelope(cfg: dict | None = None, tol: float = 0.01) -> dict:
     return out
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     """Print the envelopes of the default mission as JSON."""
-    print(json.dumps(mission_envelope(), indent=1, default=float))
+    parser = argparse.ArgumentParser(prog='python -m auv_example.envelope',
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument('--family', choices=('quadratic', 'fuzzy'), default='quadratic')
+    parser.add_argument('--phi', type=float, default=0.1,
+                        help="bound of |dw_k/dt| of the fuzzy Lyapunov function [1/s]")
+    parser.add_argument('--tol', type=float, default=0.01)
+    args = parser.parse_args(argv)
+    family = 'quadratic' if args.family == 'quadratic' else tsfuzzy.FuzzyLyapunov(args.phi)
+    print(json.dumps(mission_envelope(tol=args.tol, lyapunov=family), indent=1,
+                     default=float))
     return 0
 
 

@@ -237,6 +237,18 @@ def test_bad_inputs_are_named():
         tsfuzzy.lyapunov_region(res)
 
 
+def test_a_premise_that_cannot_leave_its_bounds_gives_a_global_region(lee_park_joo):
+    ts, _ = lee_park_joo                        # sin(x1) in [-1, 1] everywhere
+    region = tsfuzzy.lyapunov_region(tsfuzzy.stability_analysis(
+        _model(np.array([[[-1.0, 0.0], [0.0, -1.0]], [[-2.0, 0.0], [0.0, -1.0]]]))))
+    assert region.binding == 'premise x0' and np.isfinite(region.level)
+    quad = tsfuzzy.stability_analysis(
+        tsfuzzy.TSSystem.from_vertices(ts.A * 0 - np.eye(2), np.zeros((2, 1)), ts.premises,
+                                       states=ts.states))
+    glob = tsfuzzy.lyapunov_region(quad)
+    assert glob.binding == 'none' and np.isinf(glob.level) and glob.contains([100.0, -50.0])
+
+
 # --- synthesis: V = x' X(w)^-1 x with the non-PDC law ------------------------------
 
 

@@ -78,7 +78,7 @@ from .lmi import Affine, LMIProblem, bmat
 from .relaxations import polya_multi
 
 __all__ = ['LyapunovFamily', 'QuadraticLyapunov', 'quadratic', 'FuzzyLyapunov',
-           'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix', 'SLACK']
+           'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix', 'SLACK', 'RATE_BOUND']
 
 
 class LyapunovFamily:
@@ -222,6 +222,9 @@ quadratic = QuadraticLyapunov()
 
 #: Key of a fuzzy Lyapunov design's slack matrix ``R`` among the variables.
 SLACK = (None, 'R')
+#: Key of the bound ``S >= sum_k phi_k (X_k + R)`` of ``-X'`` among the variables (one
+#: matrix in every pair block instead of all the ``X_k``: sparse conic data).
+RATE_BOUND = (None, 'S')
 
 
 class FuzzyLyapunov(LyapunovFamily):
@@ -234,11 +237,15 @@ class FuzzyLyapunov(LyapunovFamily):
     x``, ``P_phi = sum_k phi_k (P_k + R)``, so ``V' < 0`` follows from the sum
     over the weights of
 
-    * inputs at zero: ``T_kl = A_k' P_l + P_l A_k + P_phi`` (a double sum,
+    * inputs at zero: ``T_kl = A_k' P_l + P_l A_k + S`` (a double sum,
       relaxed like any other);
-    * a PDC loop: ``T_kml = G_km' P_l + P_l G_km + P_phi``, ``G_km = A_k -
+    * a PDC loop: ``T_kml = G_km' P_l + P_l G_km + S``, ``G_km = A_k -
       B_k F_m`` (a triple sum, relaxed by :func:`tsfuzzy.polya_multi` of the
-      relaxation's Pólya degree, 0 for the others).
+      relaxation's Pólya degree, 0 for the others),
+
+    with ``S >= P_phi`` a variable of its own (lossless; every block then
+    holds one matrix instead of all the ``P_k``, which keeps the conic data
+    sparse).
 
     ``P_k = P``, ``R = -P`` gives the quadratic conditions back: the family is
     never more conservative than :data:`quadratic`.  The bound on ``dw/dt``
@@ -257,7 +264,7 @@ class FuzzyLyapunov(LyapunovFamily):
     with ``z = X(w)^-1 x``, ``V' = z'(M(w) + M(w)' - X')z``, ``M(w) = sum_km w_k
     w_m (A_k X_m - B_k F_m)``, and ``-X' <= sum_k phi_k (X_k + R)`` when
     ``X_k + R >= 0``: the pair blocks are the quadratic ones written in
-    ``X_m`` plus ``X_phi = sum_k phi_k (X_k + R)``, relaxed over ``(k, m)``.
+    ``X_m`` plus ``S >= X_phi = sum_k phi_k (X_k + R)``, relaxed over ``(k, m)``.
     In discrete time, for every rule ``j`` of the next step,
     ``[[-X_m, M_km'], [M_km, -X_j]]`` (Guerra & Vermeiren 2004), with no
     bound.  Every ``X_k = X``, ``R = -X`` is the quadratic PDC design.
@@ -315,6 +322,7 @@ class FuzzyLyapunov(LyapunovFamily):
         var = {'P': [lmi.symmetric(n) for _ in range(ts.nrules)]}
         if not ts.isdtime(strict=True):
             var['R'] = lmi.symmetric(n)
+            var['S'] = lmi.symmetric(n)
         return var
 
     def analysis_constraints(self, ts, var, gains, relax):
@@ -326,7 +334,7 @@ class FuzzyLyapunov(LyapunovFamily):
         >>> z = tsfuzzy.Premise('x0', (-1, 1))
         >>> A = np.array([[[-1.0]], [[-2.0]]])
         >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.ones((1, 1)), [z])
-        >>> var = {'P': [np.eye(1), 2 * np.eye(1)], 'R': -np.eye(1)}
+        >>> var = {'P': [np.eye(1), 2 * np.eye(1)], 'R': -np.eye(1), 'S': np.eye(1)}
         >>> [(n, float(M[0, 0])) for n, M, _ in
         ...  FuzzyLyapunov(1.0).analysis_constraints(ts, var, None, tsfuzzy.pairwise)][-3:]
         [('T[0,0]', -1.0), ('T[1,1]', -7.0), ('T[0,1]+T[1,0]', -6.0)]
@@ -342,16 +350,14 @@ class FuzzyLyapunov(LyapunovFamily):
                 out += [(f"next rule {j}: {name}", M, sense)
                         for name, M, sense in self._relaxed(T, ts, gains, relax, d)]
             return out
-        phi = self.phi_for(r)
-        R = var['R']
+        R, S = var['R'], var['S']
         out += [(f"P[{k}] + R >= 0", P + R, '>=0') for k, P in enumerate(Ps)]
-        Pphi = sum((phi[k] * (P + R) for k, P in enumerate(Ps) if phi[k] != 0),
-                   0.0 * (Ps[0] + R))
+        out.append(("S >= sum_k phi_k (P_k + R)", S - _weighted(self.phi_for(r), Ps, R), '>=0'))
 
         def T(*idx):
             G = closed_loop_matrix(ts, gains, idx[0], idx[-2])
             PG = Ps[idx[-1]] @ G
-            return PG + PG.T + Pphi
+            return PG + PG.T + S
         return out + self._relaxed(T, ts, gains, relax, d)
 
     @staticmethod
@@ -403,6 +409,7 @@ class FuzzyLyapunov(LyapunovFamily):
     def setup(self, lmi, ts, v):
         if not ts.isdtime(strict=True):
             v.extra[SLACK] = lmi.symmetric(ts.A.shape[1])
+            v.extra[RATE_BOUND] = lmi.symmetric(ts.A.shape[1])
 
     def pair_view(self, v, k, m):
         return replace(v, X=v.X[m])
@@ -416,16 +423,14 @@ class FuzzyLyapunov(LyapunovFamily):
     def pair_core(self, ts, v, M, k, m, j=None):
         if ts.isdtime(strict=True):
             return -v.X[m], M, v.X[j]
-        R = v.extra[SLACK]
-        phi = self.phi_for(len(v.X))
-        Xphi = sum((phi[i] * (Xi + R) for i, Xi in enumerate(v.X) if phi[i] != 0),
-                   0.0 * (v.X[0] + R))
-        return M + M.T + Xphi, None, None
+        return M + M.T + v.extra[RATE_BOUND], None, None
 
     def constraints(self, ts, v):
         if ts.isdtime(strict=True):
             return []
-        return [(f"X[{k}] + R >= 0", Xk + v.extra[SLACK]) for k, Xk in enumerate(v.X)]
+        R, S = v.extra[SLACK], v.extra[RATE_BOUND]
+        return [(f"X[{k}] + R >= 0", Xk + R) for k, Xk in enumerate(v.X)] + \
+            [("S >= sum_k phi_k (X_k + R)", S - _weighted(self.phi_for(len(v.X)), v.X, R))]
 
     def normalisation(self, v, homogeneous):
         n = v.X[0].shape[0]
@@ -554,6 +559,11 @@ def closed_loop_matrix(ts, gains, k: int, m: int) -> np.ndarray:
     [[-2.0]]
     """
     return ts.A[k] if gains is None else ts.A[k] - ts.B[k] @ gains[m]
+
+
+def _weighted(phi: np.ndarray, Ms: list, R):
+    """``sum_k phi_k (M_k + R)`` (Affine or numeric)."""
+    return sum((phi[k] * (M + R) for k, M in enumerate(Ms) if phi[k] != 0), 0.0 * (Ms[0] + R))
 
 
 def _senses(constraints: list) -> list:

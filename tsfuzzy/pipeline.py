@@ -46,10 +46,14 @@ DEFAULT_BACKOFF = 1e-4
 IPM_MIN_RULES = 8
 
 
-def default_solver(ts) -> str:
+def default_solver(ts, lyapunov: LyapunovFamily = quadratic) -> str:
     """The IPM from IPM_MIN_RULES rules, where it measured faster than Clarabel
-    (benchmarks/ipm.py), Clarabel for smaller models, where its compiled
-    iterations win."""
+    (benchmarks/ipm.py, quadratic designs), Clarabel for smaller models, where its
+    compiled iterations win, and for the other Lyapunov families (on the AUV's 32-rule
+    fuzzy design the IPM reached its iteration limit after 600 s, Clarabel solved it in
+    62 s)."""
+    if lyapunov.name != 'quadratic':
+        return 'clarabel'
     return 'ipm' if ts.nrules >= IPM_MIN_RULES else 'clarabel'
 
 

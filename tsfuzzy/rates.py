@@ -162,7 +162,8 @@ class LyapunovRegion:
         ``{state name: (lo, hi)}``: the bounding box of ``x' L x <= c``.
     binding : str
         What limits the level: ``"premise <name>"``, ``"rate of rule k"`` or
-        ``"none"``.
+        ``"none"`` (then the level is infinite: the guarantee is global, as for
+        a premise that cannot leave its bounds).
     rates : ndarray or None
         ``max |dw_k/dt|`` over ``box`` (None when the family needs no bound).
     phi : ndarray or None
@@ -203,6 +204,13 @@ class LyapunovRegion:
             V[inside] = self.result.lyapunov(x[inside])
         out = inside & (V <= self.level)
         return bool(out[0]) if out.size == 1 else out
+
+    def __repr__(self) -> str:
+        box = ", ".join(f"|{k}| <= {hi:.4g}" for k, (_, hi) in self.box.items())
+        rates = "" if self.rates is None else \
+            f"; max |dw/dt| {np.round(self.rates, 4).tolist()} <= phi {self.phi.tolist()}"
+        return f"<LyapunovRegion V <= {self.level:.4g} within {box}; limited by " \
+               f"{self.binding}{rates}>"
 
 
 def lyapunov_region(result, tol: float = 1e-3) -> LyapunovRegion:
@@ -280,9 +288,9 @@ def lyapunov_region(result, tol: float = 1e-3) -> LyapunovRegion:
     hi = 1.0
     while limit(hi) is None:
         hi *= 4.0
-        if hi > 1e12:
-            raise ValueError("lyapunov_region: nothing limits the region (no premise and no "
-                             "rate bound); the guarantee is global")
+        if hi > 1e12:               # nothing limits it: the guarantee is global
+            return LyapunovRegion(np.inf, {name: (-np.inf, np.inf) for name in names}, "none",
+                                  None if rates is None else np.zeros(ts.nrules), phi, result)
     level = bisect(lambda c: limit(c) is None, 0.0, hi, tol * hi)
     if level is None or level <= 0:
         raise ValueError("lyapunov_region: no sublevel set of V satisfies the conditions; "

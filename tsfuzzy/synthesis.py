@@ -69,9 +69,10 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         :mod:`tsfuzzy.relaxations`).
     solver : str, optional
         None chooses: tsfuzzy's structured interior-point method
-        (:func:`tsfuzzy.solve_ipm`) for models with 8 rules or more, where
-        it measured faster (``benchmarks/ipm.py``), and Clarabel called
-        directly for smaller ones.
+        (:func:`tsfuzzy.solve_ipm`) for quadratic designs of models with 8
+        rules or more, where it measured faster (``benchmarks/ipm.py``), and
+        Clarabel called directly for smaller ones and the other Lyapunov
+        families.
         ``"clarabel"`` or ``"ipm"`` force one of them; any other name is a
         cvxpy solver (``"CLARABEL"``, ``"SCS"``, ...), through cvxpy
         (:func:`tsfuzzy.get_solver`; an unknown name is refused before any
@@ -164,7 +165,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     """
     criteria = _check_criteria(ts, criteria)
     family = resolve_lyapunov(lyapunov)
-    solver = default_solver(ts) if solver is None else get_solver(solver).name
+    solver = default_solver(ts, family) if solver is None else get_solver(solver).name
     if isinstance(relaxation, str) and relaxation == 'polya':
         return _pdc_polya(ts, criteria, dict(
             solver=solver, verify=verify, margin=margin, formulation=formulation,
