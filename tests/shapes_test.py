@@ -152,3 +152,24 @@ def test_bad_inputs_are_named(triangles):
     relax = tsfuzzy.membership_dependent(triangles, 2)
     with pytest.raises(ValueError, match="built for a model of 3 rules"):
         relax(lambda k, m: -np.eye(1), 4, np.ones((4, 4), bool))
+
+
+def _family(a, b):
+    A = np.array([[[2.0, -10.0], [1.0, 0.0]], [[a, -10.0], [1.0, 0.0]]])
+    B = np.array([[[1.0], [0.0]], [[b], [0.0]]])
+    return tsfuzzy.TSSystem.from_vertices(A, B, [tsfuzzy.Premise('x0', bounds=(-1, 1))],
+                                          domain={'x0': (-1, 1)})
+
+
+def test_by_name_in_pdc_and_feasibility_maps():
+    ctrl = tsfuzzy.pdc(_family(1.0, 3.0), tsfuzzy.DecayRate(0.5),
+                       relaxation='membership_dependent')
+    assert ctrl.relaxation == 'membership_dependent(2)' and ctrl.certify().passed
+    grid = {'a': np.array([-5.0, 5.0]), 'b': np.array([-5.0, 20.0])}
+    m = tsfuzzy.feasibility_map(_family, grid, {
+        'pairwise': {'relaxation': 'pairwise'},
+        'md': {'relaxation': 'membership_dependent'}}, criteria=(tsfuzzy.DecayRate(0.5),),
+        workers=1)
+    pw, md = m.results['pairwise'], m.results['md']
+    assert all(not (p and not q) for p, q in zip(pw.ravel(), md.ravel(), strict=True))
+    assert m.counts()['md']['undecided'] == 0

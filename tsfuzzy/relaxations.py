@@ -49,6 +49,7 @@ import numpy as np
 from ._doc import insert_at_examples
 
 __all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'polya_multi', 'RELAXATIONS',
+           'MODEL_RELAXATIONS',
            'resolve_relaxation']
 
 
@@ -314,6 +315,10 @@ def _implied(pair_sum, diag_sum, rtol: float = 1e-12) -> bool:
 RELAXATIONS: dict[str, Callable] = {'single': single, 'pairwise': pairwise,
                                     'tuan2001': tuan2001}
 
+#: Relaxations built from the model itself, by name: ``factory(ts)`` returns the relaxation
+#: (:mod:`tsfuzzy.shapes` registers ``"membership_dependent"``, two cells per state).
+MODEL_RELAXATIONS: dict[str, Callable] = {}
+
 
 def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
     """Name and function of a relaxation; ``"auto"`` depends on the system.
@@ -321,8 +326,8 @@ def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
     Parameters
     ----------
     relaxation : str or callable
-        ``"auto"``, a key of :data:`RELAXATIONS`, or a function with the
-        relaxation signature.
+        ``"auto"``, a key of :data:`RELAXATIONS` or of :data:`MODEL_RELAXATIONS`
+        (built from `ts`), or a function with the relaxation signature.
     ts : TSSystem
         The system (``"auto"`` looks at ``ts.common_B``).
 
@@ -348,9 +353,12 @@ def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
                          "tsfuzzy.polya(d) for one degree")
     if relaxation == 'auto':
         relaxation = 'single' if ts.common_B else 'pairwise'
+    if relaxation in MODEL_RELAXATIONS and ts is not None:
+        built = MODEL_RELAXATIONS[relaxation](ts)
+        return built.__name__, built
     if relaxation not in RELAXATIONS:
         raise ValueError(f"unknown relaxation {relaxation!r}; use 'auto' or one of "
-                         f"{sorted(RELAXATIONS)}")
+                         f"{sorted(RELAXATIONS) + sorted(MODEL_RELAXATIONS)}")
     if relaxation == 'single' and ts is not None and not ts.common_B:
         raise ValueError("relaxation 'single' is only sufficient when all B_k are equal; "
                          "this system's B_k differ: use 'pairwise' or 'tuan2001'")

@@ -44,7 +44,7 @@ import numpy as np
 
 from .analysis import validity_box
 from .premise import expression_range, function_range
-from .relaxations import pairwise
+from .relaxations import MODEL_RELAXATIONS, pairwise
 
 __all__ = ['membership_dependent', 'MembershipDependent', 'weight_polytopes']
 
@@ -187,8 +187,16 @@ def membership_dependent(ts, cells: int = 2) -> MembershipDependent:
     False
     >>> tsfuzzy.is_stable(ts, F, relaxation=membership_dependent(ts, cells=8))
     True
+
+    By name, with two cells per state (as in the methods of a feasibility map):
+
+    >>> tsfuzzy.resolve_relaxation('membership_dependent', ts)[0]
+    'membership_dependent(2)'
     """
     return MembershipDependent(ts, cells)
+
+
+MODEL_RELAXATIONS['membership_dependent'] = membership_dependent
 
 
 def _premise_polytope(ts, cell: dict) -> np.ndarray:

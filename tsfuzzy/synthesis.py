@@ -29,8 +29,9 @@ from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
 from .lyapunov import LyapunovFamily, resolve_lyapunov
 from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, synthesise
-from .relaxations import polya, resolve_relaxation
+from .relaxations import RELAXATIONS, polya, resolve_relaxation
 from .search import bisect, first_certified
+from .shapes import MembershipDependent
 from .solvers import get_solver
 from .tsmodel import TSSystem
 
@@ -371,8 +372,8 @@ def _hints(design: Design) -> list[str]:
     and which premise's interval drives the refusal (up to MAX_PREMISE_HINTS premises)."""
     def feasible(crit: tuple, ts=design.user_ts) -> bool:
         crit = tuple(crit) or (Stability(),)
-        name, relax, formulation = _resolve(ts, crit, design.relaxation, 'auto',
-                                            design.lyapunov)
+        relaxation = design.relaxation if design.relaxation in RELAXATIONS else design.relax
+        name, relax, formulation = _resolve(ts, crit, relaxation, 'auto', design.lyapunov)
         return bool(decide(Design.build(ts, crit, name, relax, formulation,
                                         lyapunov=design.lyapunov)))
 
@@ -381,6 +382,7 @@ def _hints(design: Design) -> list[str]:
     kept = tuple(c for c in design.user_criteria if not c.preserves_feasibility
                  and not isinstance(c, RegionContains))
     if ts.user_weights or not 0 < len(ts.premises) <= MAX_PREMISE_HINTS or \
+            isinstance(design.relax, MembershipDependent) or \
             len(kept) < len([c for c in design.user_criteria if not c.preserves_feasibility]):
         return out
     frozen = [i for i in range(len(ts.premises)) if feasible(kept, _frozen(ts, i))]
