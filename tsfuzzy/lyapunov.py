@@ -456,11 +456,7 @@ class FuzzyLyapunov(LyapunovFamily):
 
     def upper_matrix(self, P) -> np.ndarray:
         """A matrix ``U >= P_k`` for every k (a multiple of their mean)."""
-        P = np.asarray(P, dtype=float)
-        mean = P.mean(axis=0)
-        w, V = np.linalg.eigh(mean)
-        half = V @ np.diag(w ** -0.5) @ V.T
-        return max(float(np.linalg.eigvalsh(half @ Pk @ half)[-1]) for Pk in P) * mean
+        return _scaled_mean(np.asarray(P, dtype=float), upper=True)
 
     def evaluate(self, P, x, w) -> np.ndarray:
         """``V(x) = x' (sum_k w_k P_k) x`` at one point or N points (rows of `x` and `w`);
@@ -486,12 +482,8 @@ class FuzzyLyapunov(LyapunovFamily):
         >>> FuzzyLyapunov(1.0).lower_matrix(P).round(6).tolist()
         [[0.5, 0.0], [0.0, 1.0]]
         """
-        P = np.asarray(P['P'] if isinstance(P, dict) else P, dtype=float)
-        mean = P.mean(axis=0)
-        w, V = np.linalg.eigh(mean)
-        half = V @ np.diag(w ** -0.5) @ V.T
-        c = min(float(np.linalg.eigvalsh(half @ Pk @ half)[0]) for Pk in P)
-        return c * mean
+        return _scaled_mean(np.asarray(P['P'] if isinstance(P, dict) else P, dtype=float),
+                            upper=False)
 
     def __repr__(self) -> str:
         phi = self.phi.tolist() if isinstance(self.phi, np.ndarray) else self.phi
@@ -559,6 +551,17 @@ def closed_loop_matrix(ts, gains, k: int, m: int) -> np.ndarray:
     [[-2.0]]
     """
     return ts.A[k] if gains is None else ts.A[k] - ts.B[k] @ gains[m]
+
+
+def _scaled_mean(P: np.ndarray, upper: bool) -> np.ndarray:
+    """``c mean_k P_k`` with ``c`` the largest (`upper`) or smallest eigenvalue of
+    ``mean^-1/2 P_k mean^-1/2`` over k: above (or below) every ``P_k``."""
+    mean = P.mean(axis=0)
+    w, V = np.linalg.eigh(mean)
+    half = V @ np.diag(w ** -0.5) @ V.T
+    eigs = [np.linalg.eigvalsh(half @ Pk @ half) for Pk in P]
+    c = max(float(e[-1]) for e in eigs) if upper else min(float(e[0]) for e in eigs)
+    return c * mean
 
 
 def _weighted(phi: np.ndarray, Ms: list, R):

@@ -286,7 +286,7 @@ def lyapunov_region(result, tol: float = 1e-3) -> LyapunovRegion:
         return None
 
     hi = 1.0
-    while limit(hi) is None:
+    while (binding := limit(hi)) is None:
         hi *= 4.0
         if hi > 1e12:               # nothing limits it: the guarantee is global
             return LyapunovRegion(np.inf, {name: (-np.inf, np.inf) for name in names}, "none",
@@ -298,7 +298,7 @@ def lyapunov_region(result, tol: float = 1e-3) -> LyapunovRegion:
     while level > 0 and limit(level) is not None:        # the edge itself, conservatively
         level *= 1.0 - tol
     box = box_at(level)
-    return LyapunovRegion(float(level), box, limit(hi) or "none",
+    return LyapunovRegion(float(level), box, binding,
                           None if rates is None else _rate_maxima(rates, box, ts),
                           phi, result)
 
