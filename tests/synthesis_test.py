@@ -392,6 +392,21 @@ def test_every_criterion_and_relaxation_on_the_auv_model(auv_small, relaxation, 
                       <= mu * (1 + 1e-6))
 
 
+@pytest.mark.parametrize("solver", [None, "clarabel"])
+def test_the_cost_bound_scales_with_the_weights(solver):
+    """Theory: eta* is homogeneous of degree one in (Q, R) (P scales, the gains do not), so
+    weights 1e3 times larger give 1e3 times the bound, whatever coordinates the solver
+    needs (a first Clarabel optimum below the true one once left no margin to back off)."""
+    from auv_example.tracking import PAPER_ENVELOPE, error_tssystem
+    ts = error_tssystem(error_box={'re': (-1.5, 1.5), 'ue': (-1.0, 1.0),
+                                   'psie': (-np.pi / 4, np.pi / 4)}, envelope=PAPER_ENVELOPE)
+    e0 = np.array([1.0, 1.0, 0.1, 0.5, 0.0, 0.0])
+    eta = [pdc(ts, DecayRate(0.05), GuaranteedCost(s * 0.1 * np.eye(6),
+                                                    s * 0.03 * np.eye(2), e0),
+               solver=solver).eta / s for s in (1.0, 1e3)]
+    assert eta[1] == pytest.approx(eta[0], rel=1e-3)
+
+
 def test_automatic_levels_give_a_working_input_bound_and_region(pendulum):
     """level='auto': the bound holds on the simulated trajectory from x0 and the
     certified region contains x0 (independent checks, not the solver's word)."""

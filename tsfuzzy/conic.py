@@ -172,11 +172,15 @@ class ConicProblem:
                              shape=(nrows, 1))
         extra_rows = [sps.csc_matrix(([1.0], ([0], [self.nvar])), shape=(1, self.nvar + 1))]
         extra_b = [cap]
+        extra_scale = [1.0]
         names = ['t <= cap']
         if objective_cap is not None:
-            extra_rows.append(sps.hstack([sps.csc_matrix(self.q[None, :]),
+            # the row divided by its own size, like the equilibrated rows of the blocks
+            size = max(abs(objective_cap), float(np.max(np.abs(self.q), initial=0.0))) or 1.0
+            extra_rows.append(sps.hstack([sps.csc_matrix(self.q[None, :] / size),
                                           sps.csc_matrix((1, 1))]))
-            extra_b.append(objective_cap)
+            extra_b.append(objective_cap / size)
+            extra_scale.append(1.0 / size)
             names.append('objective <= cap')
         A = sps.vstack([sps.hstack([self.A, col])] + extra_rows, format='csc')
         q = np.zeros(self.nvar + 1)
@@ -186,7 +190,7 @@ class ConicProblem:
                        sizes=self.sizes + (1,) * k, strict=self.strict + (False,) * k,
                        names=self.names + tuple(names),
                        col_scale=np.concatenate([self.col_scale, [1.0]]),
-                       row_scale=np.concatenate([self.row_scale, np.ones(k)]),
+                       row_scale=np.concatenate([self.row_scale, extra_scale]),
                        obj_scale=1.0, n_extra=self.n_extra + 1, offsets=None)
 
     def restricted(self, nblocks: int) -> ConicProblem:

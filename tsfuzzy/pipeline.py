@@ -357,11 +357,15 @@ class Run:
             f"feasible (phase-I margin {start.margin:.3g}) but no point passed the numeric "
             "re-check; try another solver (solver='SCS') or rescaling the states")
 
-    def optimise(self, scaled: ConicProblem, solver: str | None = None):
+    def optimise(self, scaled: ConicProblem, solver: str | None = None, again: bool = True):
         """Minimise the objective, then back off; None unless a point is accepted.
 
         `solver` replaces the run's solver for this stage and its back-off
-        (with its default settings)."""
+        (with its default settings).  When no back-off certifies, the
+        optimum is solved once more in the coordinates of the first one
+        (variables scaled by its magnitudes: a badly scaled cost leaves a
+        first optimum below the true one, where no margin exists), before
+        the blend."""
         d = self.design
         shift = 1.0 if d.homogeneous else self.margin
         main = scaled.shifted(d.strict, shift) if shift else scaled
@@ -371,8 +375,7 @@ class Run:
             return None, res, main
         x = main.user_x(res.x)
         obj = float(d.prob.q @ x)
-        if self.eta_solver is None:
-            self.eta_solver = obj
+        self.eta_solver = obj      # the solve whose point is returned, when one is
         first = d.point(x, shift)
         if d.homogeneous and self.accept(first):   # margin 1 by the normalisation
             self.path = 'one solve'
@@ -385,6 +388,10 @@ class Run:
             if point is not None and self.accept(point):
                 self.path = 'back-off'
                 return point, res, main
+        if again:
+            point, res2, main2 = self.optimise(_normalised(d.scaled_at(x)), solver, False)
+            if point is not None:
+                return point, res2, main2
         point = self.blend(x, obj)
         if point is not None:
             self.path = 'blend'
