@@ -21,7 +21,7 @@ import numpy as np
 from .vehicle import PRESETS, AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'SIMULATION_METHODS', 'BOX_KEYS',
-           'MAX_SAMPLES']
+           'MAX_SAMPLES', 'PATHS']
 
 #: Integration methods accepted in ``[simulation] method``.
 SIMULATION_METHODS = ('LSODA', 'RK45', 'RK23', 'DOP853', 'Radau', 'BDF')
@@ -31,6 +31,9 @@ BOX_KEYS = ('re', 'ue', 'psie_deg')
 
 #: Most output samples a mission may ask for (duration / dt).
 MAX_SAMPLES = 1_000_000
+
+#: Values of ``[mission] path``: Dubins arcs and lines, or clothoid transitions between them.
+PATHS = ('dubins', 'continuous_curvature')
 
 #: The embedded default mission (angles in degrees).
 DEFAULT_CONFIG = {
@@ -42,6 +45,8 @@ DEFAULT_CONFIG = {
         'v_ref': 5.0,                           # path speed [m/s]
         'junction_speed': 'auto',               # share of v_ref at the junctions, or auto
         'dt': 0.1,                              # output sampling [s]
+        'path': 'dubins',                       # or continuous_curvature (dubins.cc_plan)
+        'clothoid': 0.5,                        # clothoid length as a share of the leg radius
     },
     'vehicle': {},                              # overrides of AUVParameters
     'error_box': {},                            # chosen for the mission (auv_example.sizing)
@@ -153,6 +158,15 @@ def _validate_mission(m: dict, where: str) -> None:
         if m['junction_speed'] > 1:
             raise ValueError(f"{where}: mission.junction_speed must be in (0, 1] (a share of "
                              f"v_ref) or \"auto\", got {m['junction_speed']!r}")
+    if m['path'] not in PATHS:
+        raise ValueError(f"{where}: mission.path must be one of {list(PATHS)}, got "
+                         f"{m['path']!r}")
+    _positive(m['clothoid'], f"{where}: mission.clothoid")
+    if m['path'] == 'continuous_curvature' and m['junction_speed'] not in ('auto', 1, 1.0):
+        raise ValueError(f"{where}: mission.junction_speed = {m['junction_speed']!r} slows "
+                         "down at junctions where the curvature jumps; mission.path = "
+                         "\"continuous_curvature\" has none (its reference is flown at "
+                         "v_ref): leave junction_speed out, or use path = \"dubins\"")
 
 
 def _validate_vehicle(cfg: dict, where: str) -> None:

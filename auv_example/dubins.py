@@ -10,6 +10,34 @@ list of waypoints leg by leg, with one radius per leg.
 Headings are in radians, counter-clockwise from the x axis; a left turn has
 curvature ``+1/radius``.
 
+Continuous-curvature (CC) paths: Dubins' CSC words with clothoid transitions
+(:func:`cc_shortest_path`, :func:`cc_plan`). A Dubins path's curvature jumps
+between ``0`` and ``+-1/rho`` at every junction, so the reference of the AUV
+jumps there (Remark 2). A CC path (Fraichard & Scheuer, "From Reeds and
+Shepp's to continuous-curvature paths", IEEE T-RO 20(6), 2004) replaces every
+circular turn by a *CC turn*: a clothoid whose curvature grows linearly from 0
+to ``1/rho`` over a length ``L``, a circular arc, and a clothoid back to 0.
+The curvature is then continuous (piecewise linear in the arc length) and
+bounded by ``1/rho``; the paper names smooth paths as its future work.
+
+The geometry, for a left turn from the pose ``(0, 0, 0)``: the first clothoid
+ends at ``q_i = (x_i, y_i, theta_i)``, ``theta_i = L / (2 rho)``; the arc's
+centre is ``Omega = (x_i - rho sin theta_i, y_i + rho cos theta_i)``.  Every
+CC turn starting on the circle of radius ``R = |Omega|`` about ``Omega``, with
+the heading at the angle ``mu = atan2(Omega_x, Omega_y)`` to its tangent,
+ends on that circle with the heading at ``-mu`` to its tangent, whatever its
+deflection ``delta``.  A CSC path is then two such circles joined by a line
+tangent to the concentric circles of radius ``R cos mu``; the line meets the
+CC circles ``R sin mu`` from the tangent points.  Deflections below
+``delta_min = L / rho`` cannot hold the full clothoids: the turn is two
+clothoids of a smaller sharpness meeting at a curvature below ``1/rho``
+(Fraichard & Scheuer's elementary path), chosen so that it ends on the same
+circle; a deflection of zero is a straight segment of length ``2 R sin mu``.
+
+Only the four CSC words are built (LSL, RSR, LSR, RSL: the words the paper
+uses); a leg where none exists is refused with the reason.  As ``L -> 0`` the
+CC path tends to the Dubins path of the same word.
+
 """
 
 from __future__ import annotations
@@ -17,10 +45,16 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.special import fresnel
 
-__all__ = ['Segment', 'DubinsPath', 'DubinsPlan', 'shortest_path', 'candidates', 'plan', 'WORDS']
+__all__ = ['Segment', 'DubinsPath', 'DubinsPlan', 'shortest_path', 'candidates', 'plan', 'WORDS',
+           'Clothoid', 'CCPath', 'cc_shortest_path', 'cc_plan', 'CC_WORDS']
 
 WORDS = ('LSL', 'RSR', 'LSR', 'RSL', 'RLR', 'LRL')
+
+#: The words built for continuous-curvature paths.
+CC_WORDS = ('LSL', 'RSR', 'LSR', 'RSL')
+
 _TWO_PI = 2.0 * np.pi
 
 
@@ -31,6 +65,13 @@ class Segment:
     start: tuple[float, float, float]
     kappa: float
     length: float
+
+    def curvature(self, s) -> np.ndarray:
+        """Curvature at arc lengths `s` from the start (constant on an arc or a line)."""
+        return np.full(np.shape(s), self.kappa)
+
+    #: dkappa/ds (zero on an arc or a line; see :class:`Clothoid`).
+    rate = 0.0
 
     def pose(self, s: np.ndarray | float) -> np.ndarray:
         """Poses ``(x, y, theta)`` at arc lengths `s` from the segment start (rows)."""
@@ -70,8 +111,8 @@ class _SegmentPath:
         """Rows ``[s, x, y, theta, kappa]`` every `step` of arc length.
 
         The junctions between segments and the exact end point are included;
-        ``kappa`` is the curvature of the segment that starts at a row (the
-        last segment's at the end).  ``theta`` is continuous (not wrapped).
+        ``kappa`` is the curvature at a row, of the segment that starts there
+        at a junction (the last segment's at the end).  ``theta`` is continuous (not wrapped).
         """
         step = _positive(step, "step")
         rows = []
@@ -79,11 +120,11 @@ class _SegmentPath:
         for seg in self.segments:
             local = np.arange(0.0, seg.length, step)
             pose = seg.pose(local)
-            rows.append(np.column_stack([s0 + local, pose, np.full(local.size, seg.kappa)]))
+            rows.append(np.column_stack([s0 + local, pose, seg.curvature(local)]))
             s0 += seg.length
         last = self.segments[-1] if self.segments else Segment(self.start, 0.0, 0.0)
         end = last.pose(last.length)
-        rows.append(np.array([[s0, *end, last.kappa]]))
+        rows.append(np.array([[s0, *end, float(last.curvature(last.length))]]))
         return np.vstack(rows)
 
 
@@ -266,9 +307,279 @@ def plan(waypoints, radii) -> DubinsPlan:
     return DubinsPlan(legs)
 
 
+
+
+
+@dataclass(frozen=True)
+class Clothoid:
+    """A clothoid: curvature ``kappa + rate s`` along ``0 <= s <= length`` from `start`.
+
+    Examples
+    --------
+    >>> c = Clothoid((0.0, 0.0, 0.0), 0.0, 1e-3, 20.0)
+    >>> round(c.end[2], 6), float(c.curvature(20.0))
+    (0.2, 0.02)
+    """
+
+    start: tuple[float, float, float]
+    kappa: float
+    rate: float
+    length: float
+
+    def curvature(self, s) -> np.ndarray:
+        """Curvature at arc lengths `s` from the start."""
+        return self.kappa + self.rate * np.asarray(s, dtype=float)
+
+    def pose(self, s) -> np.ndarray:
+        """Poses ``(x, y, theta)`` at arc lengths `s` (rows), by Fresnel integrals."""
+        s = np.asarray(s, dtype=float)
+        x0, y0, th0 = self.start
+        k, c = self.kappa, self.rate
+        th = th0 + k * s + 0.5 * c * s * s
+        if c == 0.0:
+            return Segment(self.start, k, self.length).pose(s)
+        # theta = a + c/2 (u + k/c)^2; t = (u + k/c) sqrt(|c|/pi) gives pi t^2/2
+        a = th0 - k * k / (2 * c)
+        scale = np.sqrt(np.pi / abs(c))
+        sgn = np.sign(c)
+        S0, C0 = fresnel(k / c / scale)
+        S1, C1 = fresnel((s + k / c) / scale)
+        dC, dS = C1 - C0, sgn * (S1 - S0)
+        x = x0 + scale * (np.cos(a) * dC - np.sin(a) * dS)
+        y = y0 + scale * (np.sin(a) * dC + np.cos(a) * dS)
+        return np.stack([x, y, th], axis=-1)
+
+    @property
+    def end(self) -> tuple[float, float, float]:
+        x, y, th = self.pose(self.length)
+        return float(x), float(y), float(th)
+
+
+class CCPath(_SegmentPath):
+    """A continuous-curvature CSC path of one leg (see the module docstring).
+
+    Attributes
+    ----------
+    start, goal : (float, float, float)
+        Poses.
+    radius : float
+        Minimum turning radius (largest curvature ``1/radius``).
+    transition : float
+        Length ``L`` of a full clothoid (curvature 0 to ``1/radius``).
+    word : str
+        One of :data:`CC_WORDS`.
+    segments : list of Segment or Clothoid
+        The non-empty pieces, curvature continuous across every junction.
+    """
+
+    def __init__(self, start, goal, radius: float, transition: float, word: str,
+                 segments: list) -> None:
+        self.start = tuple(float(v) for v in start)
+        self.goal = tuple(float(v) for v in goal)
+        self.radius = float(radius)
+        self.transition = float(transition)
+        self.word = word
+        self.segments = segments
+
+    def __repr__(self) -> str:
+        return (f"CCPath({self.word}, length={self.length:.6g}, radius={self.radius:g}, "
+                f"transition={self.transition:g})")
+
+
+def cc_shortest_path(start, goal, radius: float, transition: float) -> CCPath:
+    """Shortest continuous-curvature CSC path from `start` to `goal`.
+
+    Parameters
+    ----------
+    start, goal : (x, y, heading)
+        Poses, heading in radians.
+    radius : float
+        Minimum turning radius (> 0).
+    transition : float
+        Length of a full clothoid from curvature 0 to ``1/radius`` (> 0).
+
+    Returns
+    -------
+    CCPath
+
+    Raises
+    ------
+    ValueError
+        For bad input, or when no CSC word joins the poses (the turning
+        circles overlap): the message says what to change.
+
+    Examples
+    --------
+    >>> p = cc_shortest_path((0, 0, 0), (100, 50, 0), 20.0, 10.0)
+    >>> p.word, round(p.length, 3) > round(100.0, 3)
+    ('LSR', True)
+    >>> k = np.concatenate([[s.curvature(0.0), s.curvature(s.length)] for s in p.segments])
+    >>> bool(np.max(np.abs(np.diff(k)[1::2])) < 1e-12), bool(np.max(np.abs(k)) <= 1 / 20)
+    (True, True)
+    """
+    start, goal = _pose(start, "start"), _pose(goal, "goal")
+    radius = _positive(radius, "radius")
+    transition = _positive(transition, "transition")
+    if transition > 2 * np.pi * radius:
+        raise ValueError(f"transition = {transition:g} m is longer than a whole turn of the "
+                         f"radius {radius:g} m (2 pi radius); use transition <= "
+                         f"{2 * np.pi * radius:.4g} m")
+    turn = _Turn(radius, transition)
+    best = None
+    for word in CC_WORDS:
+        segments = turn.csc(start, goal, word)
+        if segments is None:
+            continue
+        path = CCPath(start, goal, radius, transition, word, segments)
+        if _matches(path.end, goal, radius, scale_from=start, tol=1e-8) and (
+                best is None or path.length < best.length):
+            best = path
+    if best is None:
+        raise ValueError(
+            f"no continuous-curvature CSC path joins {start} to {goal} with radius "
+            f"{radius:g} m and clothoids of {transition:g} m: the turning circles overlap; "
+            "use waypoints farther apart, a smaller radius or shorter transitions "
+            "(mission.clothoid)")
+    return best
+
+
+def cc_plan(waypoints, radii, transition_share: float = 0.5) -> DubinsPlan:
+    """A multi-leg mission of continuous-curvature legs (see :func:`cc_shortest_path`).
+
+    Parameters
+    ----------
+    waypoints : array_like, shape (N, 3)
+        Poses ``(x, y, heading)``, heading in radians; N >= 2.
+    radii : float or array_like, shape (N - 1,)
+        Minimum turning radius of each leg.
+    transition_share : float
+        Length of each full clothoid as a share of its leg's radius (> 0):
+        the curvature reaches ``1/rho`` over ``transition_share * rho``.
+
+    Returns
+    -------
+    DubinsPlan
+        Its legs are :class:`CCPath`; the curvature is continuous along the
+        whole mission (every leg starts and ends straight).
+
+    Examples
+    --------
+    >>> p = cc_plan([(0, 0, 0), (100, 0, 0), (100, 100, np.pi)], [20, 30])
+    >>> [leg.word for leg in p.legs], p.length > 200
+    (['LSL', 'LSL'], True)
+    """
+    share = _positive(transition_share, "clothoid (transition share of the radius)")
+    wp = np.asarray(waypoints, dtype=float)
+    if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
+        raise ValueError(f"waypoints must be an array of shape (N, 3) with N >= 2 rows "
+                         f"(x, y, heading), got shape {wp.shape}")
+    radii = np.broadcast_to(np.asarray(radii, dtype=float), (wp.shape[0] - 1,)) \
+        if np.ndim(radii) == 0 else np.asarray(radii, dtype=float)
+    if radii.shape != (wp.shape[0] - 1,):
+        raise ValueError(f"radii must have one value per leg ({wp.shape[0] - 1}), got "
+                         f"{radii.shape[0]}")
+    legs = []
+    for i in range(wp.shape[0] - 1):
+        try:
+            legs.append(cc_shortest_path(wp[i], wp[i + 1], radii[i], share * radii[i]))
+        except ValueError as err:
+            raise ValueError(f"leg {i + 1}: {err}") from None
+    return DubinsPlan(legs)
+
+
 #
 # Private helpers
 #
+
+class _Turn:
+    """The CC turns of one radius and transition length (geometry of the module docstring)."""
+
+    def __init__(self, radius: float, transition: float) -> None:
+        self.rho, self.L = radius, transition
+        self.kmax = 1.0 / radius
+        self.sigma = self.kmax / transition
+        xi, yi, thi = Clothoid((0.0, 0.0, 0.0), 0.0, self.sigma, transition).end
+        self.theta_i = thi
+        self.centre = np.array([xi - radius * np.sin(thi), yi + radius * np.cos(thi)])
+        self.R = float(np.hypot(*self.centre))
+        self.mu = float(np.arctan2(self.centre[0], self.centre[1]))
+        self.delta_min = 2.0 * thi
+
+    def centre_at(self, pose, sign: float, entering: bool) -> np.ndarray:
+        """Centre of the CC circle of a turn (`sign` +1 left) starting (`entering`) or
+        ending at `pose`."""
+        x, y, th = pose
+        cx = self.centre[0] if entering else -self.centre[0]
+        cy = sign * self.centre[1]
+        return np.array([x + np.cos(th) * cx - np.sin(th) * cy,
+                         y + np.sin(th) * cx + np.cos(th) * cy])
+
+    def csc(self, start, goal, word: str) -> list | None:
+        """The pieces of `word` from `start` to `goal`, or None if it has no solution."""
+        s1 = 1.0 if word[0] == 'L' else -1.0
+        s2 = 1.0 if word[2] == 'L' else -1.0
+        c1 = self.centre_at(start, s1, True)
+        c2 = self.centre_at(goal, s2, False)
+        r = self.R * np.cos(self.mu)
+        line = _tangent(c1, c2, r, s1, s2)
+        if line is None:
+            return None
+        t1, t2, phi = line
+        u = np.array([np.cos(phi), np.sin(phi)])
+        shift = self.R * np.sin(self.mu)
+        straight = float(np.dot(t2 - t1, u)) - 2.0 * shift
+        if straight < -1e-9 * max(self.rho, 1.0):
+            return None
+        d1 = _mod(s1 * (phi - start[2]))
+        d2 = _mod(s2 * (goal[2] - phi))
+        pieces = self.turn(start, s1, d1)
+        pose = pieces[-1].end if pieces else start
+        if straight > 0:
+            pieces.append(Segment(pose, 0.0, straight))
+            pose = pieces[-1].end
+        return pieces + self.turn(pose, s2, d2)
+
+    def turn(self, pose, sign: float, delta: float) -> list:
+        """The pieces of a CC turn of deflection `delta` (radians, >= 0) from `pose`."""
+        if delta >= self.delta_min:
+            up = Clothoid(pose, 0.0, sign * self.sigma, self.L)
+            arc = Segment(up.end, sign * self.kmax, (delta - self.delta_min) * self.rho)
+            pieces = [up] + ([arc] if arc.length > 0 else [])
+            down = Clothoid(pieces[-1].end, sign * self.kmax, -sign * self.sigma, self.L)
+            return pieces + [down]
+        # chord of the CC turn (central angle delta + 2 mu on the CC circle) ...
+        chord = 2.0 * self.R * np.sin(0.5 * delta + self.mu)
+        if delta <= 1e-12:
+            return [Segment(pose, 0.0, chord)]
+        # ... equal to the chord of two clothoids of sharpness s, each turning delta / 2:
+        # chord(s) = 2 sqrt(pi/s) [C(z) cos(delta/2) + S(z) sin(delta/2)], z = sqrt(delta/pi)
+        S, C = fresnel(np.sqrt(delta / np.pi))
+        unit = 2.0 * np.sqrt(np.pi) * (C * np.cos(0.5 * delta) + S * np.sin(0.5 * delta))
+        sharp = (unit / chord) ** 2
+        half = np.sqrt(delta / sharp)
+        up = Clothoid(pose, 0.0, sign * sharp, half)
+        return [up, Clothoid(up.end, sign * sharp * half, -sign * sharp, half)]
+
+
+def _tangent(c1, c2, r: float, s1: float, s2: float):
+    """Tangency points and heading of the line leaving circle 1 (turn sign `s1`) for
+    circle 2 (`s2`), both of radius `r`; None if it does not exist."""
+    d = c2 - c1
+    D = float(np.hypot(*d))
+    base = float(np.arctan2(d[1], d[0]))
+    if s1 == s2:              # outer tangent: heading parallel to the centre line
+        if D <= 0:
+            return None
+        phi = base
+        n = s1 * np.array([np.sin(phi), -np.cos(phi)])   # from centre to tangent point
+        return c1 + r * n, c2 + r * n, phi
+    if D < 2 * r:             # inner tangent needs separate circles
+        return None
+    phi = base + s1 * np.arcsin(2 * r / D)
+    n1 = s1 * np.array([np.sin(phi), -np.cos(phi)])
+    return c1 + r * n1, c2 - r * n1, phi
+
+
 
 def _mod(angle: float) -> float:
     """Angle in [0, 2 pi), with values within 1e-12 of 2 pi taken as 0."""

@@ -13,8 +13,16 @@ triangle inequality gives, from ``rho_0 = |e0|_P``,
     rho_{j+1} = rho_j exp(-alpha T_j) + |Delta_{j+1}|_P ,
 
 a bound on ``sqrt(V)`` at the start of every segment (``T_j`` its duration).
-If every ``rho_j^2 <= c`` the error provably never leaves the region on the
-whole mission: the guarantee holds *a priori*, junctions included.
+Where the reference is not exactly a trajectory of the vehicle (a slowdown,
+a steady reference on a clothoid: :func:`~auv_example.reference.reference_residual`)
+the error obeys ``edot = F e + B uc + d(t)``, so ``d sqrt(V)/dt <= -alpha sqrt(V)
++ |d|_P`` and the integral of ``|d|_P``, weighted by the decay, is added along
+every segment (midpoint rule, :data:`RESIDUAL_STEPS` steps); the largest
+bound within each segment is kept.  If every bound is within ``c`` the error
+provably never leaves the region on the whole mission: the guarantee holds
+*a priori*, junctions included.  On a continuous-curvature path with the
+dynamic reference nothing jumps and ``d = 0``: the proof is ``V(e0) <= c``
+and the thrust bound.
 
 The level ``c`` is the smaller of the certified region's (the box) and the
 input bound's; on it every ``|Fu_bar|, |Fr_bar| <= mu`` and the extents
@@ -32,11 +40,14 @@ import numpy as np
 
 import tsfuzzy
 
-from .reference import Reference, junction_jumps
-from .sizing import feedforward_peaks
+from .actuators import feedforward_peaks
+from .reference import Reference, junction_jumps, reference_residual
 from .vehicle import AUVParameters
 
-__all__ = ['MissionGuarantee', 'mission_guarantee']
+__all__ = ['MissionGuarantee', 'mission_guarantee', 'RESIDUAL_STEPS']
+
+#: Steps per segment of the integral of the reference's residual (midpoint rule).
+RESIDUAL_STEPS = 200
 
 
 @dataclass(frozen=True)
@@ -48,7 +59,8 @@ class MissionGuarantee:
     level : float
         ``c``: the smaller of the certified region's and the input bound's level.
     segment_bounds : ndarray
-        Bound on ``V`` at the start of every segment (after its junction's jump).
+        Bound on ``V`` over every segment (from its start, after its junction's jump,
+        with the reference's residual).
     thrust_bound : ndarray
         Bound on the commanded ``|Fu|`` [N], ``|Fr|`` [N m] while ``V <= c``.
     holds : bool
@@ -92,10 +104,22 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
     level = float(min(region.level, input_level))
     norm = lambda x: float(np.sqrt(max(ctrl.lyapunov(x), 0.0)))  # noqa: E731
     durations = np.diff(ref.breakpoints)
-    rho = [norm(e0)]
-    for T, jump in zip(durations[:-1], junction_jumps(ref), strict=True):
-        rho.append(rho[-1] * np.exp(-ctrl.alpha * T) + norm(jump))
-    bounds = np.square(rho)
+    jumps = junction_jumps(ref)
+    rho, peaks = norm(e0), []
+    for j, T in enumerate(durations):
+        if j > 0:
+            rho += norm(jumps[j - 1])
+        peak = rho
+        if T > 0:   # the residual of the reference, integrated with the decay
+            dt = T / RESIDUAL_STEPS
+            mid = ref.breakpoints[j] + dt * (np.arange(RESIDUAL_STEPS) + 0.5)
+            d = reference_residual(ref, mid, j)
+            size = np.sqrt(np.maximum(np.einsum('ni,ij,nj->n', d, ctrl.P, d), 0.0))
+            for step in dt * np.exp(-0.5 * ctrl.alpha * dt) * size:
+                rho = rho * np.exp(-ctrl.alpha * dt) + step
+                peak = max(peak, rho)
+        peaks.append(peak)
+    bounds = np.square(peaks)
     env = ref.envelope()
     ff = feedforward_peaks(ref).max(axis=0)
     p = params
@@ -106,7 +130,7 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
     limits = np.array([p.Fu_max, p.Fr_max])
     worst = int(np.argmax(bounds))
     if bounds[worst] > level:
-        where = "at the start" if worst == 0 else f"after junction {worst}"
+        where = "from the start" if worst == 0 else f"after junction {worst}"
         reason = (f"V may reach {bounds[worst]:.4g} {where}, above the certified level "
                   f"{level:.4g}")
         holds = False

@@ -36,7 +36,7 @@ import tsfuzzy
 from .cli import EXIT_CODES, fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate  # noqa: F401  (old path)
 from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
-from .dubins import plan
+from .dubins import cc_plan, plan
 from .evaluation import (
     commanded_thrust,
     converged,
@@ -48,11 +48,19 @@ from .evaluation import (
 )
 from .reference import Reference, junction_slowdown, reference
 from .report import SUMMARY_KEYS, summary, write_outputs  # noqa: F401  (the old import path)
-from .sizing import SHRINK, decay_rate, design_refusal, feedforward_peaks, size_design
+from .sizing import (
+    SHRINK,
+    decay_rate,
+    design_refusal,
+    feedforward_peaks,
+    prove_mission,
+    size_design,
+)
 from .tracking import tracking_error
 from .vehicle import AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
+           'planner',
            'DesignSettings', 'Flight', 'StageTimes', 'fly',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
            'EXIT_CODES', 'SUMMARY_KEYS', 'main']
@@ -87,6 +95,7 @@ class MissionResult:
     nfev: int
     junction_speed: float = 1.0    # speed at the junctions as a share of v_ref
     junction_attempts: list | None = None   # (factor, outcome) of every speed tried
+    regrowth: list | None = None   # the box search of the kept flight, round by round
 
 
 class MissionRefused(ValueError):
@@ -95,7 +104,25 @@ class MissionRefused(ValueError):
     exist for it (:func:`auv_example.sizing.design_refusal`)."""
 
 
-def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> None:
+def planner(cfg: dict):
+    """The path planner and the reference's sway of a configuration's ``mission.path``:
+    ``(plan(waypoints, radii), sway)``.
+
+    Examples
+    --------
+    >>> from auv_example.config import load_config
+    >>> planner(load_config())[1]
+    'steady'
+    """
+    m = cfg['mission']
+    if m['path'] == 'continuous_curvature':
+        share = float(m['clothoid'])
+        return (lambda wp, radii: cc_plan(wp, radii, share)), 'dynamic'
+    return plan, 'steady'
+
+
+def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters,
+             plan=plan, sway: str = 'steady') -> None:
     """Refuse, before any synthesis, a mission whose feed-forward exceeds the actuators.
 
     Raises
@@ -108,9 +135,9 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> 
     limits = np.array([params.Fu_max, params.Fr_max])
 
     def fits(path, v) -> bool:
-        return bool(np.all(feedforward_peaks(reference(path, v, params)) <= limits))
+        return bool(np.all(feedforward_peaks(reference(path, v, params, sway=sway)) <= limits))
 
-    peaks = feedforward_peaks(reference(mission, v_ref, params))
+    peaks = feedforward_peaks(reference(mission, v_ref, params, sway=sway))
     bad = np.argwhere(peaks > limits)
     if bad.size == 0:
         return
@@ -118,7 +145,7 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> 
     seg, ch = bad[np.argmax(peaks[bad[:, 0], bad[:, 1]] / limits[bad[:, 1]])]
     name = ('Fu', 'N', 'Fu_max') if ch == 0 else ('Fr', 'N m', 'Fr_max')
     lo = tsfuzzy.bisect(lambda v: fits(mission, v), 0.0, v_ref, v_ref * 2.0 ** -30) or 0.0
-    scale = _radius_scale(waypoints, radii, v_ref, fits)
+    scale = _radius_scale(waypoints, radii, v_ref, fits, plan)
     fit_r = "no radius scaling up to 64x fits" if scale is None else \
         f"radii x {scale:.3g} (smallest {scale * min(radii):.3g} m) at {v_ref:g} m/s"
     raise MissionRefused(
@@ -128,7 +155,7 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters) -> 
         f"or {fit_r}")
 
 
-def _radius_scale(waypoints, radii, v_ref, fits) -> float | None:
+def _radius_scale(waypoints, radii, v_ref, fits, plan=plan) -> float | None:
     """Smallest factor on all radii whose plan fits at v_ref (None if none up to 64)."""
     def ok(k):
         try:
@@ -173,6 +200,7 @@ class Flight:
     inside: bool
     saturated_s: float
     converged: bool
+    regrowth: list | None = None   # every round of the box search: box and outcome
 
     @property
     def held(self) -> bool:
@@ -220,7 +248,11 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
 
 
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
-    """Size, certify and simulate on `ref`; the box grown once if the error left it.
+    """Size, certify and simulate on `ref`; the box grown while the error leaves it.
+
+    The box grows to 1.2 times the peaks seen, at most :data:`REGROW` times,
+    until the simulated error stays inside or no design exists on the grown
+    box (the previous design is then kept); every round is recorded.
 
     Raises
     ------
@@ -232,7 +264,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     x0 = np.concatenate([initial_state(ds.e0, ref.at(0.0)), [0.0]])
     refd = ref.at(timepts)
     sim = ds.simulation
-    observed, sized = {}, None
+    observed, sized, regrowth = {}, None, []
     for rounds in range(1 + REGROW):
         try:
             candidate = _size(ref, ds, observed,
@@ -242,16 +274,21 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                 raise
             log(f"      no certified design on the grown box ({type(err).__name__}); the "
                 "previous design is kept")
+            regrowth.append({'round': rounds,
+                             'grown_to': {k: 1.2 * v for k, v in observed.items()},
+                             'outcome': f"no certified design ({type(err).__name__})"})
             break
-        sized = candidate
+        sized = prove_mission(candidate, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
+                              relaxation=ds.relaxation, pole_radius=ds.pole_radius)
         box, ctrl = sized.error_box, sized.design.controller
         log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
             f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
             f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
             f"deg (scales tried: {[a for a, _ in sized.attempts]})")
-        log(f"      {ctrl.certificate}; eta = {ctrl.eta:.4g} (without input bound "
-            f"{sized.design.eta_unconstrained:.4g}); spectral radius "
+        log(f"      {ctrl.certificate}; eta = {_bound(ctrl.eta)} (without input bound "
+            f"{_bound(sized.design.eta_unconstrained)}); spectral radius "
             f"{ctrl.spectral_radius:.3g}")
+        log(f"      whole mission: {sized.proof}")
         stages.done('synthesis')
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
         resp = tsfuzzy.simulate(
@@ -261,6 +298,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         stages.done('simulation')
         errors = tracking_error(resp.states[:6], refd)
         grown = outside_box(errors, sized.error_box, ds.fixed)
+        regrowth.append({'round': rounds, 'box': {k: v[1] for k, v in sized.error_box.items()},
+                         'outcome': 'left the box: ' + ", ".join(
+                             f"|{k}| up to {v:.3g}" for k, v in grown.items())
+                         if grown else 'stayed inside'})
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -272,7 +313,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     return Flight(ref, sized, resp, timepts, refd, errors, commanded,
                   inside=in_box(errors, sized.error_box),
                   saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
-                  converged=converged(errors, ds.e0))
+                  converged=converged(errors, ds.e0), regrowth=regrowth)
 
 
 def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
@@ -310,21 +351,25 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     m = cfg['mission']
     wp = np.asarray(m['waypoints'], dtype=float)
     wp[:, 2] = np.deg2rad(wp[:, 2])
-    log(f"[1/6] planning {wp.shape[0] - 1} Dubins legs ...")
-    mission = plan(wp, m['radii'])
+    planned, sway = planner(cfg)
+    log(f"[1/6] planning {wp.shape[0] - 1} "
+        + ("Dubins legs ..." if sway == 'steady' else "continuous-curvature legs (clothoid "
+           f"transitions of {m['clothoid']:g} x radius) ..."))
+    mission = planned(wp, m['radii'])
     stages.done('plan')
     log(f"      words {[leg.word for leg in mission.legs]}, length {mission.length:.1f} m")
 
     log(f"[2/6] reference at v_ref = {m['v_ref']} m/s (Eqs. 3-6) ...")
     v_ref = float(m['v_ref'])
-    ref = reference(mission, v_ref, params)
-    speeds = JUNCTION_SPEEDS if m['junction_speed'] == 'auto' else (float(m['junction_speed']),)
+    ref = reference(mission, v_ref, params, sway=sway)
+    speeds = (1.0,) if sway == 'dynamic' else JUNCTION_SPEEDS \
+        if m['junction_speed'] == 'auto' else (float(m['junction_speed']),)
     samples = ref.duration / min(speeds) / float(m['dt'])
     if samples > MAX_SAMPLES:
         raise ValueError(f"mission.dt = {m['dt']} gives {samples:.3g} output samples over the "
                          f"{ref.duration / min(speeds):.1f} s mission (limit {MAX_SAMPLES:g}); "
                          f"use dt >= {ref.duration / min(speeds) / MAX_SAMPLES:.3g} s")
-    precheck(mission, wp, m['radii'], v_ref, params)
+    precheck(mission, wp, m['radii'], v_ref, params, planned, sway)
     env = ref.envelope()
     stages.done('reference')
     log(f"      duration {ref.duration:.1f} s; envelope " +
@@ -403,11 +448,18 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         commanded=commanded,
         premises=ts.premise_values(errors.T, sched), weights=ts.weights(errors.T, sched),
         lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=stages.timings,
-        nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts)
+        nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts,
+        regrowth=best.regrowth)
 
 
-#: Times the error box may be grown to cover a simulated trajectory that left it.
-REGROW = 1
+def _bound(eta) -> str:
+    """A cost bound for the log ('none': a proof design without the cost)."""
+    return 'none' if eta is None else f"{eta:.4g}"
+
+
+#: Times the error box may be grown to cover a simulated trajectory that left it (each
+#: round recorded in summary.json, ``sizing.regrowth``).
+REGROW = 3
 
 #: Junction speeds (shares of v_ref) of ``mission.junction_speed = "auto"``, tried in turn
 #: until no thruster saturates and the simulated error either stays in the validity box or
@@ -455,7 +507,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"      peak Fu {act['peak_commanded_Fu_N']:.0f} commanded, {act['peak_Fu_N']:.0f} "
           f"applied / {act['Fu_max_N']:.0f} N; peak Fr {act['peak_commanded_Fr_Nm']:.0f} "
           f"commanded, {act['peak_Fr_Nm']:.0f} applied / {act['Fr_max_Nm']:.0f} N m; "
-          f"J = {cost['J']:.4g}, eta = {cost['eta']:.4g}")
+          f"J = {cost['J']:.4g}, eta = {_bound(cost['eta'])}")
     print(f"done in {time.perf_counter() - t0:.2f} s")
     print(f"verdict: {summ['verdict']} ({summ['verdict_reason']})")
     return EXIT_CODES[summ['verdict']]

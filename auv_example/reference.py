@@ -16,6 +16,24 @@ With a time-varying speed (Remark 1, Eq. 7) ``m11 vdot_ref`` and
 smooth; at arc/line junctions r_d, v_d and psi_d jump (Remark 2), and
 :attr:`Reference.breakpoints` lists those times.
 
+On a continuous-curvature path (:func:`auv_example.dubins.cc_plan`) the reference
+can instead be an exact trajectory of the vehicle (``sway="dynamic"``):
+with the drift angle ``beta = atan2(v_d, u_d)`` and ``theta_d`` the path
+heading, the sway equation along the path at constant speed ``V`` is
+
+    beta' = -(m11 theta_d' + d22 tan beta) / (m22 - m11),   theta_d' = kappa V
+
+(stable when ``m22 > m11``, with time constant ``(m22 - m11) / d22``), and
+
+    u_d = V cos beta,  v_d = V sin beta,  psi_d = theta_d - beta,
+    r_d = theta_d' - beta',
+    Fu_d = m11 u_d' - m22 v_d r_d + d11 u_d,
+    Fr_d = m33 r_d' - (m11 - m22) u_d v_d + d33 r_d.
+
+The vehicle then follows the reference exactly under the feed-forward alone, so
+the error dynamics of Eq. (10) hold with no residual and nothing jumps; with
+the steady reference the sway never quite settles when ``kappa`` varies.
+
 The jumps grow with the speed (``v_d`` and the heading offset as
 ``v_ref^2 kappa``, ``r_d`` as ``v_ref kappa``).  :func:`junction_slowdown`
 gives a path speed that slows down around every junction where the
@@ -36,8 +54,8 @@ from scipy.integrate import solve_ivp
 
 from .vehicle import AUVParameters
 
-__all__ = ['Reference', 'reference', 'steady_reference', 'junction_slowdown',
-           'junction_jumps']
+__all__ = ['Reference', 'reference', 'steady_reference', 'dynamic_reference',
+           'junction_slowdown', 'junction_jumps', 'reference_residual']
 
 REFERENCE_STATES = ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')
 
@@ -101,6 +119,9 @@ class Reference:
         smooth between consecutive breakpoints.
     eq7 : bool
         Whether the thrusts include the Eq. (7) terms.
+    sway : str
+        ``"steady"`` (Eqs. 3-7) or ``"dynamic"`` (the exact trajectory of a
+        continuous-curvature path, see the module docstring).
     """
 
     path: object
@@ -110,6 +131,7 @@ class Reference:
     breakpoints: np.ndarray
     eq7: bool = False
     _s_of_t: Callable | None = None
+    sway: str = 'steady'
 
     def arclength(self, t) -> np.ndarray:
         """Arc length travelled at times `t`."""
@@ -143,7 +165,7 @@ class Reference:
         """
         segs = self.path.segments
         starts = self._starts
-        if np.ndim(t) == 0 and self._s_of_t is None:
+        if np.ndim(t) == 0 and self._s_of_t is None and self.sway == 'steady':
             return self._at_point(float(t), segment)
         t = np.asarray(t, dtype=float)
         s = self.arclength(t)
@@ -152,13 +174,17 @@ class Reference:
         idx = np.full(t.shape, segment) if segment is not None else \
             np.clip(np.searchsorted(self.breakpoints, t, side='right') - 1, 0, len(segs) - 1)
         pose = np.empty(t.shape + (3,))
-        kappa = np.empty(t.shape)
+        kappa, rate, beta = np.empty(t.shape), np.empty(t.shape), np.empty(t.shape)
         for j in np.unique(idx):
             sel = idx == j
             pose[sel] = segs[j].pose(s[sel] - starts[j])
-            kappa[sel] = segs[j].kappa
+            kappa[sel] = segs[j].curvature(s[sel] - starts[j])
+            rate[sel] = segs[j].rate
+            if self.sway == 'dynamic':
+                beta[sel] = self._beta[j](np.clip(t[sel], *self.breakpoints[j:j + 2]))[0]
         v, vdot = self.speed(t)
-        ref = steady_reference(kappa, v, self.params, vdot, self.eq7)
+        ref = dynamic_reference(kappa, rate, beta, v, self.params) if self.sway == 'dynamic' \
+            else steady_reference(kappa, v, self.params, vdot, self.eq7)
         return dict(x_d=pose[..., 0], y_d=pose[..., 1], theta_d=pose[..., 2],
                     psi_d=pose[..., 2] - ref['offset'], u_d=ref['u_d'], v_d=ref['v_d'],
                     r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'], kappa=kappa, s=s)
@@ -190,6 +216,8 @@ class Reference:
         if self._s_of_t is None:
             self._steady = [{k: float(v) for k, v in steady_reference(
                 g.kappa, self.v_ref, self.params).items()} for g in segs]
+        if self.sway == 'dynamic':
+            self._beta = _drift_angle(segs, float(self.v_ref), self.params, self.breakpoints)
 
     def states(self, t) -> np.ndarray:
         """Reference states ``(x_d, y_d, psi_d, u_d, v_d, r_d)``, shape (6, N)."""
@@ -294,7 +322,7 @@ def junction_slowdown(path, v_ref: float, factor: float, ramp: float) -> Callabl
 
 
 def reference(path, v_ref: float | Callable, params: AUVParameters | None = None,
-              eq7: bool = False) -> Reference:
+              eq7: bool = False, sway: str = 'steady') -> Reference:
     """Reference trajectory at speed `v_ref` along `path` (Eqs. 3-7).
 
     Parameters
@@ -307,10 +335,20 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
     eq7 : bool
         Include the Eq. (7) acceleration terms in the thrusts (only matters
         for a time-varying speed).
+    sway : {"steady", "dynamic"}
+        ``"dynamic"``: the exact trajectory of the vehicle along a path of
+        continuous curvature at constant speed (module docstring).
 
     Returns
     -------
     Reference
+
+    Raises
+    ------
+    ValueError
+        For a non-positive speed or an empty path; for ``sway="dynamic"``
+        with a curvature that jumps, a time-varying speed, or a vehicle
+        whose sway drift is unstable along the path (``m22 <= m11``).
 
     Examples
     --------
@@ -321,6 +359,10 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
 
     """
     params = AUVParameters() if params is None else params
+    if sway not in ('steady', 'dynamic'):
+        raise ValueError(f"sway must be 'steady' or 'dynamic', got {sway!r}")
+    if sway == 'dynamic':
+        _check_dynamic(path, v_ref, params)
     starts = np.concatenate([[0.0], np.cumsum([g.length for g in path.segments])])
     if callable(v_ref):
         # arc length by adaptive integration; invert for the junction times
@@ -354,7 +396,7 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
         s_of_t = None
     if duration <= 0:
         raise ValueError("the path has zero length: nothing to track")
-    return Reference(path, params, v_ref, duration, breakpoints, eq7, s_of_t)
+    return Reference(path, params, v_ref, duration, breakpoints, eq7, s_of_t, sway)
 
 
 #: Reference quantities whose jump is the error's jump, and their error index.
@@ -383,4 +425,130 @@ def junction_jumps(ref: Reference) -> np.ndarray:
         for key, i in _JUMPING:
             out[j, i] = float(before[key]) - float(after[key])
         out[j, 2] = np.mod(out[j, 2] + np.pi, 2 * np.pi) - np.pi
+    return out
+
+
+def reference_residual(ref: Reference, t, segment: int) -> np.ndarray:
+    """What the reference leaves out of the error dynamics of Eq. (10), rows ``(N, 6)``.
+
+    The TS model of the error assumes that the reference is a trajectory of
+    the vehicle under its feed-forward.  Where it is not, the error obeys
+    ``edot = F e + B uc + d(t)`` with
+
+        d = (0, 0, r_d - psi_d', a_u - u_d', (-m11 u_d r_d - d22 v_d) / m22 - v_d',
+             a_r - r_d'),
+
+    ``a_u``, ``a_r`` the accelerations the thrusts ``Fu_d``, ``Fr_d`` hold
+    beyond Eq. (6) (Eq. 7's terms), derivatives by central differences inside
+    the `segment` (``t`` strictly inside it).  It is zero (to rounding) for
+    the steady reference at constant speed on arcs and lines and for the
+    dynamic one; a slowdown or a steady reference on a clothoid leaves
+    some.  The position rows are zero: the reference position moves along
+    ``psi_d`` plus the drift angle at ``sqrt(u_d^2 + v_d^2)`` (Eq. 3).
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    >>> bool(np.abs(reference_residual(ref, np.linspace(1.0, 9.0, 5), 0)).max() < 1e-6)
+    True
+    """
+    p = ref.params
+    t = np.asarray(t, dtype=float)
+    h = 1e-5 * max(float(ref.breakpoints[segment + 1] - ref.breakpoints[segment]), 1e-3)
+    now = ref.at(t, segment=segment)
+    ahead, behind = ref.at(t + h, segment=segment), ref.at(t - h, segment=segment)
+
+    def rate(key):
+        return (ahead[key] - behind[key]) / (2 * h)
+
+    u, v, r = now['u_d'], now['v_d'], now['r_d']
+    a_u = (now['Fu_d'] + p.m22 * v * r - p.d11 * u) / p.m11
+    a_r = (now['Fr_d'] + (p.m11 - p.m22) * u * v - p.d33 * r) / p.m33
+    zero = np.zeros(t.shape)
+    return np.stack([zero, zero, r - rate('psi_d'), a_u - rate('u_d'),
+                     (-p.m11 * u * r - p.d22 * v) / p.m22 - rate('v_d'), a_r - rate('r_d')],
+                    axis=-1)
+
+
+def dynamic_reference(kappa, rate, beta, v: float, params: AUVParameters) -> dict:
+    """Reference of the vehicle that follows a path exactly (``sway="dynamic"``).
+
+    Parameters
+    ----------
+    kappa, rate : array_like
+        Path curvature and its derivative along the arc length.
+    beta : array_like
+        Drift angle ``atan2(v_d, u_d)`` (from the sway equation, module docstring).
+    v : float
+        Constant path speed.
+    params : AUVParameters
+
+    Returns
+    -------
+    dict of ndarray
+        As :func:`steady_reference`: ``u_d, v_d, r_d, offset, Fu_d, Fr_d``.
+
+    Examples
+    --------
+    On a circle the drift settles where ``beta' = 0``: the steady reference.
+
+    >>> p, k = AUVParameters(), 0.02
+    >>> st = steady_reference(k, 5.0, p)
+    >>> dy = dynamic_reference(k, 0.0, st['offset'], 5.0, p)
+    >>> bool(np.allclose([dy[q] for q in st], [st[q] for q in st]))
+    True
+    """
+    p = params
+    kappa, rate, beta = (np.asarray(a, dtype=float) for a in (kappa, rate, beta))
+    gap = p.m22 - p.m11
+    dtheta, ddtheta = kappa * v, rate * v * v
+    dbeta = -(p.m11 * dtheta + p.d22 * np.tan(beta)) / gap
+    ddbeta = -(p.m11 * ddtheta + p.d22 * dbeta / np.cos(beta) ** 2) / gap
+    u_d, v_d, r_d = v * np.cos(beta), v * np.sin(beta), dtheta - dbeta
+    du_d, dr_d = -v * np.sin(beta) * dbeta, ddtheta - ddbeta
+    return dict(u_d=u_d, v_d=v_d, r_d=r_d, offset=beta,
+                Fu_d=p.m11 * du_d - p.m22 * v_d * r_d + p.d11 * u_d,
+                Fr_d=p.m33 * dr_d - (p.m11 - p.m22) * u_d * v_d + p.d33 * r_d)
+
+
+def _check_dynamic(path, v_ref, params: AUVParameters) -> None:
+    if callable(v_ref):
+        raise ValueError("sway='dynamic' needs a constant speed v_ref (the path of "
+                         "continuous curvature has no junction to slow down at)")
+    if params.m22 <= params.m11:
+        raise ValueError(f"sway='dynamic': the drift angle along the path is unstable with "
+                         f"m22 = {params.m22:g} <= m11 = {params.m11:g} (time constant "
+                         "(m22 - m11) / d22 <= 0); use the steady reference")
+    segs = path.segments
+    for j, (a, b) in enumerate(zip(segs[:-1], segs[1:], strict=True)):
+        ka, kb = float(a.curvature(a.length)), float(b.curvature(0.0))
+        if abs(ka - kb) > 1e-9 * max(1.0, abs(ka), abs(kb)):
+            raise ValueError(f"sway='dynamic' needs a path of continuous curvature; it jumps "
+                             f"from {ka:.4g} to {kb:.4g} 1/m at junction {j + 1} (plan it "
+                             "with auv_example.dubins.cc_plan, mission.path = "
+                             "\"continuous_curvature\")")
+
+
+def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
+    """Dense solutions ``beta(t)`` of the sway equation, one per segment, from the steady
+    drift at the start (module docstring)."""
+    p = params
+    gap = p.m22 - p.m11
+    beta = float(np.arctan(-p.m11 * float(segs[0].curvature(0.0)) * v / p.d22))
+    out = []
+    for j, seg in enumerate(segs):
+        t0, t1 = float(breakpoints[j]), float(breakpoints[j + 1])
+
+        def rhs(t, b, seg=seg, t0=t0):
+            k = seg.kappa + seg.rate * v * (t - t0)
+            return [-(p.m11 * k * v + p.d22 * np.tan(b[0])) / gap]
+
+        if t1 <= t0:
+            out.append(lambda t, b=beta: np.full((1,) + np.shape(t), b))
+            continue
+        sol = solve_ivp(rhs, (t0, t1), [beta], method='DOP853', dense_output=True,
+                        rtol=1e-11, atol=1e-13, max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
+        out.append(sol.sol)
+        beta = float(sol.y[0, -1])
     return out

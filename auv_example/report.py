@@ -73,6 +73,8 @@ def summary(result) -> dict:
                    'headroom_Fr_Nm': float(r.sizing.headroom[1]),
                    'input_bound_mu': r.sizing.mu.tolist(),
                    'box_scale': r.sizing.attempts[-1][0],
+                   'proof': r.sizing.proof,
+                   'regrowth': r.regrowth or [],
                    'attempts': [{'scale': s, 'outcome': o} for s, o in r.sizing.attempts]},
         'tracking': {'rms_position_error_m': float(np.sqrt(np.mean(pos ** 2))),
                      'max_position_error_m': float(np.max(pos)),
@@ -125,7 +127,8 @@ SUMMARY_KEYS = {
     'lmi.relaxation': "relaxation of the double sum (single, pairwise, tuan2001)",
     'lmi.formulation': "'eliminated' (common gain eliminated) or 'general'",
     'lmi.alpha': "certified decay rate [1/s]",
-    'lmi.eta': "certified cost bound, J <= eta",
+    'lmi.eta': "certified cost bound, J <= eta (null: a proof design the cost could not "
+               "be added to, sizing.proof)",
     'lmi.eta_without_input_bound': "cost bound of the design without the input bound (a "
                                    "lower bound on eta)",
     'lmi.input_bound_level': "Lyapunov level on which the input bound is certified",
@@ -139,6 +142,12 @@ SUMMARY_KEYS = {
     'sizing.headroom_Fr_Nm': "Fr_max minus the reference's peak |Fr_d| [N m]",
     'sizing.input_bound_mu': "bounds of the virtual inputs [m/s^2, rad/s^2]",
     'sizing.box_scale': "scale of the mission's candidate error box that was certified",
+    'sizing.regrowth': "every round of the box search of the flight kept: the box's "
+                       "half-widths and whether the simulated error stayed inside (the box "
+                       "grows to 1.2 times the peaks, at most mission.REGROW times)",
+    'sizing.proof': "how the design relates to the a-priori proof of the whole mission "
+                    "(auv_example.sizing.prove_mission): proven as designed, proven at a "
+                    "lower decay rate, or why not",
     'sizing.attempts': "every box scale tried, with its outcome",
     'tracking.rms_position_error_m': "rms of the position error [m]",
     'tracking.max_position_error_m': "largest position error [m]",
@@ -160,7 +169,8 @@ SUMMARY_KEYS = {
                                "bound within the limits (auv_example.guarantee)",
     'validity.a_priori_reason': "why it holds or not, in words",
     'validity.a_priori_level': "level c both the box and the input bound cover",
-    'validity.a_priori_segment_bounds': "bound on V at the start of every segment",
+    'validity.a_priori_segment_bounds': "bound on V over every segment (after its "
+                                        "junction's jump, with the reference's residual)",
     'validity.a_priori_thrust_bound': "bound on the commanded |Fu| [N], |Fr| [N m] while "
                                       "V <= c",
     'validity.error_box.re': "yaw-rate error bounds of the box [rad/s]",

@@ -39,9 +39,14 @@ feedback.  This module chooses both from the mission:
 The mission command then simulates the design; if the tracking error left an
 automatic dimension of the box, that dimension is grown to 1.2 times the peak
 seen and the design made again on that box alone, the other dimensions at the
-scale that was certified (``auv_example.mission.REGROW`` = once); if the grown box has no certified
-design, the previous one is kept and the verdict says the guarantee was
-lost.
+scale that was certified, until the error stays inside (at most
+``auv_example.mission.REGROW`` = 3 rounds, each recorded); if a grown box has
+no certified design, the previous one is kept and the verdict says the
+guarantee was lost.  Before it flies, every design is handed to
+:func:`prove_mission`, which keeps it if it proves the whole mission a
+priori, or looks on the same box for one that does (a lower decay rate,
+the region holding ``e0`` and the jumps, a thrust split that bounds the
+coupling terms).
 
 Dimensions given in the mission file's ``[error_box]`` are kept as given.
 
@@ -57,17 +62,21 @@ import tsfuzzy
 
 from .actuators import feedforward_peaks, headroom, input_bound  # noqa: F401  (old path)
 from .evaluation import ERROR_INDEX
+from .guarantee import mission_guarantee
 from .reference import Reference, junction_jumps
 from .tracking import TrackingDesign, design_controller, error_tssystem, no_level_exists
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
-           'size_design',
+           'size_design', 'prove_mission',
            'design_refusal', 'MissionDesign',
-           'SHRINK']
+           'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
 
 #: Scales of the candidate box tried in turn by :func:`size_design`.
 SHRINK = (1.0, 0.7, 0.5, 0.35, 0.25)
+
+#: Smallest decay rate :func:`prove_mission` tries, as a share of the design's.
+PROOF_MIN_SHARE = 1.0 / 16.0
 
 #: Index of ``psie``, ``ue``, ``re`` in the error ``e = (xe, ye, psie, ue, ve, re)``.
 
@@ -210,6 +219,9 @@ class MissionDesign:
         Bounds of the virtual inputs (m/s^2, rad/s^2).
     attempts : list of (float, str)
         Box scales tried and their outcome.
+    proof : str
+        How the design relates to the a-priori proof of the whole mission
+        (:func:`prove_mission`): empty until it was sought.
     """
 
     ts: tsfuzzy.TSSystem
@@ -218,6 +230,7 @@ class MissionDesign:
     headroom: np.ndarray
     mu: np.ndarray
     attempts: list
+    proof: str = ''
 
 
 def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = None,
@@ -280,3 +293,172 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         f"{attempts[-1][1] if attempts else ''}; try a smaller initial error, a smaller "
         "decay rate (design.alpha), a larger input_fraction, or actuators with more "
         "headroom")
+
+
+def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e0,
+                  alpha: float, **design_kw) -> MissionDesign:
+    """The sized design, or one on the same box that proves the whole mission a priori.
+
+    The proof (:func:`auv_example.guarantee.mission_guarantee`) needs ``e0``
+    inside the certified level set ``{V <= c}``, every junction jump
+    ``Delta_j`` within what the decay frees on the segment before it
+    (``|Delta_j|_P <= (1 - exp(-alpha T_{j-1})) sqrt(c)`` keeps ``sqrt(V) <=
+    sqrt(c)`` by induction), and the commanded thrust on that level set within
+    the limits: the feedback's share of the headroom (``mu``) plus the
+    coupling terms of Eq. (10), which grow with the sway error, not part of
+    the validity box.  So each share of :data:`PROOF_SHARES` of the headroom
+    given to the feedback leaves the rest to the coupling and bounds ``|ve|``
+    on the level set by what that rest allows (the other extents by the
+    box).  At a fixed decay rate all of it is LMIs (``RegionContains`` of
+    ``e0`` and the jumps over their budgets in the box with ``ve``,
+    ``InputBound`` on the same level set), homogeneous without the cost, so
+    one solve decides a decay rate; the largest between ``PROOF_MIN_SHARE
+    * alpha`` and `alpha` is found by bisection in log scale.  The cost is
+    then minimised on a level where that design is a witness
+    (:func:`_cost_scale`), and the result kept only if the whole proof holds
+    (:func:`~auv_example.guarantee.mission_guarantee`, the reference's
+    residual included).  On a continuous-curvature path with the dynamic
+    reference there are no jumps: only ``e0`` is contained.
+
+    Parameters
+    ----------
+    sized : MissionDesign
+        The design of :func:`size_design` (its box is kept).
+    ref : Reference
+    params : AUVParameters
+    e0 : array_like
+        Initial error.
+    alpha : float
+        The design's decay rate (the largest tried).
+    **design_kw
+        Q, R, relaxation, pole_radius, as for :func:`size_design`.
+
+    Returns
+    -------
+    MissionDesign
+        `sized` itself if it already proves the mission or no proof was found
+        (``proof`` says which, and why), else the proving design.
+    """
+    e0 = np.asarray(e0, dtype=float)
+    first = mission_guarantee(sized.design.controller, ref, e0, params, sized.design.level,
+                              sized.mu)
+    if first.holds:
+        sized.proof = "the design proves the mission as it is"
+        return sized
+    jumps = junction_jumps(ref)
+    moving = np.linalg.norm(jumps, axis=1) > 1e-9
+    what = "e0" + (f" and {int(moving.sum())} junction jumps" if moving.any() else "")
+    reasons = []
+    for share in PROOF_SHARES:
+        found = _proof_design(sized, ref, params, e0, alpha, share, jumps[moving],
+                              np.diff(ref.breakpoints)[:-1][moving], design_kw)
+        if isinstance(found, str):
+            reasons.append(f"feedback share {share:g}: {found}")
+            continue
+        design, rate, note = found
+        proof = mission_guarantee(design.controller, ref, e0, params, design.level, design.mu)
+        if proof.holds:
+            return MissionDesign(sized.ts, design, sized.error_box, sized.headroom, design.mu,
+                                 sized.attempts, proof=(
+                                     f"proven a priori at decay rate {rate:.3g} (asked "
+                                     f"{alpha:.3g}), {share:g} of the headroom to the "
+                                     f"feedback: {what} inside the certified region{note}"))
+        reasons.append(f"feedback share {share:g}, decay rate {rate:.3g}: {proof.reason}")
+    sized.proof = f"not proven a priori ({first.reason}); " + "; ".join(reasons)
+    return sized
+
+
+#: Shares of the actuator headroom given to the feedback by :func:`prove_mission`, in turn
+#: (the rest bounds the coupling terms of Eq. (10), hence the sway error).
+PROOF_SHARES = (0.5, 0.25)
+
+
+def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design_kw):
+    """One share of :func:`prove_mission`: ``(design, decay rate, note)`` or the reason."""
+    ts, box = sized.ts, sized.error_box
+    p = params
+    mu = share * sized.headroom / np.array([p.m11, p.m33])
+    rest = (1.0 - share) * sized.headroom
+    env = ref.envelope()
+    top = {k: max(abs(v) for v in env[k]) for k in env}
+    b_re, b_ue = box['re'][1], box['ue'][1]
+    # |coupling| <= |ve| (b + |sched|) + |v_d| b (Eq. 10, the box's extents)
+    ve = min((rest[0] / p.m22 - top['v_d'] * b_re) / (b_re + top['r_d']),
+             (rest[1] / max(abs(p.m11 - p.m22), 1e-12) - top['v_d'] * b_ue)
+             / (b_ue + top['u_d']))
+    if ve <= 0:
+        return "the coupling terms alone exceed the headroom left"
+    region_box = {**tsfuzzy.validity_box(ts), 've': (-ve, ve)}
+    pole = design_kw.get('pole_radius')
+    extra = () if not pole else (tsfuzzy.PoleRegion(radius=pole),)
+    relaxation = design_kw.get('relaxation', 'auto')
+
+    def points(a: float) -> np.ndarray:
+        return np.vstack([e0, jumps / (1.0 - np.exp(-a * durations))[:, None]])
+
+    def witness(a: float):
+        pts = points(a)
+        try:
+            return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), tsfuzzy.RegionContains(pts, 1.0,
+                                                                                region_box),
+                               tsfuzzy.InputBound(mu, pts, 1.0), *extra,
+                               relaxation=relaxation, hints=False)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+            return None
+
+    lo = PROOF_MIN_SHARE * alpha
+    found = {lo: witness(lo)}
+    if found[lo] is None:
+        return (f"no design holds them with |ve| <= {ve:.3g} m/s even at decay rate "
+                f"{lo:.3g}")
+
+    def feasible(t: float) -> bool:
+        found[float(np.exp(t))] = witness(float(np.exp(t)))
+        return found[float(np.exp(t))] is not None
+
+    if not feasible(np.log(alpha)):
+        tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(1.3))
+    rate = max(a for a, c in found.items() if c is not None)
+    Q, R = design_kw.get('Q'), design_kw.get('R')
+    Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
+    R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    level = COST_LEVEL_MARGIN * _cost_scale(found[rate], Q, R)
+    pts = points(rate)
+    decay, cost = tsfuzzy.DecayRate(rate), tsfuzzy.GuaranteedCost(Q, R, e0)
+    try:
+        ctrl = tsfuzzy.pdc(ts, decay, cost, tsfuzzy.RegionContains(pts, level, region_box),
+                           tsfuzzy.InputBound(mu, pts, level), *extra,
+                           relaxation=relaxation, hints=False)
+        free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation, hints=False).eta
+        note = ""
+    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+        ctrl, free, level = found[rate], None, 1.0
+        note = f" (the cost could not be added: {type(err).__name__}; no cost bound)"
+    return TrackingDesign(ctrl, free, level, mu, [(level, f"proof at decay rate {rate:.3g}")]), \
+        rate, note
+
+
+#: The proof design's level over the smallest scale of the feasibility design that meets
+#: the cost (a margin for the solver).
+COST_LEVEL_MARGIN = 1.5
+
+
+def _cost_scale(ctrl, Q: np.ndarray, R: np.ndarray) -> float:
+    """Smallest ``lam`` with ``lam (G_k' P + P G_k) + Q + F_k' R F_k <= 0`` for every rule.
+
+    ``P``, ``F_k`` of a design without the cost (decay rate, containment and
+    input bound at level 1, common B: the single sum is the closed loop):
+    ``lam P`` with the same gains meets the guaranteed-cost LMIs, with ``e0``
+    and the jumps inside its level ``lam`` set and the same ellipsoid, so the
+    design with the cost is feasible at level ``lam``.
+    """
+    ts, P = ctrl.ts, ctrl.P
+    lam = 0.0
+    for k in range(ts.nrules):
+        G = ts.A[k] - ts.B[k] @ ctrl.gains[k]
+        N = -(G.T @ P + P @ G)
+        w, V = np.linalg.eigh(N)
+        half = V @ np.diag(w ** -0.5) @ V.T
+        M = Q + ctrl.gains[k].T @ R @ ctrl.gains[k]
+        lam = max(lam, float(np.linalg.eigvalsh(half @ M @ half)[-1]))
+    return lam

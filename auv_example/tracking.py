@@ -227,7 +227,8 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
                       level_factors=tsfuzzy.AUTO_LEVEL_FACTORS,
                       contain_e0: bool = False, mu=None, hints: bool = True,
-                      pole_radius: float | None = None, restarts=None) -> TrackingDesign:
+                      pole_radius: float | None = None, restarts=None,
+                      contain=None) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
@@ -239,7 +240,9 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
     With `contain_e0`, ``RegionContains(e0, level)`` is added too, so that the
     certified region contains ``e0`` (an a-priori guarantee, at a price in
-    cost and feasibility).  `hints` is passed to the first :func:`tsfuzzy.pdc`
+    cost and feasibility); `contain` (shape (N, 6)) names the points
+    instead (``auv_example.sizing.prove_mission``: ``e0`` and the junction
+    jumps over their budgets).  `hints` is passed to the first :func:`tsfuzzy.pdc`
     (what would work, if that design is refused).  With `pole_radius`,
     ``PoleRegion(radius=pole_radius)`` joins every design: the closed-loop
     eigenvalues of every rule lie in that disk, which bounds the gains'
@@ -277,8 +280,10 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
         np.size(restarts) else []
 
+    inside = e0 if contain is None and contain_e0 else contain
+
     def extra(level):
-        return region + ((tsfuzzy.RegionContains(e0, level),) if contain_e0 else ())
+        return region + (() if inside is None else (tsfuzzy.RegionContains(inside, level),))
 
     for what, points in covered + [('e0', e0)]:
         notes = []
