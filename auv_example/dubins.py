@@ -367,7 +367,7 @@ class CCPath(_SegmentPath):
     transition : float
         Length ``L`` of a full clothoid (curvature 0 to ``1/radius``).
     word : str
-        One of :data:`CC_WORDS`.
+        One of :data:`CC_WORDS`, or ``'S'`` for a goal straight ahead.
     segments : list of Segment or Clothoid
         The non-empty pieces, curvature continuous across every junction.
     """
@@ -424,6 +424,11 @@ def cc_shortest_path(start, goal, radius: float, transition: float) -> CCPath:
         raise ValueError(f"transition = {transition:g} m is longer than a whole turn of the "
                          f"radius {radius:g} m (2 pi radius); use transition <= "
                          f"{2 * np.pi * radius:.4g} m")
+    dx, dy = goal[0] - start[0], goal[1] - start[1]
+    ahead = np.cos(start[2]) * dx + np.sin(start[2]) * dy
+    aside = -np.sin(start[2]) * dx + np.cos(start[2]) * dy
+    if ahead > 0 and abs(aside) <= 1e-12 * ahead and abs(_wrap(goal[2] - start[2])) <= 1e-12:
+        return CCPath(start, goal, radius, transition, 'S', [Segment(start, 0.0, ahead)])
     turn = _Turn(radius, transition)
     best = None
     for word in CC_WORDS:
