@@ -165,7 +165,7 @@ class Reference:
         """
         segs = self.path.segments
         starts = self._starts
-        if np.ndim(t) == 0 and self._s_of_t is None and self.sway == 'steady':
+        if np.ndim(t) == 0 and self._s_of_t is None:
             return self._at_point(float(t), segment)
         t = np.asarray(t, dtype=float)
         s = self.arclength(t)
@@ -181,7 +181,7 @@ class Reference:
             kappa[sel] = segs[j].curvature(s[sel] - starts[j])
             rate[sel] = segs[j].rate
             if self.sway == 'dynamic':
-                beta[sel] = self._beta[j](np.clip(t[sel], *self.breakpoints[j:j + 2]))[0]
+                beta[sel] = self._beta[j](t[sel])
         v, vdot = self.speed(t)
         ref = dynamic_reference(kappa, rate, beta, v, self.params) if self.sway == 'dynamic' \
             else steady_reference(kappa, v, self.params, vdot, self.eq7)
@@ -196,6 +196,17 @@ class Reference:
         j = segment if segment is not None else \
             min(max(bisect.bisect_right(self.breakpoints, t) - 1, 0), len(segs) - 1)
         seg = segs[j]
+        if self.sway == 'dynamic':
+            ds = s - self._starts[j]
+            x, y, th = (float(v) for v in seg.pose(ds))
+            t = min(max(t, self.breakpoints[j]), self.breakpoints[j + 1])
+            k = seg.kappa + seg.rate * ds
+            ref = dynamic_reference(k, seg.rate, float(self._beta[j](t)), self.v_ref,
+                                    self.params)
+            ref = {key: float(v) for key, v in ref.items()}
+            return dict(x_d=x, y_d=y, theta_d=th, psi_d=th - ref['offset'], u_d=ref['u_d'],
+                        v_d=ref['v_d'], r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'],
+                        kappa=k, s=s)
         x0, y0, th0 = seg.start
         ds = s - self._starts[j]
         k = seg.kappa
@@ -531,8 +542,9 @@ def _check_dynamic(path, v_ref, params: AUVParameters) -> None:
 
 
 def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
-    """Dense solutions ``beta(t)`` of the sway equation, one per segment, from the steady
-    drift at the start (module docstring)."""
+    """``beta(t)`` of the sway equation, one cubic Hermite table per segment (values and
+    slopes from the equation itself, a step of a twentieth of its time constant), from
+    the steady drift at the start (module docstring)."""
     p = params
     gap = p.m22 - p.m11
     beta = float(np.arctan(-p.m11 * float(segs[0].curvature(0.0)) * v / p.d22))
@@ -540,15 +552,39 @@ def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
     for j, seg in enumerate(segs):
         t0, t1 = float(breakpoints[j]), float(breakpoints[j + 1])
 
-        def rhs(t, b, seg=seg, t0=t0):
+        def slope(t, b, seg=seg, t0=t0):
             k = seg.kappa + seg.rate * v * (t - t0)
-            return [-(p.m11 * k * v + p.d22 * np.tan(b[0])) / gap]
+            return -(p.m11 * k * v + p.d22 * np.tan(b)) / gap
 
         if t1 <= t0:
-            out.append(lambda t, b=beta: np.full((1,) + np.shape(t), b))
+            out.append(_Hermite(np.array([t0, t0 + 1.0]), np.full(2, beta), np.zeros(2)))
             continue
-        sol = solve_ivp(rhs, (t0, t1), [beta], method='DOP853', dense_output=True,
-                        rtol=1e-11, atol=1e-13, max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
-        out.append(sol.sol)
-        beta = float(sol.y[0, -1])
+        sol = solve_ivp(lambda t, b, f=slope: [f(t, b[0])], (t0, t1), [beta],
+                        method='DOP853', dense_output=True, rtol=1e-11, atol=1e-13,
+                        max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
+        grid = np.linspace(t0, t1, max(3, int(np.ceil(20 * (t1 - t0) * p.d22 / gap)) + 1))
+        values = sol.sol(grid)[0]
+        out.append(_Hermite(grid, values, slope(grid, values)))
+        beta = float(values[-1])
     return out
+
+
+class _Hermite:
+    """Piecewise cubic Hermite interpolation on a uniform grid: ``h(t)`` (scalar or array)."""
+
+    def __init__(self, grid: np.ndarray, values: np.ndarray, slopes: np.ndarray) -> None:
+        self.t0, self.step, self.n = float(grid[0]), float(grid[1] - grid[0]), grid.size - 1
+        self.values, self.slopes = values, slopes
+
+    def __call__(self, t):
+        if np.ndim(t) == 0:      # the simulation's one time at a time, in plain floats
+            x = (float(t) - self.t0) / self.step
+            i = min(max(int(math.floor(x)), 0), self.n - 1)
+            u = min(max(x - i, 0.0), 1.0)
+        else:
+            x = (np.asarray(t, dtype=float) - self.t0) / self.step
+            i = np.clip(np.floor(x).astype(int), 0, self.n - 1)
+            u = np.clip(x - i, 0.0, 1.0)
+        d0, d1 = self.slopes[i] * self.step, self.slopes[i + 1] * self.step
+        return ((2 * u ** 3 - 3 * u ** 2 + 1) * self.values[i] + (u ** 3 - 2 * u ** 2 + u) * d0
+                + (-2 * u ** 3 + 3 * u ** 2) * self.values[i + 1] + (u ** 3 - u ** 2) * d1)
