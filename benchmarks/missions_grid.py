@@ -11,9 +11,12 @@ lost), and whether it meets the acceptance of issue 11 (certified; or converged 
 final position error below half the initial offset — without saturation; or refused
 in under 5 s).
 
-Usage: ``python benchmarks/missions_grid.py``
+Usage: ``python benchmarks/missions_grid.py [--path dubins|continuous_curvature]``
+(``--path`` sets ``[mission] path`` of every mission; it prints the share of each verdict
+and the time per mission).
 """
 
+import argparse
 import copy
 import os
 import sys
@@ -50,20 +53,23 @@ GRID = [   # (vehicle, v_ref, radii, waypoints, e0)
 ]
 
 
-def mission_config(vehicle, v, radii, wp, e0) -> dict:
+def mission_config(vehicle, v, radii, wp, e0, path='dubins') -> dict:
     """The mission file of one grid entry: the defaults with its legs, vehicle and e0."""
     cfg = copy.deepcopy(load_config())
-    cfg['mission'].update(waypoints=wp, radii=radii, v_ref=v, dt=0.5)
+    cfg['mission'].update(waypoints=wp, radii=radii, v_ref=v, dt=0.5, path=path)
     cfg['vehicle'] = {'preset': vehicle}
     cfg['initial']['error'] = e0
     return cfg
 
 
 def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--path', default='dubins', choices=['dubins', 'continuous_curvature'])
+    args = parser.parse_args()
     warnings.simplefilter('ignore')
-    counts, accepted = {}, 0
+    counts, accepted, times = {}, 0, []
     for vehicle, v, radii, wp, e0 in GRID:
-        cfg = mission_config(vehicle, v, radii, wp, e0)
+        cfg = mission_config(vehicle, v, radii, wp, e0, args.path)
         t0 = time.perf_counter()
         try:
             s = summary(run_mission(cfg, log=lambda *a: None))
@@ -86,9 +92,12 @@ def main():
                       f"{s['mission']['junction_speed']:g} v_ref")
         counts[outcome] = counts.get(outcome, 0) + 1
         accepted += ok
+        times.append(took)
         print(f"{vehicle:10s} v={v:4.1f} R={radii[0]:5.0f} n={len(wp)}  {outcome:24s} "
               f"{'meets' if ok else 'FAILS'}  {took:5.1f} s  {detail}", flush=True)
-    print("outcomes:", counts, f"- {accepted} of {len(GRID)} meet the acceptance")
+    print(f"path {args.path}; outcomes:", {k: f"{n} of {len(GRID)}" for k, n in counts.items()},
+          f"- {accepted} of {len(GRID)} meet the acceptance; time per mission median "
+          f"{np.median(times):.1f} s, max {max(times):.1f} s")
 
 
 if __name__ == '__main__':
