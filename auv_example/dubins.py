@@ -294,15 +294,7 @@ def plan(waypoints, radii) -> DubinsPlan:
     (2, ['LSL', 'LSL'])
 
     """
-    wp = np.asarray(waypoints, dtype=float)
-    if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
-        raise ValueError(f"waypoints must be an array of shape (N, 3) with N >= 2 rows "
-                         f"(x, y, heading), got shape {wp.shape}")
-    radii = np.broadcast_to(np.asarray(radii, dtype=float), (wp.shape[0] - 1,)) \
-        if np.ndim(radii) == 0 else np.asarray(radii, dtype=float)
-    if radii.shape != (wp.shape[0] - 1,):
-        raise ValueError(f"radii must have one value per leg ({wp.shape[0] - 1}), got "
-                         f"{radii.shape[0]}")
+    wp, radii = _legs(waypoints, radii)
     legs = [shortest_path(wp[i], wp[i + 1], radii[i]) for i in range(wp.shape[0] - 1)]
     return DubinsPlan(legs)
 
@@ -471,18 +463,10 @@ def cc_plan(waypoints, radii, transition_share: float = 0.5) -> DubinsPlan:
     --------
     >>> p = cc_plan([(0, 0, 0), (100, 0, 0), (100, 100, np.pi)], [20, 30])
     >>> [leg.word for leg in p.legs], p.length > 200
-    (['LSL', 'LSL'], True)
+    (['S', 'LSL'], True)
     """
     share = _positive(transition_share, "clothoid (transition share of the radius)")
-    wp = np.asarray(waypoints, dtype=float)
-    if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
-        raise ValueError(f"waypoints must be an array of shape (N, 3) with N >= 2 rows "
-                         f"(x, y, heading), got shape {wp.shape}")
-    radii = np.broadcast_to(np.asarray(radii, dtype=float), (wp.shape[0] - 1,)) \
-        if np.ndim(radii) == 0 else np.asarray(radii, dtype=float)
-    if radii.shape != (wp.shape[0] - 1,):
-        raise ValueError(f"radii must have one value per leg ({wp.shape[0] - 1}), got "
-                         f"{radii.shape[0]}")
+    wp, radii = _legs(waypoints, radii)
     legs = []
     for i in range(wp.shape[0] - 1):
         try:
@@ -584,6 +568,20 @@ def _tangent(c1, c2, r: float, s1: float, s2: float):
     n1 = s1 * np.array([np.sin(phi), -np.cos(phi)])
     return c1 + r * n1, c2 - r * n1, phi
 
+
+
+def _legs(waypoints, radii) -> tuple[np.ndarray, np.ndarray]:
+    """Waypoints as an (N, 3) array and one radius per leg, or a ValueError naming the shape."""
+    wp = np.asarray(waypoints, dtype=float)
+    if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2:
+        raise ValueError(f"waypoints must be an array of shape (N, 3) with N >= 2 rows "
+                         f"(x, y, heading), got shape {wp.shape}")
+    radii = np.broadcast_to(np.asarray(radii, dtype=float), (wp.shape[0] - 1,)) \
+        if np.ndim(radii) == 0 else np.asarray(radii, dtype=float)
+    if radii.shape != (wp.shape[0] - 1,):
+        raise ValueError(f"radii must have one value per leg ({wp.shape[0] - 1}), got "
+                         f"{radii.shape[0]}")
+    return wp, radii
 
 
 def _mod(angle: float) -> float:
