@@ -144,7 +144,7 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters,
     legs = np.concatenate([[i] * len(leg.segments) for i, leg in enumerate(mission.legs)])
     seg, ch = bad[np.argmax(peaks[bad[:, 0], bad[:, 1]] / limits[bad[:, 1]])]
     name = ('Fu', 'N', 'Fu_max') if ch == 0 else ('Fr', 'N m', 'Fr_max')
-    lo = tsfuzzy.bisect(lambda v: fits(mission, v), 0.0, v_ref, v_ref * 2.0 ** -30) or 0.0
+    lo = tsfuzzy.bisect(lambda v: fits(mission, v), 0.0, v_ref, v_ref * 1e-3) or 0.0
     scale = _radius_scale(waypoints, radii, v_ref, fits, plan)
     fit_r = "no radius scaling up to 64x fits" if scale is None else \
         f"radii x {scale:.3g} (smallest {scale * min(radii):.3g} m) at {v_ref:g} m/s"

@@ -315,9 +315,9 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     one solve decides a decay rate; the largest between ``PROOF_MIN_SHARE
     * alpha`` and `alpha` is found by bisection in log scale.  The cost is
     then minimised on a level where that design is a witness
-    (:func:`_cost_scale`), and the result kept only if the whole proof holds
-    (:func:`~auv_example.guarantee.mission_guarantee`, the reference's
-    residual included).  On a continuous-curvature path with the dynamic
+    (:func:`_cost_scale`, :data:`COST_LEVEL_FACTORS`), and the result kept
+    only if the whole proof holds (:func:`~auv_example.guarantee.mission_guarantee`,
+    the reference's residual included).  On a continuous-curvature path with the dynamic
     reference there are no jumps: only ``e0`` is contained.
 
     Parameters
@@ -422,25 +422,30 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     Q, R = design_kw.get('Q'), design_kw.get('R')
     Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
     R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
-    level = COST_LEVEL_MARGIN * _cost_scale(found[rate], Q, R)
+    scale = _cost_scale(found[rate], Q, R)
     pts = points(rate)
     decay, cost = tsfuzzy.DecayRate(rate), tsfuzzy.GuaranteedCost(Q, R, e0)
-    try:
-        ctrl = tsfuzzy.pdc(ts, decay, cost, tsfuzzy.RegionContains(pts, level, region_box),
-                           tsfuzzy.InputBound(mu, pts, level), *extra,
-                           relaxation=relaxation, hints=False)
+    run = tsfuzzy.first_certified(
+        (factor * scale for factor in COST_LEVEL_FACTORS),
+        lambda level: tsfuzzy.pdc(ts, decay, cost,
+                                  tsfuzzy.RegionContains(pts, level, region_box),
+                                  tsfuzzy.InputBound(mu, pts, level), *extra,
+                                  relaxation=relaxation, hints=False))
+    if run.found:
+        ctrl, level, note = run.value, run.candidate, ""
         free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation, hints=False).eta
-        note = ""
-    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+    else:
         ctrl, free, level = found[rate], None, 1.0
-        note = f" (the cost could not be added: {type(err).__name__}; no cost bound)"
+        note = (f" (the cost could not be added on the levels {list(COST_LEVEL_FACTORS)} x "
+                f"{scale:.4g}; no cost bound)")
     return TrackingDesign(ctrl, free, level, mu, [(level, f"proof at decay rate {rate:.3g}")]), \
         rate, note
 
 
-#: The proof design's level over the smallest scale of the feasibility design that meets
-#: the cost (a margin for the solver).
-COST_LEVEL_MARGIN = 1.5
+#: Levels of the proof design with the cost, tried in turn, over the smallest scale at which
+#: the design without the cost meets it (a witness there; measured: the solves at 1.5 and 4
+#: times it end undecided on a 2 m/s clothoid mission, at 16 certified).
+COST_LEVEL_FACTORS = (4.0, 16.0, 64.0)
 
 
 def _cost_scale(ctrl, Q: np.ndarray, R: np.ndarray) -> float:
