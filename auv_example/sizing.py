@@ -431,13 +431,17 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
                                   tsfuzzy.RegionContains(pts, level, region_box),
                                   tsfuzzy.InputBound(mu, pts, level), *extra,
                                   relaxation=relaxation, hints=False))
-    if run.found:
+    gentle = found[rate].spectral_radius * GAIN_GROWTH
+    if run.found and run.value.spectral_radius <= gentle:
         ctrl, level, note = run.value, run.candidate, ""
         free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation, hints=False).eta
     else:
         ctrl, free, level = found[rate], None, 1.0
         note = (f" (the cost could not be added on the levels {list(COST_LEVEL_FACTORS)} x "
-                f"{scale:.4g}; no cost bound)")
+                f"{scale:.4g}" + ("" if not run.found else
+                                  f" without a closed-loop spectral radius of "
+                                  f"{run.value.spectral_radius:.3g} against "
+                                  f"{found[rate].spectral_radius:.3g}") + "; no cost bound)")
     return TrackingDesign(ctrl, free, level, mu, [(level, f"proof at decay rate {rate:.3g}")]), \
         rate, note
 
@@ -446,6 +450,11 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
 #: the design without the cost meets it (a witness there; measured: the solves at 1.5 and 4
 #: times it end undecided on a 2 m/s clothoid mission, at 16 certified).
 COST_LEVEL_FACTORS = (4.0, 16.0, 64.0)
+
+#: Largest growth of the closed loop's spectral radius a cost bound may buy in the proof
+#: design (measured: 961 against 26 on a 2 m/s clothoid mission, a stiff loop that took
+#: three times as long to simulate); beyond it the design without the cost is kept.
+GAIN_GROWTH = 10.0
 
 
 def _cost_scale(ctrl, Q: np.ndarray, R: np.ndarray) -> float:
