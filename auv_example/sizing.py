@@ -434,7 +434,11 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     gentle = found[rate].spectral_radius * GAIN_GROWTH
     if run.found and run.value.spectral_radius <= gentle:
         ctrl, level, note = run.value, run.candidate, ""
-        free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation, hints=False).eta
+        try:        # the cost without the containment and the input bound: a lower bound
+            free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation,
+                               hints=False).eta
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+            free = None
     else:
         ctrl, free, level = found[rate], None, 1.0
         note = (f" (the cost could not be added on the levels {list(COST_LEVEL_FACTORS)} x "
