@@ -200,7 +200,7 @@ class Reference:
             ds = s - self._starts[j]
             x, y, th = (float(v) for v in seg.pose(ds))
             t = min(max(t, self.breakpoints[j]), self.breakpoints[j + 1])
-            k = seg.kappa + seg.rate * ds
+            k = float(seg.curvature(ds))
             ref = dynamic_reference(k, seg.rate, float(self._beta[j](t)), self.v_ref,
                                     self.params)
             ref = {key: float(v) for key, v in ref.items()}

@@ -64,7 +64,13 @@ from .actuators import feedforward_peaks, headroom, input_bound  # noqa: F401  (
 from .evaluation import ERROR_INDEX
 from .guarantee import mission_guarantee
 from .reference import Reference, junction_jumps
-from .tracking import TrackingDesign, design_controller, error_tssystem, no_level_exists
+from .tracking import (
+    TrackingDesign,
+    cost_weights,
+    design_controller,
+    error_tssystem,
+    no_level_exists,
+)
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
@@ -419,9 +425,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     if not feasible(np.log(alpha)):
         tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(1.3))
     rate = max(a for a, c in found.items() if c is not None)
-    Q, R = design_kw.get('Q'), design_kw.get('R')
-    Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
-    R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
     scale = _cost_scale(found[rate], Q, R)
     pts = points(rate)
     decay, cost = tsfuzzy.DecayRate(rate), tsfuzzy.GuaranteedCost(Q, R, e0)

@@ -24,7 +24,8 @@ from .vehicle import AUVParameters
 
 __all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
-           'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists']
+           'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists',
+           'cost_weights']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
@@ -187,6 +188,29 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
                      fraction * params.Fr_max / params.m33])
 
 
+def cost_weights(Q=None, R=None) -> tuple[np.ndarray, np.ndarray]:
+    """The cost weights as arrays, the paper's ``Q = 0.1 I``, ``R = 0.03 I`` where not given.
+
+    Parameters
+    ----------
+    Q : array_like, shape (6, 6), optional
+    R : array_like, shape (2, 2), optional
+
+    Returns
+    -------
+    (ndarray, ndarray)
+
+    Examples
+    --------
+    >>> Q, R = cost_weights()
+    >>> float(Q[0, 0]), float(R[1, 1])
+    (0.1, 0.03)
+    """
+    Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
+    R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    return Q, R
+
+
 def no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
     """True if the design without the cost is proven infeasible (one phase-I solve).
 
@@ -269,8 +293,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     tsfuzzy.InfeasibleError
         If no level is feasible (the message lists what was tried).
     """
-    Q = 0.1 * np.eye(6) if Q is None else np.asarray(Q, dtype=float)
-    R = 0.03 * np.eye(2) if R is None else np.asarray(R, dtype=float)
+    Q, R = cost_weights(Q, R)
     e0 = np.asarray(e0, dtype=float)
     mu = input_bounds(params, input_fraction) if mu is None else np.asarray(mu, dtype=float)
     decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
