@@ -224,7 +224,7 @@ def test_premises_kept_per_model_give_the_same_model_as_a_fresh_detection(scale)
     B = sp.Matrix([[0], [1 + x2 ** 2 / 4]])
     dom = {x1: (-2 * scale, 2 * scale), x2: (-scale, 1.5 * scale), s: (0.5, 2)}
     tssys(A, B, [x1, x2], ['u'], {x1: (-1, 1), x2: (-1, 1), s: (0.5, 2)}, scheduling=[s])
-    cores, const, coef = sector._detect_premises(A.row_join(B))
+    cores, const, coef, _ = sector._detect_premises(A.row_join(B))
     const[...], coef[...] = np.nan, np.nan
     cores.clear()
     kept = tssys(A, B, [x1, x2], ['u'], dom, scheduling=[s])

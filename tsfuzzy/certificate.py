@@ -165,9 +165,10 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
     gains = np.asarray(gains, dtype=float)
     n = ts.A.shape[1]
     shape = (n, n) if P.ndim == 2 else (ts.nrules, n, n)
-    if P.shape != shape or gains.shape != (ts.nrules,) + ts.B.shape[:0:-1]:
-        raise ValueError(f"certify: P must have shape {shape} and gains "
-                         f"{(ts.nrules,) + ts.B.shape[:0:-1]}, got {P.shape} and {gains.shape}")
+    if P.shape != shape or gains.shape != (ts.ngains,) + ts.B.shape[:0:-1]:
+        raise ValueError(f"certify: P must have shape {shape} and gains (one per measured "
+                         f"rule) {(ts.ngains,) + ts.B.shape[:0:-1]}, got {P.shape} and "
+                         f"{gains.shape}")
     stack = P if P.ndim == 3 else P[None]
     positive = [check_lmi("P > 0" if P.ndim == 2 else f"P[{k}] > 0", -Pk, '<0')
                 for k, Pk in enumerate(stack)]

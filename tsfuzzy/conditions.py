@@ -26,6 +26,7 @@ from .criteria import DecayRate, GuaranteedCost, PoleRegion, SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 from .lyapunov import LyapunovFamily, quadratic
+from .relaxations import relax_rules
 
 __all__ = ['pair_block', 'design_constraints', 'assemble', 'resolve_formulation',
            'cost_bound', 'decay_rate_of', 'GAIN_BOUND']
@@ -150,7 +151,7 @@ def design_constraints(ts, criteria, relax: Callable, v: SynthesisVariables,
             return cache[(k, m)]
         prefix = "" if len(outer) == 1 else f"next rule {j}: "
         out += [(prefix + name, M, '<0' if strict else '<=0')
-                for name, M, strict in relax(T, ts.nrules, ts.overlap)]
+                for name, M, strict in relax_rules(relax, T, ts)]
     for c in criteria:                  # a criterion's own pair families, relaxed alike
         blocks: dict = {}
 
@@ -160,8 +161,8 @@ def design_constraints(ts, criteria, relax: Callable, v: SynthesisVariables,
             return blocks[(k, m)]
         for i, (label, _) in enumerate(family(0, 0)):
             out += [(f"{label}: {name}", M, '<0' if strict else '<=0')
-                    for name, M, strict in relax(lambda k, m, i=i: family(k, m)[i][1],
-                                                 ts.nrules, ts.overlap)]
+                    for name, M, strict in relax_rules(
+                        relax, lambda k, m, i=i: family(k, m)[i][1], ts)]
     views = lyapunov.rule_views(v)
     for c in criteria:
         for idx, view in enumerate(views):

@@ -32,8 +32,12 @@ class PDCController:
     ----------
     ts : TSSystem
         The model it was designed for (its weights schedule the gains).
-    gains : ndarray, shape (r, m, n)
-        Rule gains ``F_k``; the control law is ``u = -sum_k w_k F_k x``.
+    gains : ndarray, shape (ngains, m, n)
+        Rule gains ``F_i``, one per measured rule of the model (every rule
+        when all premises are measured); the control law is ``u = -sum_i
+        h_i F_i x`` with ``h`` the measured rules' weights
+        (:meth:`TSSystem.measured_weights`), so it needs no uncertain
+        parameter.
     P : ndarray, shape (n, n)
         Lyapunov matrix, ``V(x) = x' P x``.
     X : ndarray, shape (n, n)
@@ -86,7 +90,8 @@ class PDCController:
     -----
     The guarantee (stability, decay rate, cost bound) holds for trajectories
     that stay inside the validity box of the TS model, where the model is
-    exact; see :meth:`TSSystem.check_exact`.
+    exact (see :meth:`TSSystem.check_exact`), and for every value of its
+    uncertain parameters in their ranges (``ts.uncertain``).
 
     Examples
     --------
@@ -171,7 +176,7 @@ class PDCController:
         _check_finite(x, self.ts.states, "state")
         if s is not None:
             _check_finite(np.asarray(s, dtype=float), self.ts.scheduling, "scheduling signal")
-        w = self.ts.weights(x, s)
+        w = self.ts.measured_weights(x, s)
         if x.ndim == 1 and self.law is pdc_law:      # the common case, without einsum
             r, m, n = self.gains.shape
             return -(w @ self.gains.reshape(r, m * n)).reshape(m, n) @ x

@@ -42,6 +42,16 @@ class VertexModel:
     overlap: np.ndarray
     common_B: bool
     dt: float = 0.0
+    rule_table: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.rule_table is None:
+            self.rule_table = np.arange(self.nrules)[:, None]
+
+    @property
+    def ngains(self) -> int:
+        """Number of measured rules (see :attr:`TSSystem.ngains <tsfuzzy.TSSystem.ngains>`)."""
+        return self.rule_table.shape[0]
 
     def isdtime(self, strict: bool = False) -> bool:
         """True for a discrete-time model (python-control's convention)."""
@@ -121,7 +131,7 @@ class Coordinates:
             return identity
         Li = np.linalg.inv(L)
         vertices = VertexModel(Li @ ts.A @ L, Li @ ts.B, ts.nrules, ts.overlap, ts.common_B,
-                               ts.dt if ts.isdtime(strict=True) else 0.0)
+                               ts.dt if ts.isdtime(strict=True) else 0.0, ts.rule_table)
         return cls(ts, tuple(criteria), vertices, new, L, np.eye(m))
 
     @property

@@ -4,7 +4,8 @@
 A law is a :class:`ControlLaw` that provides:
 
 ``variables(lmi, ts, criteria, formulation)``
-    One gain variable per rule (``Y_k``), or a common one; with
+    One gain variable per measured rule (``Y_i``, ``ts.ngains`` of them:
+    every rule when all premises are measured), or a common one; with
     ``formulation="eliminated"`` a constant or a scaled constant that makes
     the variables disappear (see :func:`tsfuzzy.pdc`).
 ``closed_loop(ts, v, k, m)``
@@ -87,7 +88,8 @@ class PDCLaw(ControlLaw):
     name = "pdc"
 
     def variables(self, lmi, ts, criteria, formulation):
-        r, n, m = ts.B.shape
+        _, n, m = ts.B.shape
+        r = getattr(ts, 'ngains', ts.nrules)
         if formulation == 'general':
             return [lmi.full(m, n) for _ in range(r)]
         cost = next((c for c in criteria if hasattr(c, 'optimal_gain')), None)

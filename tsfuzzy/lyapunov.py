@@ -75,7 +75,7 @@ import numpy as np
 from .conic import symmetric_part
 from .laws import non_pdc_law, pdc_law
 from .lmi import Affine, LMIProblem, bmat
-from .relaxations import polya_multi
+from .relaxations import polya_multi, relax_rules
 
 __all__ = ['LyapunovFamily', 'QuadraticLyapunov', 'quadratic', 'FuzzyLyapunov',
            'resolve_lyapunov', 'stability_blocks', 'closed_loop_matrix', 'SLACK', 'RATE_BOUND']
@@ -214,7 +214,7 @@ class QuadraticLyapunov(LyapunovFamily):
         [('P > 0', [[1.0]], '>0'), ('T[0,0]', [[-2.0]], '<0')]
         """
         T = stability_blocks(ts, var['P'], gains)
-        return [("P > 0", var['P'], '>0')] + _senses(relax(T, ts.nrules, ts.overlap))
+        return [("P > 0", var['P'], '>0')] + _senses(relax_rules(relax, T, ts))
 
 
 #: The default family: one common quadratic Lyapunov function.
@@ -318,6 +318,7 @@ class FuzzyLyapunov(LyapunovFamily):
         return phi
 
     def analysis_variables(self, lmi, ts):
+        _require_measured(self, ts)
         n = ts.A.shape[1]
         var = {'P': [lmi.symmetric(n) for _ in range(ts.nrules)]}
         if not ts.isdtime(strict=True):
@@ -402,6 +403,7 @@ class FuzzyLyapunov(LyapunovFamily):
                              "'tuan2001' or tsfuzzy.polya(d)")
         if formulation == 'eliminated':
             raise ValueError(f"{self!r} designs one gain per rule: formulation='general'")
+        _require_measured(self, ts)
 
     def variables(self, lmi, ts):
         return [lmi.symmetric(ts.A.shape[1]) for _ in range(ts.nrules)]
@@ -503,8 +505,9 @@ def stability_blocks(ts, P, gains=None) -> Callable:
     ----------
     ts : TSSystem
     P : Affine or ndarray, shape (n, n)
-    gains : ndarray, shape (r, m, n), optional
-        PDC gains of the closed loop ``u = -sum_k w_k F_k x`` (None: inputs at zero).
+    gains : ndarray, shape (ngains, m, n), optional
+        PDC gains of the closed loop ``u = -sum_i h_i F_i x`` (one per measured rule;
+        None: inputs at zero).
 
     Returns
     -------
@@ -535,9 +538,9 @@ def closed_loop_matrix(ts, gains, k: int, m: int) -> np.ndarray:
     Parameters
     ----------
     ts : TSSystem
-    gains : ndarray, shape (r, m, n), or None
+    gains : ndarray, shape (ngains, m, n), or None
     k, m : int
-        Plant rule and gain rule.
+        Plant rule and gain (measured rule).
 
     Returns
     -------
@@ -551,6 +554,14 @@ def closed_loop_matrix(ts, gains, k: int, m: int) -> np.ndarray:
     [[-2.0]]
     """
     return ts.A[k] if gains is None else ts.A[k] - ts.B[k] @ gains[m]
+
+
+def _require_measured(family, ts) -> None:
+    """Refuse a family whose ``X(w)`` needs the weights of unmeasured premises."""
+    if ts is not None and getattr(ts, 'ngains', ts.nrules) != ts.nrules:
+        raise ValueError(f"{family!r} needs every rule weight, but the model has premises "
+                         "the controller cannot measure (ts.measured); use "
+                         "lyapunov='quadratic'")
 
 
 def _scaled_mean(P: np.ndarray, upper: bool) -> np.ndarray:

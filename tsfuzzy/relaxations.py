@@ -23,6 +23,13 @@ relaxation       conditions                           LMIs (r rules)
 
 ``"auto"`` picks ``single`` when B is common and ``pairwise`` otherwise.
 
+With premises the controller cannot measure (:attr:`TSSystem.measured
+<tsfuzzy.TSSystem.measured>`), the closed loop is ``sum_v w_v sum_il h_i h_l
+T^v_il`` with ``h`` the measured rules' weights, ``v`` the vertices of the
+unmeasured premises and ``T^v_il`` the block of rule ``(i, v)`` under gain
+``l``: :func:`relax_rules` applies the relaxation to the double sum of each
+vertex, which is sufficient whatever the unmeasured weights ``w_v``.
+
 Pair conditions implied by the diagonal ones are dropped: when
 ``T_km + T_mk = T_kk + T_mm`` identically (as for every pair of rules with
 the same B, for the criteria of :mod:`tsfuzzy.criteria`), ``T_kk < 0`` and
@@ -49,7 +56,7 @@ import numpy as np
 from ._doc import insert_at_examples
 
 __all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'polya_multi', 'RELAXATIONS',
-           'MODEL_RELAXATIONS',
+           'MODEL_RELAXATIONS', 'relax_rules', 'single_is_exact',
            'resolve_relaxation']
 
 
@@ -320,6 +327,78 @@ RELAXATIONS: dict[str, Callable] = {'single': single, 'pairwise': pairwise,
 MODEL_RELAXATIONS: dict[str, Callable] = {}
 
 
+def relax_rules(relax: Callable, T: Callable, ts) -> list:
+    """A relaxation applied to a model's rules: ``T(k, l)`` for rule ``k`` under gain ``l``.
+
+    With every premise measured, ``relax(T, r, overlap)``.  Otherwise, for every
+    vertex ``v`` of the unmeasured premises (the columns of ``ts.rule_table``), the
+    relaxation of ``T^v(i, l) = T(rule_table[i, v], l)`` over the ``ngains`` measured
+    rules; the names of its constraints start with ``vertex v:``.
+
+    Parameters
+    ----------
+    relax : callable
+        A relaxation.
+    T : callable
+        ``T(k, l)``: the pair block of model rule `k` under gain `l`.
+    ts : TSSystem
+        The model (its ``rule_table`` and ``overlap``).
+
+    Returns
+    -------
+    list of (str, matrix, bool)
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(-np.ones((2, 1, 1)), np.ones((1, 1)), uncertain=2)
+    >>> [name for name, _, _ in relax_rules(single, lambda k, l: ts.A[k], ts)]
+    ['vertex 0: T[0,0]', 'vertex 1: T[0,0]']
+
+    """
+    table = rule_table(ts)
+    overlap = np.asarray(ts.overlap, bool)
+    if table.shape[1] == 1:
+        return relax(lambda i, m: T(int(table[i, 0]), m), table.shape[0],
+                     overlap[np.ix_(table[:, 0], table[:, 0])])
+    measured = np.array([[overlap[np.ix_(a, b)].any() for b in table] for a in table])
+    out = []
+    for v in range(table.shape[1]):
+        out += [(f"vertex {v}: {name}", M, strict) for name, M, strict in
+                relax(lambda i, m, v=v: T(int(table[i, v]), m), table.shape[0], measured)]
+    return out
+
+
+def rule_table(ts) -> np.ndarray:
+    """``ts.rule_table``, or the identity column of a model without one."""
+    table = getattr(ts, 'rule_table', None)
+    return np.arange(ts.nrules)[:, None] if table is None else np.asarray(table)
+
+
+def single_is_exact(ts) -> bool:
+    """True if the single relaxation is exact: at every vertex of the unmeasured premises,
+    the measured rules share one B (every B equal, when all is measured).
+
+    Parameters
+    ----------
+    ts : TSSystem
+
+    Returns
+    -------
+    bool
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> B = np.array([[[1.0]], [[2.0]]])
+    >>> single_is_exact(tsfuzzy.TSSystem.from_vertices(-np.ones((2, 1, 1)), B, uncertain=2))
+    True
+    """
+    table = rule_table(ts)
+    return bool(all(np.allclose(ts.B[col], ts.B[col[0]], rtol=1e-12, atol=0.0)
+                    for col in table.T))
+
+
 def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
     """Name and function of a relaxation; ``"auto"`` depends on the system.
 
@@ -329,7 +408,7 @@ def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
         ``"auto"``, a key of :data:`RELAXATIONS` or of :data:`MODEL_RELAXATIONS`
         (built from `ts`), or a function with the relaxation signature.
     ts : TSSystem
-        The system (``"auto"`` looks at ``ts.common_B``).
+        The system (``"auto"`` looks at its B matrices: :func:`single_is_exact`).
 
     Returns
     -------
@@ -352,14 +431,15 @@ def resolve_relaxation(relaxation: str | Callable, ts) -> tuple[str, Callable]:
         raise ValueError("relaxation='polya' is a search of pdc over the degree; give "
                          "tsfuzzy.polya(d) for one degree")
     if relaxation == 'auto':
-        relaxation = 'single' if ts.common_B else 'pairwise'
+        relaxation = 'single' if single_is_exact(ts) else 'pairwise'
     if relaxation in MODEL_RELAXATIONS and ts is not None:
         built = MODEL_RELAXATIONS[relaxation](ts)
         return built.__name__, built
     if relaxation not in RELAXATIONS:
         raise ValueError(f"unknown relaxation {relaxation!r}; use 'auto' or one of "
                          f"{sorted(RELAXATIONS) + sorted(MODEL_RELAXATIONS)}")
-    if relaxation == 'single' and ts is not None and not ts.common_B:
-        raise ValueError("relaxation 'single' is only sufficient when all B_k are equal; "
-                         "this system's B_k differ: use 'pairwise' or 'tuan2001'")
+    if relaxation == 'single' and ts is not None and not single_is_exact(ts):
+        raise ValueError("relaxation 'single' is only sufficient when all B_k are equal "
+                         "(at every vertex of the unmeasured premises); this system's B_k "
+                         "differ: use 'pairwise' or 'tuan2001'")
     return relaxation, RELAXATIONS[relaxation]

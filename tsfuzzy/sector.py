@@ -57,19 +57,27 @@ class SectorModel(NamedTuple):
 
 
 def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
-                 premises: Sequence | None = None, scheduling=()) -> SectorModel:
+                 premises: Sequence | None = None, scheduling=(), uncertain=()) -> SectorModel:
     """Vertex matrices of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity.
 
     The arguments and the errors are those of :meth:`TSSystem.from_sympy
-    <tsfuzzy.TSSystem.from_sympy>`, which calls it.
+    <tsfuzzy.TSSystem.from_sympy>`, which calls it.  An entry that is a
+    product of a function of the states and scheduling symbols and a
+    function of the `uncertain` parameters is written with one premise for
+    each factor (the vertex matrices are exact for entries multi-affine in
+    the premises, since the rule weights are products of the premises'
+    memberships), so that the measured factor can still schedule the gains.
 
     Parameters
     ----------
     A, B : sympy.Matrix
     states, inputs : sequence of sympy.Symbol or str
     domain : dict
+        Bounds of the states, scheduling symbols and uncertain parameters.
     premises : list, optional
     scheduling : sequence of sympy.Symbol, optional
+    uncertain : sequence of sympy.Symbol, optional
+        Parameters known only by their range in `domain`.
 
     Returns
     -------
@@ -90,6 +98,7 @@ def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
     states = as_symbols(states, "states")
     inputs = as_symbols(inputs, "inputs")
     scheduling = as_symbols(scheduling, "scheduling")
+    uncertain = as_symbols(uncertain, "uncertain")
     n, m = len(states), len(inputs)
     if A.shape != (n, n):
         raise ValueError(f"A must be {n} x {n} for {n} states, got {A.shape[0]} x "
@@ -97,17 +106,19 @@ def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
     if B.shape != (n, m):
         raise ValueError(f"B must be {n} x {m} for {n} states and {m} inputs, got "
                          f"{B.shape[0]} x {B.shape[1]}")
-    clash = set(states) & set(scheduling)
-    if clash:
-        raise ValueError(f"symbols {sorted(map(str, clash))} are both states and "
-                         "scheduling symbols")
-    clash = set(inputs) & (set(states) | set(scheduling))
+    for a, b, what in ((states, scheduling, "states and scheduling symbols"),
+                       (states, uncertain, "states and uncertain parameters"),
+                       (scheduling, uncertain, "scheduling symbols and uncertain parameters")):
+        clash = set(a) & set(b)
+        if clash:
+            raise ValueError(f"symbols {sorted(map(str, clash))} are both {what}")
+    clash = set(inputs) & (set(states) | set(scheduling) | set(uncertain))
     if clash:
         raise ValueError(f"symbols {sorted(map(str, clash))} are inputs and also states or "
                          "scheduling symbols: a premise may not depend on the control "
                          "input")
     AB = A.row_join(B)
-    known = set(states) | set(scheduling)
+    known = set(states) | set(scheduling) | set(uncertain)
     for (i, j), entry in np.ndenumerate(np.array(AB, dtype=object)):
         entry = sp.sympify(entry)
         where = f"{_entry_name(i, j, n)} = {entry}"
@@ -124,16 +135,17 @@ def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
         if extra:
             raise ValueError(
                 f"{where} uses {extra}, which are neither states nor scheduling "
-                "symbols; substitute their values or declare them in scheduling= "
-                "(signals measured at run time, not the control input)")
+                "symbols; substitute their values, declare them in scheduling= "
+                "(signals measured at run time, not the control input) or in "
+                "uncertain= (parameters known only by their range)")
     used = sorted(AB.free_symbols, key=str)
     box = as_domain(domain, used, what="the model")
     if premises is None:
-        exprs, const, coef = _detect_premises(AB)
+        exprs, const, coef, monomials = _detect_premises(AB, uncertain)
     else:
         exprs = [z.expr if isinstance(z, Premise) else as_expression(z, "premise")
                  for z in premises]
-        const, coef = _fit_affine(AB, exprs, box, n)
+        const, coef, monomials = _fit_affine(AB, exprs, box, n, uncertain)
     check_rule_count(len(exprs), n, m)
     given = {i: z for i, z in enumerate(premises or []) if isinstance(z, Premise)}
     prem = [given[i].bounded(box) if i in given else Premise(e).bounded(box)
@@ -141,7 +153,9 @@ def sector_model(A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
     ends = rule_ends(len(prem))
     values = np.array([[z.bounds[e] for z, e in zip(prem, row, strict=True)]
                        for row in ends]).reshape(len(ends), len(prem))
-    vertices = const[None] + np.einsum('ki,iab->kab', values, coef)
+    products = np.column_stack([np.prod(values[:, list(mono)], axis=1) for mono in monomials]) \
+        if monomials else np.zeros((len(ends), 0))
+    vertices = const[None] + np.einsum('ki,iab->kab', products, coef)
     return SectorModel(vertices[:, :, :n], vertices[:, :, n:], prem, states, inputs,
                        scheduling, box, (A, B))
 
@@ -540,22 +554,36 @@ def _split(entry: sp.Expr) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
     return const, coef, core
 
 
-def _detect_premises(AB: sp.Matrix):
-    """One premise per distinct non-constant entry (up to factor and offset).
+def _detect_premises(AB: sp.Matrix, uncertain=()):
+    """One premise per distinct non-constant entry (up to factor and offset); an entry
+    that is a product of a function of the `uncertain` parameters and one of the other
+    symbols gets one premise per factor.
 
-    The symbolic comparisons (sympy's simplify) cost about a second on the
-    AUV model and do not depend on the domain: they are kept per matrix, so
-    that a search over validity boxes of one model builds its premises once."""
-    cores, const, coef = _detect_cached(sp.ImmutableMatrix(AB))
-    return list(cores), const.copy(), coef.copy()
+    Returns ``(cores, const, coef, monomials)``: entry ``= const + sum_t coef[t] *
+    prod(cores[i] for i in monomials[t])``.  The symbolic comparisons (sympy's
+    simplify) cost about a second on the AUV model and do not depend on the domain: they
+    are kept per matrix, so that a search over validity boxes of one model builds its
+    premises once."""
+    cores, const, coef, monomials = _detect_cached(sp.ImmutableMatrix(AB),
+                                                   frozenset(uncertain))
+    return list(cores), const.copy(), coef.copy(), list(monomials)
 
 
 @functools.lru_cache(maxsize=64)
-def _detect_cached(AB: sp.ImmutableMatrix):
+def _detect_cached(AB: sp.ImmutableMatrix, uncertain: frozenset = frozenset()):
     nrow, ncol = AB.shape
     const = np.zeros((nrow, ncol))
     cores: list[sp.Expr] = []
-    terms = []
+    terms: dict = {}
+
+    def affine(core):               # core = scale * cores[idx] + offset
+        match = next(((k, rel) for k, e in enumerate(cores)
+                      if (rel := _relation(core, e)) is not None), None)
+        if match is None:
+            cores.append(core)
+            return len(cores) - 1, 1.0, 0.0
+        return match[0], *match[1]
+
     for i in range(nrow):
         for j in range(ncol):
             entry = sp.sympify(AB[i, j])
@@ -563,19 +591,42 @@ def _detect_cached(AB: sp.ImmutableMatrix):
                 const[i, j] = float(entry)
                 continue
             c0, c, core = _split(entry)
-            match = next(((k, rel) for k, e in enumerate(cores)
-                          if (rel := _relation(core, e)) is not None), None)
-            if match is None:
-                cores.append(core)
-                idx, scale, offset = len(cores) - 1, 1.0, 0.0
-            else:                       # core = scale * cores[idx] + offset
-                idx, (scale, offset) = match
-            const[i, j] = float(c0) + float(c) * offset
-            terms.append((idx, i, j, float(c) * scale))
-    coef = np.zeros((len(cores), nrow, ncol))
-    for idx, i, j, c in terms:
-        coef[idx, i, j] = c
-    return cores, const, coef
+            factors = _uncertain_factors(core, uncertain)
+            for v, mono in _expanded(float(c), factors, affine):
+                if mono:
+                    terms[(mono, i, j)] = terms.get((mono, i, j), 0.0) + v
+                else:
+                    const[i, j] += v
+            const[i, j] += float(c0)
+    monomials = sorted({mono for mono, _, _ in terms}, key=lambda t: (len(t), t))
+    coef = np.zeros((len(monomials), nrow, ncol))
+    for (mono, i, j), v in terms.items():
+        coef[monomials.index(mono), i, j] += v
+    return cores, const, coef, monomials
+
+
+def _uncertain_factors(core: sp.Expr, uncertain: frozenset) -> list[sp.Expr]:
+    """``[g, p]`` with ``core = g * p``, ``g`` free of the uncertain parameters and ``p`` a
+    function of them only, when both are non-constant; else ``[core]``."""
+    if not uncertain or not core.free_symbols & uncertain or core.free_symbols <= uncertain:
+        return [core]
+    g, p = core.as_independent(*sorted(uncertain, key=str), as_Add=False)
+    if not g.free_symbols or not p.free_symbols or p.free_symbols - uncertain:
+        return [core]
+    return [g, p]
+
+
+def _expanded(c: float, factors: list, affine) -> list[tuple[float, tuple]]:
+    """``c * prod(factors)`` as ``[(value, monomial)]``: each factor is affine in one
+    premise (``affine(core) -> (index, scale, offset)``), the product expanded."""
+    parts = [(c, ())]
+    for f in factors:
+        f0, fc, fcore = _split(f)
+        idx, scale, offset = affine(fcore)
+        ends = ((float(f0) + float(fc) * offset, ()), (float(fc) * scale, (idx,)))
+        parts = [(v * a, tuple(sorted(mono + b))) for v, mono in parts for a, b in ends
+                 if a != 0.0]
+    return parts
 
 
 def _relation(a: sp.Expr, b: sp.Expr) -> tuple[float, float] | None:
@@ -593,12 +644,21 @@ def _relation(a: sp.Expr, b: sp.Expr) -> tuple[float, float] | None:
     return None
 
 
-def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int = 1):
-    """Write every entry as const + sum_i c_i z_i by least squares, checked."""
+def _fit_affine(AB: sp.Matrix, exprs, box, n: int, uncertain=(), nsamples: int = 64,
+                seed: int = 1):
+    """Write every entry as ``const + sum_i c_i z_i`` by least squares, checked; with
+    `uncertain` parameters, an entry that is not affine may also take products ``z_i
+    z_j`` of a premise of them and one free of them.  Returns ``(const, coef,
+    monomials)``."""
     syms = sorted(set().union(AB.free_symbols, *(e.free_symbols for e in exprs)), key=str)
     missing = [str(s) for s in syms if s not in box]
     if missing:
         raise ValueError(f"symbols {missing} used in the premises are missing from the domain")
+    uncertain = set(uncertain)
+    mixed = [(i, j) for i, a in enumerate(exprs) for j, b in enumerate(exprs)
+             if not a.free_symbols & uncertain and b.free_symbols
+             and b.free_symbols <= uncertain]
+    nsamples = max(nsamples, 4 * (1 + len(exprs) + len(mixed)))
     rng = np.random.default_rng(seed)
     pts = np.column_stack([rng.uniform(*box[s], nsamples) for s in syms]) \
         if syms else np.zeros((nsamples, 0))
@@ -608,25 +668,36 @@ def _fit_affine(AB: sp.Matrix, exprs, box, n: int, nsamples: int = 64, seed: int
         if not np.all(np.isfinite(values)):
             raise ValueError(f"premise {e} is not finite on the domain")
         cols.append(values)
-    basis = np.column_stack(cols)
+    monomials = [(i,) for i in range(len(exprs))]
+    bases = [(np.column_stack(cols), monomials)]
+    if mixed:
+        bases.append((np.column_stack(cols + [cols[1 + i] * cols[1 + j] for i, j in mixed]),
+                      monomials + [tuple(sorted(t)) for t in mixed]))
     nrow, ncol = AB.shape
     const = np.zeros((nrow, ncol))
-    coef = np.zeros((len(exprs), nrow, ncol))
+    coef = np.zeros((len(bases[-1][1]), nrow, ncol))
     for i in range(nrow):
         for j in range(ncol):
             entry = sp.sympify(AB[i, j])
             target = numeric_function(entry, syms)(*pts.T)
-            sol, *_ = np.linalg.lstsq(basis, target, rcond=None)
-            resid = np.max(np.abs(basis @ sol - target))
-            if resid > 1e-9 * max(1.0, np.max(np.abs(target))):
+            for basis, _ in bases:
+                sol, *_ = np.linalg.lstsq(basis, target, rcond=None)
+                resid = np.max(np.abs(basis @ sol - target))
+                if resid <= 1e-9 * max(1.0, np.max(np.abs(target))):
+                    break
+            else:
+                what = "affine function" if not mixed else \
+                    "affine function (or product of a measured and an uncertain premise)"
                 raise ValueError(
-                    f"{_entry_name(i, j, n)} = {entry} is not an affine function of the "
+                    f"{_entry_name(i, j, n)} = {entry} is not an {what} of the "
                     f"given premises {[str(e) for e in exprs]} (residual {resid:.3g}); add a "
                     "premise for it")
             sol[np.abs(sol) < 1e-12 * max(1.0, np.max(np.abs(sol)))] = 0.0
             const[i, j] = sol[0]
-            coef[:, i, j] = sol[1:]
-    return const, coef
+            coef[:len(sol) - 1, i, j] = sol[1:]
+    used = [t for t in range(coef.shape[0]) if t < len(exprs) or np.any(coef[t])]
+    monomials = bases[-1][1]
+    return const, coef[used], [monomials[t] for t in used]
 
 
 def _factor_drift(drift: sp.Matrix, states, B: sp.Matrix) -> sp.Matrix:
@@ -702,5 +773,5 @@ def _assemble(fixed: sp.Matrix, choices, pick) -> sp.Matrix:
 
 def _premise_cost(A: sp.Matrix, B: sp.Matrix) -> tuple[int, int]:
     """(distinct premises of [A B], symbols in them): what the factorization minimises."""
-    cores, _, _ = _detect_premises(A.row_join(B))
+    cores, *_ = _detect_premises(A.row_join(B))
     return len(cores), sum(len(c.free_symbols) for c in cores)

@@ -29,7 +29,7 @@ from .conic import PROVEN_INFEASIBLE, SOLVED, equilibrate
 from .infeasibility import verify_infeasibility
 from .lmi import Affine, LMIProblem
 from .lyapunov import LyapunovFamily, resolve_lyapunov
-from .relaxations import resolve_relaxation
+from .relaxations import resolve_relaxation, single_is_exact
 from .solvers import solve
 
 __all__ = ['is_stable', 'stability_analysis', 'StabilityAnalysis']
@@ -125,17 +125,19 @@ def stability_analysis(ts, gains=None, lyapunov: str | LyapunovFamily = "quadrat
 
     """
     family = resolve_lyapunov(lyapunov)
-    r, n, m = ts.B.shape
+    _, n, m = ts.B.shape
+    r = ts.ngains
     if gains is not None:
         gains = np.asarray(gains, dtype=float)
         if gains.shape != (r, m, n):
             raise ValueError(f"is_stable: gains must have shape {(r, m, n)} (one m x n gain "
-                             f"per rule), got {gains.shape}")
+                             f"per measured rule), got {gains.shape}")
         if not np.all(np.isfinite(gains)):
             raise ValueError("is_stable: gains must be finite")
     quadratic = family.name == 'quadratic'
     if relaxation == "auto":
-        relaxation = "single" if quadratic and (gains is None or ts.common_B) else "pairwise"
+        relaxation = "single" if quadratic and (gains is None or single_is_exact(ts)) \
+            else "pairwise"
     if relaxation == "single" and not quadratic:
         raise ValueError(f"is_stable: relaxation 'single' is not sufficient for {family!r}: "
                          "P(w) makes the conditions a sum over pairs of rules even without "

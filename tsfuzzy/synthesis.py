@@ -462,7 +462,7 @@ def _pdc_auto_level(ts, criteria, kwargs: dict) -> PDCController:
 
 def _spectral_radius(ts, gains, X, law) -> float:
     """Largest ``|eig|`` of the rules' closed loops (each rule with its own gain)."""
-    gains = law.vertex_gains(gains, X)
+    gains = law.vertex_gains(gains, X)[ts.gain_rules]
     closed = ts.A - np.einsum('kij,kjl->kil', ts.B, gains)
     return float(max(np.max(np.abs(np.linalg.eigvals(Acl))) for Acl in closed))
 

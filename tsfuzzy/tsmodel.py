@@ -89,6 +89,16 @@ class TSSystem(control.NonlinearIOSystem):
         number for the discrete-time model ``x[k+1] = sum_k w_k (A_k x[k] +
         B_k u[k])`` (python-control's convention; every criterion then takes
         its discrete form).
+    uncertain : dict, optional
+        ``{parameter: (lo, hi)}``: parameters known only by their range.  A
+        premise that depends on one is *unmeasured*: the controller cannot
+        evaluate it, so designs schedule their gains on the measured
+        premises only and hold for every parameter value in the range.
+    polytope : int, optional
+        Number ``N`` of vertices of a polytopic uncertainty (default 1,
+        none): every rule of the premises then has ``N`` vertex models, whose
+        unknown weights are any point of the simplex; ``A`` holds them
+        rule-major (entry ``b N + p`` is premise rule ``b`` at vertex ``p``).
 
     Attributes
     ----------
@@ -100,13 +110,26 @@ class TSSystem(control.NonlinearIOSystem):
     states, inputs, scheduling : tuple of sympy.Symbol
     common_B : bool
         True if all ``B_k`` are equal.
+    uncertain : mapping
+        The uncertain parameters and their ranges (read-only).
+    measured : tuple of bool
+        For each premise, whether the controller can evaluate it (it does
+        not depend on an uncertain parameter).
+    rule_table : ndarray of int, shape (ngains, nrules // ngains)
+        ``rule_table[i, v]`` is the rule of measured rule ``i`` (the product
+        of the measured memberships) at vertex ``v`` of the unmeasured
+        premises and the polytope; the identity column when all is measured.
+    ngains : int
+        Number of measured rules: the gains of a controller.
 
     Notes
     -----
     The I/O system has inputs ``inputs + scheduling`` and outputs equal to
-    the states.  Outside the validity box the memberships are saturated (see
-    :class:`Premise`), so the dynamics are defined everywhere but exact only
-    inside it.
+    the states; the values of the uncertain parameters (and the weights
+    ``uncertain_weights`` of a polytope's vertices) are its ``params``,
+    the middle of each range (equal weights) by default.  Outside the
+    validity box the memberships are saturated (see :class:`Premise`), so
+    the dynamics are defined everywhere but exact only inside it.
 
     Examples
     --------
@@ -122,7 +145,8 @@ class TSSystem(control.NonlinearIOSystem):
     def __init__(self, A, B, premises: Sequence[Premise], states, inputs,
                  scheduling=(), name: str | None = None, overlap=None, *,
                  model: tuple[sp.Matrix, sp.Matrix] | None = None,
-                 domain: Mapping | None = None, weights=None, dt: float = 0) -> None:
+                 domain: Mapping | None = None, weights=None, dt: float = 0,
+                 uncertain: Mapping | None = None, polytope: int = 1) -> None:
         self.states = as_symbols(states, "states")
         dt = _sampling_period(dt)
         self.inputs = as_symbols(inputs, "inputs")
@@ -134,7 +158,13 @@ class TSSystem(control.NonlinearIOSystem):
             raise ValueError("give either premises (sector memberships) or weights=, not both")
         self._weight_fn = weights
         check_rule_count(q, n, m)
-        r = np.shape(A)[0] if weights is not None and np.ndim(A) == 3 else 2 ** q
+        self.uncertain = MappingProxyType(_uncertain_ranges(uncertain))
+        self.polytope = _polytope_size(polytope)
+        r = np.shape(A)[0] if weights is not None and np.ndim(A) == 3 else \
+            2 ** q * self.polytope
+        if weights is not None and r % self.polytope:
+            raise ValueError(f"A holds {r} matrices, not a multiple of the polytope's "
+                             f"{self.polytope} vertices")
         A = np.asarray(A, dtype=float)
         B = np.asarray(B, dtype=float)
         if B.ndim == 2:
@@ -148,8 +178,13 @@ class TSSystem(control.NonlinearIOSystem):
                              f"got {B.shape}")
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(B))):
             raise ValueError("vertex matrices A and B must be finite")
-        known = set(self.states) | set(self.scheduling)
-        args = self.states + self.scheduling
+        params = tuple(self.uncertain)
+        clash = set(params) & (set(self.states) | set(self.scheduling))
+        if clash:
+            raise ValueError(f"{sorted(map(str, clash))} are uncertain parameters and also "
+                             "states or scheduling symbols")
+        known = set(self.states) | set(self.scheduling) | set(params)
+        args = self.states + self.scheduling + params
         self._premise_index = []
         for z in premises:
             if not isinstance(z, Premise):
@@ -159,9 +194,12 @@ class TSSystem(control.NonlinearIOSystem):
             extra = [str(s) for s in z.symbols if s not in known]
             if extra:
                 raise ValueError(f"premise {z.name} uses {extra}, which are neither states "
-                                 "nor scheduling symbols")
+                                 "nor scheduling symbols nor uncertain parameters")
             self._premise_index.append([args.index(s) for s in z.symbols])
         self.premises = list(premises)
+        self.measured = tuple(not (set(z.symbols) & set(params)) for z in self.premises)
+        self.rule_table = _rule_table(self.measured, r // self.polytope, self.polytope,
+                                      weights is not None)
         self._ends = rule_ends(q)
         bounds = np.array([p.bounds for p in self.premises]).reshape(q, 2)
         self._lo, self._width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
@@ -176,17 +214,21 @@ class TSSystem(control.NonlinearIOSystem):
         self._model = model
         self._domain = None if domain is None else as_domain(domain)
         state_names = [str(s) for s in self.states]
+        nominal = {str(p): 0.5 * (lo + hi) for p, (lo, hi) in self.uncertain.items()}
+        if self.polytope > 1:
+            nominal['uncertain_weights'] = np.full(self.polytope, 1.0 / self.polytope)
         super().__init__(
             self._ts_update, self._ts_output, name=name, states=state_names,
             inputs=[str(s) for s in self.inputs + self.scheduling], outputs=state_names,
-            dt=dt)
+            dt=dt, params=nominal)
 
     # --- construction -------------------------------------------------
 
     @classmethod
     def from_sympy(cls, A: sp.Matrix, B: sp.Matrix, states, inputs, domain: Mapping,
                    premises: Sequence | None = None, scheduling=(),
-                   name: str | None = None, dt: float = 0) -> TSSystem:
+                   name: str | None = None, dt: float = 0,
+                   uncertain: Mapping | None = None) -> TSSystem:
         """Exact TS model of ``xdot = A(x, s) x + B(x, s) u`` by sector nonlinearity
         (or of ``x[k+1] = A x[k] + B u[k]`` with a sampling period `dt`).
 
@@ -216,6 +258,11 @@ class TSSystem(control.NonlinearIOSystem):
             System name.
         dt : float, optional
             Sampling period (0, the default: continuous time; see :class:`TSSystem`).
+        uncertain : dict, optional
+            ``{parameter: (lo, hi)}``: symbols of `A`, `B` known only by
+            their range.  The premises that depend on them are unmeasured
+            (see :class:`TSSystem`); an entry ``g(x, s) p(theta)`` gets one
+            premise per factor, so that ``g`` still schedules the gains.
 
         Returns
         -------
@@ -225,8 +272,9 @@ class TSSystem(control.NonlinearIOSystem):
         ------
         ValueError
             On wrong shapes, symbols that are neither states nor scheduling
-            symbols or missing from the domain, unbounded premises, or an
-            entry that is not affine in the given premises.
+            symbols nor uncertain parameters or missing from the domain,
+            unbounded premises, or an entry that is not affine in the given
+            premises.
 
         Examples
         --------
@@ -241,15 +289,18 @@ class TSSystem(control.NonlinearIOSystem):
         True
 
         """
-        model = sector_model(A, B, states, inputs, domain, premises, scheduling)
+        ranges = _uncertain_ranges(uncertain)
+        model = sector_model(A, B, states, inputs, _with_ranges(domain, ranges), premises,
+                             scheduling, tuple(ranges))
         return cls(model.A, model.B, model.premises, model.states, model.inputs,
                    model.scheduling, name=name, model=model.symbolic, domain=model.domain,
-                   dt=dt)
+                   dt=dt, uncertain=ranges)
 
     @classmethod
     def from_vector_field(cls, f, states, inputs, domain: Mapping, scheduling=(),
                           premises: Sequence | None = None,
-                          name: str | None = None, dt: float = 0, at=None) -> TSSystem:
+                          name: str | None = None, dt: float = 0, at=None,
+                          uncertain: Mapping | None = None) -> TSSystem:
         """Exact TS model of ``xdot = f(x, s, u)``, factored as ``A(x, s) x + B(x, s) u``.
 
         `f` must be affine in the inputs (``B = df/du`` free of them) and
@@ -286,6 +337,8 @@ class TSSystem(control.NonlinearIOSystem):
             the deviations, and `domain` bounds them).  With an
             :class:`OperatingPoint` (:func:`tsfuzzy.operating_point`) its
             high-precision states are used.
+        uncertain : dict, optional
+            ``{parameter: (lo, hi)}``, as for :meth:`from_sympy`.
 
         Returns
         -------
@@ -313,9 +366,11 @@ class TSSystem(control.NonlinearIOSystem):
         """
         if at is not None:
             f = shifted_vector_field(f, states, inputs, at)
-        A, B = factor_vector_field(f, states, inputs, scheduling, domain)
+        ranges = _uncertain_ranges(uncertain)
+        A, B = factor_vector_field(f, states, inputs, tuple(scheduling) + tuple(ranges),
+                                   _with_ranges(domain, ranges))
         return cls.from_sympy(A, B, states, inputs, domain, premises=premises,
-                              scheduling=scheduling, name=name, dt=dt)
+                              scheduling=scheduling, name=name, dt=dt, uncertain=ranges)
 
     @property
     def factorization(self) -> tuple[sp.Matrix, sp.Matrix] | None:
@@ -325,7 +380,8 @@ class TSSystem(control.NonlinearIOSystem):
     @classmethod
     def from_vertices(cls, A, B, premises: Sequence[Premise] = (), states=None, inputs=None,
                       scheduling=(), name: str | None = None, overlap=None,
-                      weights=None, dt: float = 0, domain: Mapping | None = None) -> TSSystem:
+                      weights=None, dt: float = 0, domain: Mapping | None = None,
+                      uncertain: Mapping | int | None = None) -> TSSystem:
         """TS system from vertex matrices and bounded premises.
 
         Parameters
@@ -359,6 +415,12 @@ class TSSystem(control.NonlinearIOSystem):
             ``{state: (lo, hi)}``: where the model holds (the validity box of
             memberships of one's own, which :func:`tsfuzzy.membership_dependent`
             partitions).
+        uncertain : dict or int, optional
+            ``{parameter: (lo, hi)}``: parameters the `premises` may depend on,
+            known only by their range (those premises are unmeasured); or an
+            int ``N``, the vertices of a polytopic uncertainty: `A` (and `B`)
+            then hold ``N`` matrices per rule, rule-major (see
+            :class:`TSSystem`).
 
         Returns
         -------
@@ -379,6 +441,13 @@ class TSSystem(control.NonlinearIOSystem):
         >>> sys.weights([0.5, 0.0]).tolist()
         [0.25, 0.75]
 
+        A polytope of two vertices around each rule: four models, two measured rules.
+
+        >>> Ap = np.concatenate([A[:1], A[:1] - 0.1 * np.eye(2), A[1:], A[1:] - 0.1 * np.eye(2)])
+        >>> poly = TSSystem.from_vertices(Ap, np.array([[0.0], [1]]), [z], uncertain=2)
+        >>> poly.nrules, poly.ngains, poly.rule_table.tolist()
+        (4, 2, [[0, 1], [2, 3]])
+
         """
         A = np.asarray(A, dtype=float)
         B = np.asarray(B, dtype=float)
@@ -388,12 +457,16 @@ class TSSystem(control.NonlinearIOSystem):
         m = B.shape[-1] if B.ndim >= 2 else 0
         states = [f"x{i}" for i in range(n)] if states is None else states
         inputs = [f"u{i}" for i in range(m)] if inputs is None else inputs
+        polytope = 1
+        if isinstance(uncertain, (int, np.integer)) and not isinstance(uncertain, bool):
+            polytope, uncertain = int(uncertain), None
         return cls(A, B, premises, states, inputs, scheduling, name=name, overlap=overlap,
-                   weights=weights, dt=dt, domain=domain)
+                   weights=weights, dt=dt, domain=domain, uncertain=uncertain,
+                   polytope=polytope)
 
     # --- evaluation ---------------------------------------------------
 
-    def premise_values(self, x, s=None) -> np.ndarray:
+    def premise_values(self, x, s=None, theta: Mapping | None = None) -> np.ndarray:
         """Premise values ``z`` at states `x` and scheduling signals `s`.
 
         Parameters
@@ -404,21 +477,33 @@ class TSSystem(control.NonlinearIOSystem):
             first axis has n entries (with N = n, rows are points).
         s : array_like, shape (ns,), (N, ns) or (ns, N), optional
             Scheduling signals (required if the system has any), same rule.
+        theta : dict, optional
+            Values of the uncertain parameters ``{name: value}`` (default:
+            :attr:`params`, the middle of each range).
 
         Returns
         -------
         ndarray, shape (q,) or (N, q)
 
         """
-        if np.ndim(x) == 1 and (s is None or np.ndim(s) == 1):
-            return self._premises_at(self._point(x, s))
+        values = self._theta(theta)
+        if np.ndim(x) == 1 and (s is None or np.ndim(s) == 1) and \
+                all(np.ndim(v) == 0 for v in values):
+            return self._premises_at(self._point(x, s) + [float(v) for v in values])
         args = self._arguments(x, s)
+        if values:
+            try:
+                cols = [np.broadcast_to(np.asarray(v, float), (args.shape[0],)) for v in values]
+            except ValueError:
+                raise ValueError(f"theta: values must be numbers or arrays of one per point "
+                                 f"({args.shape[0]})") from None
+            args = np.hstack([args, np.column_stack(cols)])
         z = np.column_stack([p(*args[:, idx].T) for p, idx in
                              zip(self.premises, self._premise_index, strict=True)]) \
             if self.premises else np.zeros((args.shape[0], 0))
         return z
 
-    def weights(self, x, s=None) -> np.ndarray:
+    def weights(self, x, s=None, theta: Mapping | None = None) -> np.ndarray:
         """Rule weights ``w_k`` (non-negative, summing to one).
 
         Parameters
@@ -427,6 +512,9 @@ class TSSystem(control.NonlinearIOSystem):
             States (see :meth:`premise_values` for the orientation rule).
         s : array_like, shape (ns,), (N, ns) or (ns, N), optional
             Scheduling signals (required if the system has any).
+        theta : dict, optional
+            Values of the uncertain parameters, and ``uncertain_weights``
+            of a polytope's vertices (default: :attr:`params`).
 
         Returns
         -------
@@ -437,24 +525,123 @@ class TSSystem(control.NonlinearIOSystem):
         if self._weight_fn is not None:
             w = self._user_weights(x, s)
         else:
-            w = self.weights_from_premises(np.atleast_2d(self.premise_values(x, s)))
+            w = self.weights_from_premises(np.atleast_2d(self.premise_values(x, s, theta)))
+        if self.polytope > 1:
+            vertex = self._vertex_weights(theta)
+            w = (w[:, :, None] * vertex[None, None, :]).reshape(w.shape[0], -1)
         return w[0] if np.ndim(x) == 1 else w
+
+    def measured_weights(self, x, s=None) -> np.ndarray:
+        """Weights of the measured rules (``ngains`` of them): what a controller can
+        evaluate, from the states and scheduling signals alone.
+
+        The products of the memberships of the measured premises (the user's
+        weights, with ``weights=``); the rule weights summed over the
+        vertices of the unmeasured premises and of the polytope.  Equal to
+        :meth:`weights` when every premise is measured.
+
+        Parameters
+        ----------
+        x : array_like, shape (n,), (N, n) or (n, N)
+        s : array_like, optional
+
+        Returns
+        -------
+        ndarray, shape (ngains,) or (N, ngains)
+
+        Examples
+        --------
+        >>> import sympy as sp
+        >>> x, m = sp.symbols('x m')
+        >>> ts = tssys(sp.Matrix([[-1 - x**2]]), sp.Matrix([[1 / m]]), [x], ['u'],
+        ...            {x: (-1, 1)}, uncertain={m: (1, 2)})
+        >>> ts.nrules, ts.ngains, ts.measured
+        (4, 2, (True, False))
+        >>> ts.measured_weights([0.5]).round(4).tolist()
+        [0.75, 0.25]
+
+        """
+        if self.ngains == self.nrules:
+            return self.weights(x, s)
+        if self._weight_fn is not None:
+            w = self._user_weights(x, s)
+        else:
+            args = self._arguments(x, s)
+            cols = [p(*args[:, idx].T) for p, idx, known in
+                    zip(self.premises, self._premise_index, self.measured, strict=True) if known]
+            keep = np.flatnonzero(self.measured)
+            z = np.column_stack(cols) if cols else np.zeros((args.shape[0], 0))
+            w_hi = np.clip((z - self._lo[keep]) / self._width[keep], 0.0, 1.0)
+            ends = rule_ends(len(keep))
+            M = np.stack([1.0 - w_hi, w_hi], axis=-1)
+            w = np.prod(M[:, np.arange(len(keep))[None, :], ends], axis=-1)
+        return w[0] if np.ndim(x) == 1 else w
+
+    @property
+    def ngains(self) -> int:
+        """Number of measured rules (``rule_table.shape[0]``): the gains of a controller."""
+        return self.rule_table.shape[0]
+
+    @property
+    def gain_rules(self) -> np.ndarray:
+        """For every rule, its measured rule (the gain it is scheduled with).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> ts = TSSystem.from_vertices(np.zeros((4, 1, 1)), np.ones((1, 1)), uncertain=4)
+        >>> ts.gain_rules.tolist()
+        [0, 0, 0, 0]
+        """
+        out = np.empty(self.nrules, int)
+        for i, row in enumerate(self.rule_table):
+            out[row] = i
+        return out
 
     def _user_weights(self, x, s) -> np.ndarray:
         """The user's weights at every point, checked convex."""
         args = self._arguments(x, s)
-        n = len(self.states)
+        n, r = len(self.states), self.nrules // self.polytope
         rows = []
         for point in args:
             w = np.asarray(self._weight_fn(point[:n], point[n:] if self.scheduling else None),
                            dtype=float)
-            if w.shape != (self.nrules,) or not np.all(np.isfinite(w)) or \
+            if w.shape != (r,) or not np.all(np.isfinite(w)) or \
                     np.any(w < -1e-12) or abs(w.sum() - 1.0) > 1e-9:
                 raise ValueError(
-                    f"weights(x, s) must return {self.nrules} non-negative weights summing to "
+                    f"weights(x, s) must return {r} non-negative weights summing to "
                     f"1; at x={point[:n].tolist()} it returned {np.round(w, 12).tolist()}")
             rows.append(w)
-        return np.array(rows).reshape(-1, self.nrules)
+        return np.array(rows).reshape(-1, r)
+
+    def _theta(self, theta: Mapping | None) -> list:
+        """The uncertain parameters' values (numbers, or arrays of one per point), in
+        order (default: :attr:`params`)."""
+        if not self.uncertain:
+            return []
+        values = {**self.params, **{str(k): v for k, v in dict(theta or {}).items()}}
+        unknown = sorted(set(values) - {str(p) for p in self.uncertain} - {'uncertain_weights'})
+        if unknown:
+            raise ValueError(f"theta: {unknown} are not uncertain parameters of the model "
+                             f"({[str(p) for p in self.uncertain]})")
+        out = []
+        for p in self.uncertain:
+            v = np.asarray(values[str(p)], dtype=float)
+            if v.ndim > 1 or not np.all(np.isfinite(v)):
+                raise ValueError(f"theta: the value of {p} must be a finite number (or one "
+                                 f"per point), got {values[str(p)]!r}")
+            out.append(v)
+        return out
+
+    def _vertex_weights(self, theta: Mapping | None) -> np.ndarray:
+        """The polytope's vertex weights (default equal), checked convex."""
+        w = dict(theta or {}).get('uncertain_weights', self.params['uncertain_weights'])
+        w = np.asarray(w, dtype=float)
+        if w.shape != (self.polytope,) or not np.all(np.isfinite(w)) or np.any(w < -1e-12) \
+                or abs(w.sum() - 1.0) > 1e-9:
+            raise ValueError(f"uncertain_weights must be {self.polytope} non-negative numbers "
+                             f"summing to 1, got {np.round(w, 12).tolist()}")
+        return w
 
     def _premises_at(self, point: list[float]) -> np.ndarray:
         """Premise values at one point given as a list of floats."""
@@ -462,7 +649,8 @@ class TSSystem(control.NonlinearIOSystem):
                          for p, idx in zip(self.premises, self._premise_index, strict=True)])
 
     def weights_from_premises(self, z) -> np.ndarray:
-        """Rule weights from premise values `z` of shape (N, q)."""
+        """Rule weights of the premises from their values `z` of shape (N, q) (the
+        polytope's vertices not included)."""
         z = np.atleast_2d(np.asarray(z, dtype=float))
         if not self.premises:
             return np.ones((z.shape[0], 1))
@@ -475,9 +663,9 @@ class TSSystem(control.NonlinearIOSystem):
         M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
         return np.prod(M[:, self._rows, self._ends], axis=-1)
 
-    def blended(self, x, s=None) -> tuple[np.ndarray, np.ndarray]:
-        """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s`."""
-        w = self.weights(x, s)
+    def blended(self, x, s=None, theta: Mapping | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s` (and `theta`)."""
+        w = self.weights(x, s, theta)
         return np.tensordot(w, self.A, axes=1), np.tensordot(w, self.B, axes=1)
 
     def check_exact(self, samples: int = 1000, seed: int = 0) -> ExactnessCheck:
@@ -501,7 +689,7 @@ class TSSystem(control.NonlinearIOSystem):
             raise ValueError("this TSSystem was built from vertices and has no symbolic model "
                              "to check against")
         rng = np.random.default_rng(seed)
-        args = self.states + self.scheduling
+        args = self.states + self.scheduling + tuple(self.uncertain)
         pts = np.zeros((samples, len(args)))
         for j, sym in enumerate(args):
             if sym in self._domain:
@@ -509,8 +697,9 @@ class TSSystem(control.NonlinearIOSystem):
                 pts[:, j] = rng.uniform(lo, hi, samples)
             elif sym in self.scheduling:
                 raise ValueError(f"scheduling symbol {sym} has no bounds in the domain")
-        n = len(self.states)
-        Ats, Bts = self.blended(pts[:, :n], pts[:, n:])
+        n, ns = len(self.states), len(self.scheduling)
+        theta = {str(p): pts[:, n + ns + i] for i, p in enumerate(self.uncertain)}
+        Ats, Bts = self.blended(pts[:, :n], pts[:, n:n + ns] if ns else None, theta)
         errs = []
         for mat, ts in zip(self._model, (Ats, Bts), strict=True):
             exact = evaluate_matrix(mat, args, pts)
@@ -576,7 +765,8 @@ class TSSystem(control.NonlinearIOSystem):
         return TSSystem(A, B, [] if weights else self.premises,
                         list(self.states) + [sp.Symbol(lab) for lab in labels], self.inputs,
                         self.scheduling, name=name or f"{self.name}_integral",
-                        overlap=self.overlap, domain=self._domain, weights=weights, dt=self.dt)
+                        overlap=self.overlap, domain=self._domain, weights=weights, dt=self.dt,
+                        uncertain=self.uncertain, polytope=self.polytope)
 
     def local_models(self) -> list[control.StateSpace]:
         """The r vertex models ``(A_k, B_k, I, 0)`` as :class:`control.StateSpace`."""
@@ -593,7 +783,14 @@ class TSSystem(control.NonlinearIOSystem):
                  f"Rules: {self.nrules} ({len(self.premises)} premises"
                  f"{', common B' if self.common_B else ''})"]
         lines += [f"  z{i + 1} = {p.expr} in [{p.bounds[0]:.6g}, {p.bounds[1]:.6g}]"
-                  for i, p in enumerate(self.premises)]
+                  + ("" if known else " (unmeasured)")
+                  for i, (p, known) in enumerate(zip(self.premises, self.measured, strict=True))]
+        if self.uncertain or self.polytope > 1:
+            lines.append(f"Gains scheduled on {self.ngains} measured rules"
+                         + "".join(f"; {p} in [{lo:.6g}, {hi:.6g}]"
+                                   for p, (lo, hi) in self.uncertain.items())
+                         + (f"; polytope of {self.polytope} vertices" if self.polytope > 1
+                            else ""))
         return "\n".join(lines)
 
     def __repr__(self) -> str:
@@ -690,7 +887,9 @@ class TSSystem(control.NonlinearIOSystem):
 
     def _ts_update(self, t, x, u, params):
         m = len(self.inputs)
-        A, B = self.blended(x, u[m:])
+        theta = None if not params else \
+            {k: v for k, v in params.items() if k in self.params}
+        A, B = self.blended(x, u[m:] if len(self.scheduling) else None, theta)
         return A @ x + B @ u[:m]
 
     def _ts_output(self, t, x, u, params):
@@ -699,7 +898,8 @@ class TSSystem(control.NonlinearIOSystem):
 
 def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inputs=(),
           domain: Mapping | None = None, premises: Sequence | None = None, scheduling=(),
-          name: str | None = None, *, f=None, dt: float = 0) -> TSSystem:
+          name: str | None = None, *, f=None, dt: float = 0,
+          uncertain: Mapping | None = None) -> TSSystem:
     """Create a TS system from a symbolic model (:meth:`TSSystem.from_sympy`), or with
     ``f=`` from a vector field (:meth:`TSSystem.from_vector_field`).
 
@@ -716,6 +916,9 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
         A vector field ``xdot = f(x, s, u)`` instead of ``A, B`` (see
         :meth:`TSSystem.from_vector_field`); with ``dt > 0`` it is the
         next-state map ``x[k+1] = f(x[k], s, u[k])``.
+    uncertain : dict, optional
+        ``{parameter: (lo, hi)}``: parameters known only by their range (the
+        premises of them are unmeasured; see :meth:`TSSystem.from_sympy`).
 
     Returns
     -------
@@ -742,16 +945,82 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
         if A is not None or B is not None:
             raise ValueError("give either f= (a vector field) or A and B, not both")
         return TSSystem.from_vector_field(f, states, inputs, domain, scheduling=scheduling,
-                                          premises=premises, name=name, dt=dt)
+                                          premises=premises, name=name, dt=dt,
+                                          uncertain=uncertain)
     if A is None or B is None:
         raise ValueError("tssys needs A and B, or a vector field f=")
     return TSSystem.from_sympy(A, B, states, inputs, domain, premises=premises,
-                               scheduling=scheduling, name=name, dt=dt)
+                               scheduling=scheduling, name=name, dt=dt, uncertain=uncertain)
 
 
 #
 # Private helpers
 #
+
+def _uncertain_ranges(uncertain: Mapping | None) -> dict:
+    """``{Symbol: (lo, hi)}`` of the uncertain parameters, checked."""
+    if uncertain is None:
+        return {}
+    if not isinstance(uncertain, Mapping):
+        raise TypeError(f"uncertain must be a dict {{parameter: (lo, hi)}}, got {uncertain!r}")
+    out = {}
+    for key, rng in uncertain.items():
+        sym = as_symbols([key], "uncertain")[0]
+        try:
+            lo, hi = (float(v) for v in rng)
+        except (TypeError, ValueError):
+            raise ValueError(f"uncertain parameter {sym}: give its range as (lo, hi), "
+                             f"got {rng!r}") from None
+        if not (np.isfinite(lo) and np.isfinite(hi) and lo < hi):
+            raise ValueError(f"uncertain parameter {sym}: the range must be finite with "
+                             f"lo < hi, got ({lo}, {hi})")
+        out[sym] = (lo, hi)
+    return out
+
+
+def _with_ranges(domain: Mapping, ranges: Mapping) -> dict:
+    """The domain with the uncertain parameters' ranges, a conflicting bound refused."""
+    out = dict(domain)
+    for sym, rng in ranges.items():
+        given = out.get(sym, out.get(str(sym)))
+        if given is not None and tuple(map(float, given)) != rng:
+            raise ValueError(f"{sym} is bounded by both domain ({given}) and uncertain ({rng})"
+                             "; give its range once, in uncertain=")
+        out.pop(str(sym), None)
+        out[sym] = rng
+    return out
+
+
+def _polytope_size(polytope) -> int:
+    if isinstance(polytope, bool) or not isinstance(polytope, (int, np.integer)) or \
+            polytope < 1:
+        raise ValueError(f"the polytope's vertex count must be a positive int, got "
+                         f"{polytope!r}")
+    return int(polytope)
+
+
+def _rule_table(measured: tuple, nbase: int, polytope: int, user: bool) -> np.ndarray:
+    """``table[i, v]``: the rule of measured rule ``i`` at unmeasured vertex ``v``.
+
+    Rule ``k = b polytope + p`` is premise rule ``b`` (bit ``q - 1 - j`` for premise
+    ``j``; the user's rule ``b`` with ``weights=``) at polytope vertex ``p``."""
+    q = len(measured)
+    b = np.arange(nbase)[:, None]
+    bits = (b >> (q - 1 - np.arange(q))[None, :]) & 1 if q else np.zeros((nbase, 0), int)
+    keep = np.array(measured, bool)
+
+    def index(cols):
+        return (cols * (1 << np.arange(cols.shape[1])[::-1])).sum(axis=1) if cols.shape[1] \
+            else np.zeros(nbase, int)
+    meas = np.arange(nbase) if user else index(bits[:, keep])
+    unmeas = np.zeros(nbase, int) if user else index(bits[:, ~keep])
+    nmeas = nbase if user else 2 ** int(keep.sum())
+    nunm = 1 if user else 2 ** int((~keep).sum())
+    table = np.empty((nmeas, nunm * polytope), int)
+    for p in range(polytope):
+        table[meas, unmeas * polytope + p] = np.arange(nbase) * polytope + p
+    return table
+
 
 def _sampling_period(dt) -> float:
     """0 (continuous time) or a positive finite sampling period."""
