@@ -222,3 +222,13 @@ def test_bad_uncertain_input_is_named(plant, robust):
     with pytest.raises(ValueError, match=r"uncertain_weights must be 2"):
         TSSystem.from_vertices(-np.ones((2, 1, 1)), np.ones((1, 1)), uncertain=2).weights(
             [0.0], theta={'uncertain_weights': [1.0]})
+
+
+def test_an_uncertain_model_and_its_controller_pickle(plant, robust):
+    """Campaigns send controllers to worker processes."""
+    import pickle
+    ts2, ctrl2 = pickle.loads(pickle.dumps(plant)), pickle.loads(pickle.dumps(robust))
+    assert dict(ts2.uncertain) == dict(plant.uncertain) and ts2.measured == plant.measured
+    x = np.array([0.4, -0.3])
+    np.testing.assert_allclose(ctrl2.control(x), robust.control(x), rtol=1e-12)
+    assert ctrl2.certify().passed

@@ -158,7 +158,7 @@ class TSSystem(control.NonlinearIOSystem):
             raise ValueError("give either premises (sector memberships) or weights=, not both")
         self._weight_fn = weights
         check_rule_count(q, n, m)
-        self.uncertain = MappingProxyType(_uncertain_ranges(uncertain))
+        self._uncertain = _uncertain_ranges(uncertain)
         self.polytope = _polytope_size(polytope)
         r = np.shape(A)[0] if weights is not None and np.ndim(A) == 3 else \
             2 ** q * self.polytope
@@ -576,6 +576,11 @@ class TSSystem(control.NonlinearIOSystem):
             M = np.stack([1.0 - w_hi, w_hi], axis=-1)
             w = np.prod(M[:, np.arange(len(keep))[None, :], ends], axis=-1)
         return w[0] if np.ndim(x) == 1 else w
+
+    @property
+    def uncertain(self) -> Mapping:
+        """The uncertain parameters and their ranges ``{Symbol: (lo, hi)}`` (read-only)."""
+        return MappingProxyType(self._uncertain)
 
     @property
     def ngains(self) -> int:
