@@ -102,7 +102,9 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
         simulation=dict(cfg['simulation']), error_box=result.error_box,
         campaign=dict(cfg['campaign']),
         nominal={'verdict': nominal['verdict'], 'eta': nominal['lmi']['eta'],
-                 'final_position_error_m': nominal['tracking']['final_position_error_m']})
+                 'final_position_error_m': nominal['tracking']['final_position_error_m'],
+                 'design': 'robust' if d['robust'] else 'nominal',
+                 'proof': nominal['sizing']['proof']})
 
 
 def sample_conditions(camp: dict, rng: np.random.Generator) -> dict:
@@ -215,7 +217,8 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
     made = design is None
     design = prepare(cfg, log=lambda *a: None) if made else design
     t1 = time.perf_counter()
-    log(f"design: {design.controller}; nominal verdict {design.nominal['verdict']}")
+    log(f"design ({design.nominal.get('design', 'nominal')}): {design.controller}; nominal "
+        f"verdict {design.nominal['verdict']}")
     samples = [sample_conditions(design.campaign, np.random.default_rng(s))
                for s in np.random.SeedSequence(seed).spawn(runs)]
     records = []

@@ -58,6 +58,7 @@ DEFAULT_CONFIG = {
         'relaxation': 'auto',
         'contain_e0': False,                    # make the certified region contain e0
         'pole_radius': 0.0,                     # > 0: closed-loop eigenvalues in |s| < it
+        'robust': False,                        # cover the [campaign] mass/damping ranges
     },
     # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
     'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
@@ -205,8 +206,9 @@ def _validate_design(d: dict, where: str) -> None:
             or not math.isfinite(d['pole_radius']) or d['pole_radius'] < 0:
         raise ValueError(f"{where}: design.pole_radius must be 0 (off) or a positive number, "
                          f"got {d['pole_radius']!r}")
-    if not isinstance(d['contain_e0'], bool):
-        raise ValueError(f"{where}: design.contain_e0 must be true or false")
+    for key in ('contain_e0', 'robust'):
+        if not isinstance(d[key], bool):
+            raise ValueError(f"{where}: design.{key} must be true or false")
     if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):
         raise ValueError(f"{where}: design.relaxation must be auto, single, pairwise or "
                          f"tuan2001, got {d['relaxation']!r}")

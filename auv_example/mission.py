@@ -54,6 +54,7 @@ from .sizing import (
     design_refusal,
     feedforward_peaks,
     prove_mission,
+    robust_design,
     size_design,
 )
 from .tracking import tracking_error
@@ -184,6 +185,7 @@ class DesignSettings:
     pole_radius: float | None
     simulation: dict
     dt: float
+    robust: tuple | None = None     # (mass_scale, damping_scale) of a robust design
 
 
 @dataclass
@@ -280,6 +282,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
             break
         sized = prove_mission(candidate, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
                               relaxation=ds.relaxation, pole_radius=ds.pole_radius)
+        if ds.robust is not None:
+            log("      robust design for every mass and damping of the [campaign] ranges ...")
+            sized = robust_design(sized, ds.params, ds.e0, ds.alpha, ds.robust, Q=ds.Q,
+                                  R=ds.R, relaxation=ds.relaxation)
         box, ctrl = sized.error_box, sized.design.controller
         log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
             f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
@@ -328,7 +334,9 @@ def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
     return DesignSettings(
         params, e0, fixed, alpha, weight_matrix(d['Q']), weight_matrix(d['R']),
         float(d['input_fraction']), d['relaxation'], bool(d['contain_e0']),
-        float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']))
+        float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']),
+        (tuple(cfg['campaign']['mass_scale']), tuple(cfg['campaign']['damping_scale']))
+        if d['robust'] else None)
 
 
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:

@@ -65,6 +65,7 @@ from .evaluation import ERROR_INDEX
 from .guarantee import mission_guarantee
 from .reference import Reference, junction_jumps
 from .tracking import (
+    SCHEDULING,
     TrackingDesign,
     cost_weights,
     design_controller,
@@ -74,7 +75,7 @@ from .tracking import (
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
-           'size_design', 'prove_mission',
+           'size_design', 'prove_mission', 'robust_design', 'ROBUST_ALPHA_SHARES',
            'design_refusal', 'MissionDesign',
            'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
 
@@ -299,6 +300,66 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         f"{attempts[-1][1] if attempts else ''}; try a smaller initial error, a smaller "
         "decay rate (design.alpha), a larger input_fraction, or actuators with more "
         "headroom")
+
+
+#: Shares of the decay rate tried by :func:`robust_design` (the first that is feasible).
+ROBUST_ALPHA_SHARES = (1.0, 0.4)
+
+
+def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
+                  scales: tuple, **design_kw) -> MissionDesign:
+    """The sized design made again for every vehicle whose masses and damping lie in
+    `scales` times the nominal ones (:func:`auv_example.tracking.robust_error_model`).
+
+    Same box, envelope and input bound ``mu``; the gains are scheduled on the five
+    measured premises, the conditions hold at every vertex of the unmeasured ones (a
+    model of 2048 rules), so the certificate (decay rate, cost bound, input bound)
+    holds for every vehicle in the ranges.  The decay rate is the first share of
+    `alpha` in :data:`ROBUST_ALPHA_SHARES` that is feasible.  The feed-forward's
+    mismatch (the parts of the error dynamics that do not vanish with the error) and a
+    current are not in the model: they are bounded disturbances, and the verdict on a
+    perturbed vehicle rests on its simulation.
+
+    Parameters
+    ----------
+    sized : MissionDesign
+        The nominal design (its box, envelope and ``mu`` are kept).
+    params : AUVParameters
+        The nominal vehicle.
+    e0 : array_like, shape (6,)
+    alpha : float
+        The nominal decay rate.
+    scales : (mass_scale, damping_scale)
+        Ranges of the true values over the nominal ones.
+    **design_kw
+        Passed to :func:`auv_example.tracking.design_controller` (Q, R, relaxation).
+
+    Returns
+    -------
+    MissionDesign
+
+    Raises
+    ------
+    tsfuzzy.InfeasibleError, tsfuzzy.CertificateError
+        If no share of the decay rate gives a design.
+    """
+    domain = sized.ts.domain
+    envelope = {str(s): tuple(domain[s]) for s in SCHEDULING}
+    ts = error_tssystem(params, sized.error_box, envelope, robust=scales)
+    err = None
+    for share in ROBUST_ALPHA_SHARES:
+        try:
+            design = design_controller(ts, params, e0, share * alpha, mu=sized.mu,
+                                       hints=False, **design_kw)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as caught:
+            err = caught
+            continue
+        (mlo, mhi), (dlo, dhi) = scales
+        return MissionDesign(
+            ts, design, sized.error_box, sized.headroom, sized.mu, sized.attempts,
+            proof=f"robust design (masses x [{mlo:g}, {mhi:g}], damping x [{dlo:g}, {dhi:g}]"
+                  f", decay rate {share * alpha:.3g}); nominal design: {sized.proof}")
+    raise err
 
 
 def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e0,

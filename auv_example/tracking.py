@@ -22,7 +22,9 @@ from tsfuzzy import DecayRate, GuaranteedCost, InputBound
 
 from .vehicle import AUVParameters
 
-__all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error_tssystem',
+__all__ = ['ERROR_STATES', 'SCHEDULING', 'TRUE_PARAMETERS', 'error_model', 'robust_error_model',
+           'model_mismatch',
+           'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
            'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists',
            'cost_weights']
@@ -30,6 +32,10 @@ __all__ = ['ERROR_STATES', 'SCHEDULING', 'error_model', 'paper_premises', 'error
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
 SCHEDULING = sp.symbols('u_d v_d r_d')
+
+#: Symbols of the vehicle's true masses and damping (m11, m22, m33, d11, d22, d33) in the
+#: robust error model, where the controller knows only their ranges.
+TRUE_PARAMETERS = sp.symbols('m11_t m22_t m33_t d11_t d22_t d33_t', positive=True)
 
 #: The error box printed in the paper (Sec. 2.5): re, ue, psie.
 PAPER_ERROR_BOX = {'re': (-1.5, 1.5), 'ue': (-10.0, 10.0), 'psie': (-np.pi / 4, np.pi / 4)}
@@ -66,6 +72,107 @@ def error_model(params: AUVParameters | None = None) -> tuple[sp.Matrix, sp.Matr
     return F, B
 
 
+def robust_error_model(params: AUVParameters | None = None, mass_scale=(0.8, 1.2),
+                       damping_scale=(0.8, 1.2)) -> tuple[sp.Matrix, sp.Matrix, dict]:
+    """``F(e, d, theta)``, ``B(theta)`` of the error dynamics of a vehicle whose true masses
+    and damping ``theta`` lie in ranges, under the feed-forward of the nominal `params`.
+
+    With the true ``m~_ii, d~_ii`` in Eq. (1) and the thrusts of Eq. (10) computed
+    with the nominal ones, the error obeys ``edot = F(e, d, theta) e + B(theta) uc +
+    w``: the kinematic rows of Eq. (12) unchanged; ``ue' = (m11/m~11) Fu_bar -
+    (d~11/m~11) ue``, ``ve' = -(m~11/m~22) (r_d ue + (ue + u_d) re) - (d~22/m~22)
+    ve``, ``re' = (m33/m~33) Fr_bar - (d~33/m~33) re``; and the parts that do not
+    vanish with the error, ``w = (0, 0, 0, w_u, w_v, w_r)`` (the feed-forward's
+    mismatch), are left to :func:`model_mismatch`.
+
+    Parameters
+    ----------
+    params : AUVParameters, optional
+        The nominal vehicle (the controller's).
+    mass_scale, damping_scale : (float, float)
+        Ranges of ``m~_ii / m_ii`` and ``d~_ii / d_ii``.
+
+    Returns
+    -------
+    (sympy.Matrix, sympy.Matrix, dict)
+        ``F``, ``B`` and the ranges ``{symbol: (lo, hi)}`` of :data:`TRUE_PARAMETERS`.
+
+    Examples
+    --------
+    >>> F, B, ranges = robust_error_model()
+    >>> B[3, 0], ranges[TRUE_PARAMETERS[0]]
+    (215/m11_t, (172.0, 258.0))
+
+    """
+    p = AUVParameters() if params is None else params
+    xe, ye, psie, ue, ve, re = ERROR_STATES
+    u_d, v_d, r_d = SCHEDULING
+    m11t, m22t, m33t, d11t, d22t, d33t = TRUE_PARAMETERS
+    m11, m33 = (sp.nsimplify(v) for v in (p.m11, p.m33))
+    F, _ = error_model(p)
+    F = F.copy()
+    F[3, 3] = -d11t / m11t
+    F[4, 3] = -(m11t / m22t) * r_d
+    F[4, 4] = -d22t / m22t
+    F[4, 5] = -(m11t / m22t) * (ue + u_d)
+    F[5, 5] = -d33t / m33t
+    B = sp.Matrix([[0, 0], [0, 0], [0, 0], [m11 / m11t, 0], [0, 0], [0, m33 / m33t]])
+    nominal = (p.m11, p.m22, p.m33, p.d11, p.d22, p.d33)
+    scales = [mass_scale] * 3 + [damping_scale] * 3
+    for lo, hi in scales:
+        if not 0 < lo <= 1 <= hi:
+            raise ValueError(f"robust_error_model: scale ranges must contain 1 and be "
+                             f"positive, got {(lo, hi)}")
+    ranges = {sym: (float(v * lo), float(v * hi))
+              for sym, v, (lo, hi) in zip(TRUE_PARAMETERS, nominal, scales, strict=True)}
+    return F, B, ranges
+
+
+def model_mismatch(e: np.ndarray, ref: Mapping[str, float], true: AUVParameters,
+                   params: AUVParameters) -> np.ndarray:
+    """``w``: what the robust error model leaves out for a vehicle `true` flown with the
+    feed-forward of the nominal `params` (:func:`robust_error_model`).
+
+    ``w_u = [(m11 - m~11) u_d' + (d11 - d~11) u_d + (m~22 - m22) v r] / m~11``,
+    ``w_v = (m11/m22 - m~11/m~22) u_d r_d + (d22/m22 - d~22/m~22) v_d``, ``w_r =
+    [(m33 - m~33) r_d' + (d33 - d~33) r_d + ((m~11 - m~22) - (m11 - m22)) u v] /
+    m~33``, with ``u = u_d + ue``, ``v = v_d + ve``, ``r = r_d + re`` and the
+    reference's accelerations from its thrusts (Eq. 7).  Zero for the nominal vehicle.
+
+    Parameters
+    ----------
+    e : array_like, shape (6,)
+        Tracking error.
+    ref : dict
+        Reference at one time (``u_d, v_d, r_d, Fu_d, Fr_d``).
+    true, params : AUVParameters
+        The vehicle flown and the one the feed-forward assumes.
+
+    Returns
+    -------
+    ndarray, shape (6,)
+
+    Examples
+    --------
+    >>> ref = dict(u_d=5.0, v_d=0.0, r_d=0.0, Fu_d=350.0, Fr_d=0.0)
+    >>> p = AUVParameters()
+    >>> model_mismatch(np.zeros(6), ref, p, p).tolist()
+    [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+    """
+    p, t = params, true
+    ue, ve, re = np.asarray(e, dtype=float)[3:]
+    u_d, v_d, r_d = (float(ref[k]) for k in ('u_d', 'v_d', 'r_d'))
+    u, v, r = u_d + ue, v_d + ve, r_d + re
+    m11_udot = float(ref['Fu_d']) + p.m22 * v_d * r_d - p.d11 * u_d          # m11 u_d'
+    m33_rdot = float(ref['Fr_d']) + (p.m11 - p.m22) * u_d * v_d - p.d33 * r_d
+    w_u = ((1 - t.m11 / p.m11) * m11_udot + (p.d11 - t.d11) * u_d
+           + (t.m22 - p.m22) * v * r) / t.m11
+    w_v = (p.m11 / p.m22 - t.m11 / t.m22) * u_d * r_d + (p.d22 / p.m22 - t.d22 / t.m22) * v_d
+    w_r = ((1 - t.m33 / p.m33) * m33_rdot + (p.d33 - t.d33) * r_d
+           + ((t.m11 - t.m22) - (p.m11 - p.m22)) * u * v) / t.m33
+    return np.array([0.0, 0.0, 0.0, w_u, w_v, w_r])
+
+
 def paper_premises() -> list[sp.Expr]:
     """The paper's premises z1..z5 (Sec. 2.5) in the symbols of this module."""
     xe, ye, psie, ue, ve, re = ERROR_STATES
@@ -78,7 +185,7 @@ def paper_premises() -> list[sp.Expr]:
 def error_tssystem(params: AUVParameters | None = None,
                    error_box: Mapping[str, tuple[float, float]] | None = None,
                    envelope: Mapping[str, tuple[float, float]] | None = None,
-                   premises=None) -> tsfuzzy.TSSystem:
+                   premises=None, robust: tuple | None = None) -> tsfuzzy.TSSystem:
     """The error dynamics as a TS model with ``u_d, v_d, r_d`` as scheduling.
 
     Parameters
@@ -91,6 +198,10 @@ def error_tssystem(params: AUVParameters | None = None,
         Bounds of ``u_d``, ``v_d``, ``r_d`` (default: the paper's envelope).
     premises : list, optional
         Premises to use (default: detected automatically; five, as the paper's).
+    robust : (mass_scale, damping_scale), optional
+        Ranges of the true masses and damping over the nominal ones: the
+        model of :func:`robust_error_model`, its parameters uncertain (the
+        gains are scheduled on the five measured premises only).
 
     Returns
     -------
@@ -103,11 +214,16 @@ def error_tssystem(params: AUVParameters | None = None,
     (32, True)
 
     """
-    F, B = error_model(params)
+    if robust is None:
+        F, B = error_model(params)
+        ranges = None
+    else:
+        F, B, ranges = robust_error_model(params, *robust)
     domain = {**(PAPER_ERROR_BOX if error_box is None else error_box),
               **(PAPER_ENVELOPE if envelope is None else envelope)}
     return tsfuzzy.tssys(F, B, ERROR_STATES, ['Fu_bar', 'Fr_bar'], domain,
-                         premises=premises, scheduling=SCHEDULING, name='auv_error')
+                         premises=premises, scheduling=SCHEDULING, name='auv_error',
+                         uncertain=ranges)
 
 
 def tracking_error(state: np.ndarray, ref: Mapping[str, np.ndarray]) -> np.ndarray:

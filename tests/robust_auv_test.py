@@ -1,0 +1,115 @@
+"""The AUV's robust error model (masses and damping known only by their range), checked
+against the vehicle's own equations (Eq. 1, auv_example.vehicle) and its design against
+sampled parameter values with numpy."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import tsfuzzy
+from auv_example.closed_loop import initial_state
+from auv_example.dubins import shortest_path
+from auv_example.reference import reference
+from auv_example.tracking import (
+    ERROR_STATES,
+    SCHEDULING,
+    TRUE_PARAMETERS,
+    error_tssystem,
+    feedforward,
+    model_mismatch,
+    robust_error_model,
+    tracking_error,
+)
+from auv_example.vehicle import AUVParameters, auv_dynamics
+
+NOMINAL = AUVParameters()
+SCALES = ((0.8, 1.2), (0.8, 1.2))
+BOX = {'re': (-0.2, 0.2), 'ue': (-1.0, 1.0), 'psie': (-0.5, 0.5)}
+ENVELOPE = {'u_d': (4.95, 5.0), 'v_d': (-0.45, 0.45), 'r_d': (-0.07, 0.07)}
+
+
+def _true_vehicle(rng) -> AUVParameters:
+    s = rng.uniform(0.8, 1.2, 6)
+    p = NOMINAL
+    return AUVParameters(**{**p.as_dict(), 'm11': p.m11 * s[0], 'm22': p.m22 * s[1],
+                            'm33': p.m33 * s[2], 'd11': p.d11 * s[3], 'd22': p.d22 * s[4],
+                            'd33': p.d33 * s[5]})
+
+
+def _theta(true: AUVParameters) -> dict:
+    return dict(zip(TRUE_PARAMETERS, (true.m11, true.m22, true.m33, true.d11, true.d22,
+                                      true.d33), strict=True))
+
+
+def test_robust_model_plus_mismatch_is_the_vehicle():
+    """On a turn of constant curvature (the steady reference is exact there), the error
+    rate of the vehicle of Eq. (1) with true masses and damping, flown with the nominal
+    feed-forward, equals F(e, d, theta) e + B(theta) uc + w, by central differences."""
+    rng = np.random.default_rng(21)
+    F, B, _ = robust_error_model(NOMINAL, *SCALES)
+    args = ERROR_STATES + SCHEDULING + TRUE_PARAMETERS
+    Ff, Bf = sp.lambdify(args, F, 'numpy'), sp.lambdify(args, B, 'numpy')
+    ref = reference(shortest_path((0, 0, 0), (0, 300, np.pi), 150.0), 5.0, NOMINAL)
+    assert len(ref.breakpoints) == 2                      # one arc: no junction
+    t, seg = 0.5 * ref.duration, 0
+    for _ in range(25):
+        true = _true_vehicle(rng)
+        e = np.array([rng.uniform(-3, 3), rng.uniform(-3, 3), rng.uniform(-0.4, 0.4),
+                      rng.uniform(-1, 1), rng.uniform(-0.3, 0.3), rng.uniform(-0.1, 0.1)])
+        uc = rng.uniform(-2, 2, 2)
+        rd = ref.at(t, segment=seg)
+        q = initial_state(e, rd)
+        thrust = feedforward(e, rd, uc, NOMINAL)
+        qdot = auv_dynamics(t, q, thrust, true)
+        h = 1e-5
+        ep = tracking_error(q + h * qdot, ref.at(t + h, segment=seg))
+        em = tracking_error(q - h * qdot, ref.at(t - h, segment=seg))
+        edot = (ep - em) / (2 * h)
+        vals = list(e) + [rd['u_d'], rd['v_d'], rd['r_d']] + list(_theta(true).values())
+        model = np.array(Ff(*vals), float) @ e + np.array(Bf(*vals), float) @ uc
+        w = model_mismatch(e, rd, true, NOMINAL)
+        np.testing.assert_allclose(edot, model + w, rtol=1e-6, atol=1e-6)
+    rd = ref.at(t, segment=seg)
+    assert np.allclose(model_mismatch(np.ones(6) * 0.1, rd, NOMINAL, NOMINAL), 0.0)
+
+
+@pytest.fixture(scope="module")
+def designs():
+    robust_ts = error_tssystem(NOMINAL, BOX, ENVELOPE, robust=SCALES)
+    nominal_ts = error_tssystem(NOMINAL, BOX, ENVELOPE)
+    crit = (tsfuzzy.DecayRate(0.02),)
+    return (robust_ts, tsfuzzy.pdc(robust_ts, *crit)), (nominal_ts, tsfuzzy.pdc(nominal_ts,
+                                                                                 *crit))
+
+
+def _worst_decay(ctrl, rng, samples: int, theta=None) -> float:
+    """max (Vdot + 2 alpha V) / V of F(e, d, theta) e + B(theta) u over sampled errors in
+    the box, references in the envelope and parameter values (lambdified from sympy)."""
+    F, B, ranges = robust_error_model(NOMINAL, *SCALES)
+    args = ERROR_STATES + SCHEDULING + TRUE_PARAMETERS
+    Ff, Bf = sp.lambdify(args, F, 'numpy'), sp.lambdify(args, B, 'numpy')
+    P, worst = ctrl.P, -np.inf
+    for _ in range(samples):
+        e = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(*BOX['psie']),
+                      rng.uniform(*BOX['ue']), rng.uniform(-1, 1), rng.uniform(*BOX['re'])])
+        d = [rng.uniform(*ENVELOPE[k]) for k in ('u_d', 'v_d', 'r_d')]
+        th = [rng.uniform(*ranges[s]) for s in TRUE_PARAMETERS] if theta is None else theta
+        vals = list(e) + d + th
+        edot = np.array(Ff(*vals), float) @ e + np.array(Bf(*vals), float) @ ctrl.control(e, d)
+        worst = max(worst, (2 * e @ P @ edot + 2 * ctrl.alpha * e @ P @ e) / (e @ P @ e))
+    return worst
+
+
+@pytest.mark.slow
+def test_robust_auv_design_holds_for_every_vehicle_in_the_ranges(designs):
+    """The robust design (32 gains, 2048 rules): Vdot <= -2 alpha V at 3000 sampled
+    errors, references and vehicles; the nominal design violates it at an extreme
+    vehicle (heavy in sway, light in surge, low damping) where the robust one holds."""
+    (robust_ts, robust), (_, nominal) = designs
+    assert robust.certificate.passed and robust.gains.shape == (32, 2, 6)
+    rng = np.random.default_rng(22)
+    assert _worst_decay(robust, rng, 3000) < 0
+    p = NOMINAL
+    extreme = [0.8 * p.m11, 1.2 * p.m22, 1.2 * p.m33, 0.8 * p.d11, 0.8 * p.d22, 0.8 * p.d33]
+    assert _worst_decay(nominal, np.random.default_rng(23), 3000, extreme) > 0
+    assert _worst_decay(robust, np.random.default_rng(23), 3000, extreme) < 0
