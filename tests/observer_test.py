@@ -26,6 +26,19 @@ def _plant():
                          outputs=['x1', 'x2'], name='plant')
 
 
+def _output_feedback_response(ts, obs, measured: str, T, x10: float):
+    """States and estimates of the nonlinear plant under observer-based PDC output
+    feedback (DecayRate(0.5) gains), the output `measured`, from x = (x10, 0), xhat = 0."""
+    K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
+    cl = control.interconnect([_plant(), K],
+                              connections=[['plant.u', f'{K.name}.u'],
+                                           [f'{K.name}.{measured}', f'plant.{measured}']],
+                              outlist=['plant.x1', 'plant.x2'])
+    resp = control.input_output_response(cl, T, 0, [x10, 0.0, 0.0, 0.0],
+                                         solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
+    return resp.states[:2], resp.states[2:]
+
+
 @pytest.mark.parametrize("alpha", [0.5, 1.0, 2.0])
 def test_estimation_error_decays_at_the_certified_rate_in_output_feedback(pendulum_ts, alpha):
     """Only x1 is measured (the premise's state); x2 is estimated. The nonlinear plant
@@ -33,15 +46,8 @@ def test_estimation_error_decays_at_the_certified_rate_in_output_feedback(pendul
     ts = pendulum_ts
     obs = observer(ts, [[1.0, 0.0]], DecayRate(alpha))
     assert obs.certificate.passed and obs.alpha == alpha
-    K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
-    plant = _plant()
-    cl = control.interconnect([plant, K], connections=[['plant.u', f'{K.name}.u'],
-                                                       [f'{K.name}.x1', 'plant.x1']],
-                              outlist=['plant.x1', 'plant.x2'])
     T = np.linspace(0, 6, 601)
-    resp = control.input_output_response(cl, T, 0, [0.4, 0.0, 0.0, 0.0],
-                                         solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
-    x, xhat = resp.states[:2], resp.states[2:]
+    x, xhat = _output_feedback_response(ts, obs, 'x1', T, 0.4)
     assert np.all(np.abs(x[0]) <= 1.0)                     # stayed where the model is exact
     e = x - xhat
     V = np.einsum('it,ij,jt->t', e, obs.P, e)
@@ -183,15 +189,8 @@ def test_output_feedback_with_an_observer_of_unmeasured_premises(pendulum_ts):
     converges, and the estimation error stays below the observer's certified bound."""
     ts = pendulum_ts
     obs = observer(ts, [[0.0, 1.0]], DecayRate(0.5), region=REGION)
-    K = output_feedback(ts, pdc(ts, DecayRate(0.5)), obs)
-    plant = _plant()
-    cl = control.interconnect([plant, K], connections=[['plant.u', f'{K.name}.u'],
-                                                       [f'{K.name}.x2', 'plant.x2']],
-                              outlist=['plant.x1', 'plant.x2'])
     T = np.linspace(0, 10, 501)
-    resp = control.input_output_response(cl, T, 0, [0.2, 0.0, 0.0, 0.0],
-                                         solve_ivp_kwargs=dict(rtol=1e-10, atol=1e-12))
-    x, xhat = resp.states[:2], resp.states[2:]
+    x, xhat = _output_feedback_response(ts, obs, 'x2', T, 0.2)
     assert np.all(np.abs(x) <= [[1.0], [2.0]]) and np.all(np.abs(xhat) <= [[1.0], [2.0]])
     e = np.linalg.norm(x - xhat, axis=0)
     assert np.all(e <= obs.error_bound(x[:, 0] - xhat[:, 0], T) * (1 + 1e-6))
