@@ -1,0 +1,80 @@
+"""Robust against nominal design over the same campaign: which robust designs exist on the
+default mission's box, and how each design flies the same sampled vehicles.
+
+The default mission is designed as ``python -m auv_example`` does; on its box and envelope
+the robust error model (``auv_example.tracking.robust_error_model``, the ``[campaign]``
+mass and damping ranges) is given ``DecayRate(alpha)`` with, then without, the mission's
+input bound ``InputBound(mu, e0, 1)`` (feasibility designs, no cost: a robust design with
+the cost takes tens of minutes).  The nominal design and the first robust design that
+exists then fly ``--runs`` campaign missions on the same seed; the shares (certified,
+converged, saturated) and the final position errors of both are printed.
+
+Usage: ``python benchmarks/robust_campaign.py [--runs N] [--seed S] [--alpha A]``
+"""
+
+import argparse
+import dataclasses
+import json
+import os
+import sys
+import time
+import warnings
+
+import numpy as np
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+
+import tsfuzzy  # noqa: E402
+from auv_example.campaign import prepare, run_campaign  # noqa: E402
+from auv_example.config import load_config  # noqa: E402
+from auv_example.mission import run_mission  # noqa: E402
+from auv_example.tracking import SCHEDULING, error_tssystem  # noqa: E402
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--runs', type=int, default=40)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--alpha', type=float, default=0.02)
+    args = parser.parse_args()
+    warnings.simplefilter('ignore')
+    cfg = load_config()
+    quiet = dict(log=lambda *a: None)
+    sized = run_mission(cfg, **quiet).sizing
+    nominal = prepare(cfg, **quiet)
+    camp = cfg['campaign']
+    envelope = {str(s): tuple(sized.ts.domain[s]) for s in SCHEDULING}
+    ts = error_tssystem(nominal.params, sized.error_box, envelope,
+                        robust=(tuple(camp['mass_scale']), tuple(camp['damping_scale'])))
+    e0 = np.asarray(cfg['initial']['error'], dtype=float)
+    e0[2] = np.deg2rad(e0[2])
+    report = {'box': sized.error_box, 'mu': sized.mu.tolist(), 'rules': ts.nrules,
+              'gains': ts.ngains, 'designs': []}
+    robust = None
+    for name, extra in (('DecayRate + InputBound(mu, e0)',
+                         (tsfuzzy.InputBound(sized.mu, e0[None], 1.0),)),
+                        ('DecayRate', ())):
+        t0 = time.perf_counter()
+        try:
+            robust = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(args.alpha), *extra)
+            outcome = repr(robust)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            outcome = f"{type(err).__name__}: {str(err)[:160]}"
+        report['designs'].append({'criteria': name, 'alpha': args.alpha, 'outcome': outcome,
+                                  'time_s': time.perf_counter() - t0})
+        print(json.dumps(report['designs'][-1]), flush=True)
+        if robust is not None:
+            break
+    flown = [('nominal', nominal)]
+    if robust is not None:
+        flown.append(('robust', dataclasses.replace(nominal, controller=robust)))
+    for label, design in flown:
+        t0 = time.perf_counter()
+        out = run_campaign(cfg, runs=args.runs, seed=args.seed, design=design,
+                           progress=False, **quiet)
+        report[label] = dict(out['summary'], time_s=time.perf_counter() - t0)
+        print(label, json.dumps(report[label]), flush=True)
+
+
+if __name__ == "__main__":
+    main()
