@@ -203,7 +203,6 @@ class TSSystem(control.NonlinearIOSystem):
         self._ends = rule_ends(q)
         bounds = np.array([p.bounds for p in self.premises]).reshape(q, 2)
         self._lo, self._width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
-        self._rows = np.arange(q)[None, :]
         self.A, self.B = A, B
         self.nrules = r
         self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
@@ -572,9 +571,7 @@ class TSSystem(control.NonlinearIOSystem):
             keep = np.flatnonzero(self.measured)
             z = np.column_stack(cols) if cols else np.zeros((args.shape[0], 0))
             w_hi = np.clip((z - self._lo[keep]) / self._width[keep], 0.0, 1.0)
-            ends = rule_ends(len(keep))
-            M = np.stack([1.0 - w_hi, w_hi], axis=-1)
-            w = np.prod(M[:, np.arange(len(keep))[None, :], ends], axis=-1)
+            w = _membership_products(w_hi, rule_ends(len(keep)))
         return w[0] if np.ndim(x) == 1 else w
 
     @property
@@ -611,8 +608,7 @@ class TSSystem(control.NonlinearIOSystem):
         for point in args:
             w = np.asarray(self._weight_fn(point[:n], point[n:] if self.scheduling else None),
                            dtype=float)
-            if w.shape != (r,) or not np.all(np.isfinite(w)) or \
-                    np.any(w < -1e-12) or abs(w.sum() - 1.0) > 1e-9:
+            if not _convex(w, r):
                 raise ValueError(
                     f"weights(x, s) must return {r} non-negative weights summing to "
                     f"1; at x={point[:n].tolist()} it returned {np.round(w, 12).tolist()}")
@@ -642,8 +638,7 @@ class TSSystem(control.NonlinearIOSystem):
         """The polytope's vertex weights (default equal), checked convex."""
         w = dict(theta or {}).get('uncertain_weights', self.params['uncertain_weights'])
         w = np.asarray(w, dtype=float)
-        if w.shape != (self.polytope,) or not np.all(np.isfinite(w)) or np.any(w < -1e-12) \
-                or abs(w.sum() - 1.0) > 1e-9:
+        if not _convex(w, self.polytope):
             raise ValueError(f"uncertain_weights must be {self.polytope} non-negative numbers "
                              f"summing to 1, got {np.round(w, 12).tolist()}")
         return w
@@ -665,8 +660,7 @@ class TSSystem(control.NonlinearIOSystem):
             for wh in w_hi[0].tolist():
                 w = [a * b for a in w for b in (1.0 - wh, wh)]
             return np.array([w])
-        M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
-        return np.prod(M[:, self._rows, self._ends], axis=-1)
+        return _membership_products(w_hi, self._ends)
 
     def blended(self, x, s=None, theta: Mapping | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Blended matrices ``(sum_k w_k A_k, sum_k w_k B_k)`` at `x`, `s` (and `theta`)."""
@@ -961,6 +955,19 @@ def tssys(A: sp.Matrix | None = None, B: sp.Matrix | None = None, states=(), inp
 #
 # Private helpers
 #
+
+def _membership_products(w_hi: np.ndarray, ends: np.ndarray) -> np.ndarray:
+    """Rule weights (N, 2**q) from the upper memberships (N, q) of q premises: the
+    product over premises of the membership of the end each rule takes."""
+    M = np.stack([1.0 - w_hi, w_hi], axis=-1)            # (N, q, 2)
+    return np.prod(M[:, np.arange(w_hi.shape[1])[None, :], ends], axis=-1)
+
+
+def _convex(w: np.ndarray, r: int) -> bool:
+    """True if `w` holds r finite, non-negative weights summing to one (to rounding)."""
+    return bool(w.shape == (r,) and np.all(np.isfinite(w)) and not np.any(w < -1e-12)
+                and abs(w.sum() - 1.0) <= 1e-9)
+
 
 def _uncertain_ranges(uncertain: Mapping | None) -> dict:
     """``{Symbol: (lo, hi)}`` of the uncertain parameters, checked."""
