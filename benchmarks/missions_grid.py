@@ -11,9 +11,14 @@ lost), and whether it meets the acceptance of issue 11 (certified; or converged 
 final position error below half the initial offset — without saturation; or refused
 in under 5 s).
 
-Usage: ``python benchmarks/missions_grid.py [--path dubins|continuous_curvature]``
-(``--path`` sets ``[mission] path`` of every mission; it prints the share of each verdict
-and the time per mission).
+With ``--random N`` the grid is followed by N random missions (:func:`random_missions`,
+reproducible from ``--seed``): the two vehicles in turn, a speed, turning radius, 2 to 4
+legs and an initial error drawn from ranges scaled to the vehicle, none of them chosen
+from the grid.  The shares are printed for the grid, the random missions and both.
+
+Usage: ``python benchmarks/missions_grid.py [--path dubins|continuous_curvature]
+[--random N] [--seed S]`` (``--path`` sets ``[mission] path`` of every mission; it prints
+the share of each verdict and the time per mission).
 """
 
 import argparse
@@ -62,13 +67,65 @@ def mission_config(vehicle, v, radii, wp, e0, path='dubins') -> dict:
     return cfg
 
 
+#: Ranges of the random missions, per vehicle: speed [m/s], turning radius [m] (at least
+#: ``radius_per_speed * v``), and the scale of the initial error (times ``e0``).
+RANDOM_RANGES = {
+    'literature': {'v': (0.5, 6.0), 'radius': (20.0, 150.0), 'radius_per_speed': 10.0,
+                   'e0': AUV_E0},
+    'cybership2': {'v': (0.1, 1.0), 'radius': (2.0, 30.0), 'radius_per_speed': 5.0,
+                   'e0': SHIP_E0},
+}
+
+
+def random_missions(count: int, seed: int) -> list:
+    """`count` missions as GRID entries, drawn with ``numpy.random.default_rng(seed)``.
+
+    Each leg is 4 to 10 turning radii long, its heading change up to 90 degrees and the
+    heading at the waypoint up to 60 degrees off the leg's direction; the initial error
+    is the vehicle's ``e0`` times a factor in [0.3, 1.2] with its heading error's sign
+    drawn.
+    """
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        vehicle = ('literature', 'cybership2')[i % 2]
+        rr = RANDOM_RANGES[vehicle]
+        v = float(rng.uniform(*rr['v']))
+        radius = float(rng.uniform(max(rr['radius'][0], rr['radius_per_speed'] * v),
+                                   max(rr['radius'][1], 2 * rr['radius_per_speed'] * v)))
+        wp, course = [[0.0, 0.0, 0.0]], 0.0
+        for _ in range(int(rng.integers(2, 5)) - 1):
+            course += float(rng.uniform(-90.0, 90.0))
+            length = float(rng.uniform(4.0, 10.0)) * radius
+            x, y, _ = wp[-1]
+            wp.append([round(float(x + length * np.cos(np.deg2rad(course))), 1),
+                       round(float(y + length * np.sin(np.deg2rad(course))), 1),
+                       round(course + float(rng.uniform(-60.0, 60.0)), 1)])
+        e0 = (np.array(rr['e0']) * rng.uniform(0.3, 1.2)).round(3)
+        e0[2] *= rng.choice([-1.0, 1.0])
+        out.append((vehicle, round(v, 2), [round(radius, 1)] * (len(wp) - 1), wp, e0.tolist()))
+    return out
+
+
+def _shares(label: str, outcomes: list, times: list) -> str:
+    counts = {}
+    for o in outcomes:
+        counts[o] = counts.get(o, 0) + 1
+    return (f"{label}: " + ", ".join(f"{k} {n} of {len(outcomes)}" for k, n in
+                                      sorted(counts.items())) +
+            f"; time per mission median {np.median(times):.1f} s, max {max(times):.1f} s")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--path', default='dubins', choices=['dubins', 'continuous_curvature'])
+    parser.add_argument('--random', type=int, default=0, help="random missions after the grid")
+    parser.add_argument('--seed', type=int, default=1, help="seed of the random missions")
     args = parser.parse_args()
     warnings.simplefilter('ignore')
-    counts, accepted, times = {}, 0, []
-    for vehicle, v, radii, wp, e0 in GRID:
+    missions = GRID + random_missions(args.random, args.seed)
+    counts, accepted, times, outcomes = {}, 0, [], []
+    for vehicle, v, radii, wp, e0 in missions:
         cfg = mission_config(vehicle, v, radii, wp, e0, args.path)
         t0 = time.perf_counter()
         try:
@@ -93,11 +150,15 @@ def main():
         counts[outcome] = counts.get(outcome, 0) + 1
         accepted += ok
         times.append(took)
-        print(f"{vehicle:10s} v={v:4.1f} R={radii[0]:5.0f} n={len(wp)}  {outcome:24s} "
+        outcomes.append(outcome)
+        print(f"{vehicle:10s} v={v:4.2f} R={radii[0]:5.1f} n={len(wp)}  {outcome:24s} "
               f"{'meets' if ok else 'FAILS'}  {took:5.1f} s  {detail}", flush=True)
-    print(f"path {args.path}; outcomes:", {k: f"{n} of {len(GRID)}" for k, n in counts.items()},
-          f"- {accepted} of {len(GRID)} meet the acceptance; time per mission median "
-          f"{np.median(times):.1f} s, max {max(times):.1f} s")
+    g = len(GRID)
+    print(f"path {args.path}; {accepted} of {len(missions)} meet the acceptance")
+    print(_shares("grid", outcomes[:g], times[:g]))
+    if args.random:
+        print(_shares(f"random (seed {args.seed})", outcomes[g:], times[g:]))
+        print(_shares("all", outcomes, times))
 
 
 if __name__ == '__main__':

@@ -9,7 +9,11 @@ the cost takes tens of minutes).  The nominal design and the first robust design
 exists then fly ``--runs`` campaign missions on the same seed; the shares (certified,
 converged, saturated) and the final position errors of both are printed.
 
-Usage: ``python benchmarks/robust_campaign.py [--runs N] [--seed S] [--alpha A]``
+``--scale LO HI`` replaces the ``[campaign]`` ranges of the masses and the damping (the robust
+design covers them and the campaign draws from them), ``--current MAX`` the largest current.
+
+Usage: ``python benchmarks/robust_campaign.py [--runs N] [--seed S] [--alpha A] [--scale LO HI]
+[--current MAX]``
 """
 
 import argparse
@@ -36,9 +40,15 @@ def main():
     parser.add_argument('--runs', type=int, default=40)
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--alpha', type=float, default=0.02)
+    parser.add_argument('--scale', type=float, nargs=2, default=None, metavar=('LO', 'HI'))
+    parser.add_argument('--current', type=float, default=None, metavar='MAX')
     args = parser.parse_args()
     warnings.simplefilter('ignore')
     cfg = load_config()
+    if args.scale is not None:
+        cfg['campaign'].update(mass_scale=list(args.scale), damping_scale=list(args.scale))
+    if args.current is not None:
+        cfg['campaign']['current_speed'] = [0.0, args.current]
     quiet = dict(log=lambda *a: None)
     sized = run_mission(cfg, **quiet).sizing
     nominal = prepare(cfg, **quiet)
@@ -48,7 +58,8 @@ def main():
                         robust=(tuple(camp['mass_scale']), tuple(camp['damping_scale'])))
     e0 = np.asarray(cfg['initial']['error'], dtype=float)
     e0[2] = np.deg2rad(e0[2])
-    report = {'box': sized.error_box, 'mu': sized.mu.tolist(), 'rules': ts.nrules,
+    report = {'ranges': {k: camp[k] for k in ('mass_scale', 'damping_scale', 'current_speed')},
+              'box': sized.error_box, 'mu': sized.mu.tolist(), 'rules': ts.nrules,
               'gains': ts.ngains, 'designs': []}
     robust = None
     for name, extra in (('DecayRate + InputBound(mu, e0)',

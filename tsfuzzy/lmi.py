@@ -25,7 +25,7 @@ import scipy.sparse as sps
 from .conic import SOLVED, ConicProblem, equilibrate, svec_indices
 from .solvers import get_solver, solve
 
-__all__ = ['Affine', 'bmat', 'LMIProblem', 'LMISolution']
+__all__ = ['Affine', 'bmat', 'value_of', 'LMIProblem', 'LMISolution']
 
 
 class Affine:
@@ -167,8 +167,37 @@ class LMISolution:
     stats: dict = field(default_factory=dict)
 
     def value(self, expr: Affine | np.ndarray) -> np.ndarray:
-        """Numeric value of an expression at the solution."""
-        return expr.value(self.values) if isinstance(expr, Affine) else np.asarray(expr)
+        """Numeric value of an expression (or a list or dict of them) at the solution."""
+        return value_of(expr, self.values)
+
+
+def value_of(expr, values: dict) -> np.ndarray | dict:
+    """The numeric value of an expression, or of a list (stacked) or dict of expressions.
+
+    Parameters
+    ----------
+    expr : Affine, array_like, list or dict
+        Affine expressions or constants; a list is stacked into one array, a
+        dict keeps its keys.
+    values : dict
+        Values of the variables (:meth:`LMIProblem.unpack`).
+
+    Returns
+    -------
+    ndarray or dict
+
+    Examples
+    --------
+    >>> lmi = LMIProblem()
+    >>> t = lmi.scalar()
+    >>> value_of({'a': [t, 2 * t], 'b': np.eye(1)}, lmi.unpack(np.array([3.0])))['a'].tolist()
+    [[[3.0]], [[6.0]]]
+    """
+    if isinstance(expr, dict):
+        return {k: value_of(v, values) for k, v in expr.items()}
+    if isinstance(expr, list):
+        return np.array([value_of(e, values) for e in expr])
+    return expr.value(values) if isinstance(expr, Affine) else np.asarray(expr, dtype=float)
 
 
 class LMIProblem:

@@ -33,7 +33,7 @@ from .diagnostics import describe, infeasible_message
 from .exceptions import CertificateError, InfeasibleError
 from .infeasibility import verify_infeasibility
 from .laws import ControlLaw, pdc_law
-from .lmi import Affine, LMIProblem
+from .lmi import Affine, LMIProblem, value_of
 from .lyapunov import LyapunovFamily, quadratic
 from .solvers import solve
 
@@ -107,9 +107,9 @@ class Point:
     def lyapunov_and_gains(self):
         """``P``, gains and ``X`` in the design's (scaled) coordinates."""
         d = self.design
-        X = symmetric_part(_value(self.values, d.v.X))      # a stack for a fuzzy family
+        X = symmetric_part(value_of(d.v.X, self.values))      # a stack for a fuzzy family
         P = d.lyapunov.matrix(X)
-        gains = d.law.gains(X, [_value(self.values, Y) for Y in d.v.Y])
+        gains = d.law.gains(X, list(value_of(d.v.Y, self.values)))
         return P, gains, X
 
     def user(self):
@@ -118,7 +118,7 @@ class Point:
 
     @property
     def extra(self) -> dict:
-        return {key: _value(self.values, val) for key, val in self.design.v.extra.items()}
+        return value_of(dict(self.design.v.extra), self.values)
 
 
 @dataclass(repr=False)
@@ -548,12 +548,6 @@ def _magnitudes(lmi: LMIProblem, x: np.ndarray) -> np.ndarray:
         if top > 0:
             out[a:b] = np.maximum(block, 1e-3 * top)
     return out
-
-
-def _value(values: dict, expr):
-    if isinstance(expr, list):
-        return np.array([_value(values, e) for e in expr])
-    return expr.value(values) if isinstance(expr, Affine) else np.asarray(expr, dtype=float)
 
 
 

@@ -25,9 +25,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .certificate import check_lmi
-from .conic import PROVEN_INFEASIBLE, SOLVED, equilibrate
+from .conic import PROVEN_INFEASIBLE, SOLVED, equilibrate, symmetric_part
 from .infeasibility import verify_infeasibility
-from .lmi import Affine, LMIProblem
+from .lmi import LMIProblem, value_of
 from .lyapunov import LyapunovFamily, resolve_lyapunov
 from .relaxations import resolve_relaxation, single_is_exact
 from .solvers import solve
@@ -158,7 +158,7 @@ def stability_analysis(ts, gains=None, lyapunov: str | LyapunovFamily = "quadrat
     outcome = dict(stable=None, ts=ts, gains=gains, family=family, relaxation=name,
                    variables=None, checks=())
     if res.status in SOLVED and res.x is not None:
-        values = _values(var, lmi.unpack(shifted.user_x(res.x)))
+        values = _symmetric(value_of(var, lmi.unpack(shifted.user_x(res.x))))
         checks = tuple(check_lmi(label, M, sense) for label, M, sense in
                        family.analysis_constraints(ts, values, gains, relax))
         outcome['checks'] = checks
@@ -214,11 +214,6 @@ def is_stable(ts, gains=None, lyapunov: str | LyapunovFamily = "quadratic",
     return stability_analysis(ts, gains, lyapunov, relaxation, solver_settings).stable
 
 
-def _values(var, values: dict):
-    """The numeric value of a structure of Affine variables (symmetrised)."""
-    if isinstance(var, dict):
-        return {k: _values(v, values) for k, v in var.items()}
-    if isinstance(var, list):
-        return [_values(v, values) for v in var]
-    M = var.value(values) if isinstance(var, Affine) else np.asarray(var, dtype=float)
-    return 0.5 * (M + M.T)
+def _symmetric(values: dict) -> dict:
+    """The analysis variables' values, symmetrised (a stack for a list of matrices)."""
+    return {k: symmetric_part(v) for k, v in values.items()}
