@@ -50,6 +50,7 @@ from .reference import Reference, junction_slowdown, reference
 from .report import SUMMARY_KEYS, summary, write_outputs  # noqa: F401  (the old import path)
 from .sizing import (
     SHRINK,
+    contain_start,
     decay_rate,
     design_refusal,
     feedforward_peaks,
@@ -252,9 +253,13 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
     """Size, certify and simulate on `ref`; the box grown while the error leaves it.
 
-    The box grows to 1.2 times the peaks seen, at most :data:`REGROW` times,
-    until the simulated error stays inside or no design exists on the grown
-    box (the previous design is then kept); every round is recorded.
+    When the first flight's error leaves the box, the design on the same box whose
+    certified region holds ``e0`` (:func:`~auv_example.sizing.contain_start`: the
+    transient from ``e0`` kept inside by construction) is flown, and kept if the
+    error stays inside.  Otherwise the box grows to 1.2 times the peaks seen, at
+    most :data:`REGROW` times, until the simulated error stays inside or no design
+    exists on the grown box (the previous design is then kept); every round is
+    recorded.
 
     Raises
     ------
@@ -267,6 +272,16 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     refd = ref.at(timepts)
     sim = ds.simulation
     observed, sized, regrowth = {}, None, []
+
+    def simulate(ctrl, box):
+        resp = tsfuzzy.simulate(
+            closed_loop(ref, ctrl, ds.params, ds.Q, ds.R), timepts, x0,
+            breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
+            atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
+        stages.done('simulation')
+        errors = tracking_error(resp.states[:6], refd)
+        return resp, errors, outside_box(errors, box, ds.fixed)
+
     for rounds in range(1 + REGROW):
         try:
             candidate = _size(ref, ds, observed,
@@ -297,17 +312,16 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         log(f"      whole mission: {sized.proof}")
         stages.done('synthesis')
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
-        resp = tsfuzzy.simulate(
-            closed_loop(ref, ctrl, ds.params, ds.Q, ds.R), timepts, x0,
-            breakpoints=ref.breakpoints[1:-1], method=sim['method'], rtol=sim['rtol'],
-            atol=sim['atol'], states=['x', 'y', 'psi', 'u', 'v', 'r', 'J'])
-        stages.done('simulation')
-        errors = tracking_error(resp.states[:6], refd)
-        grown = outside_box(errors, sized.error_box, ds.fixed)
+        resp, errors, grown = simulate(ctrl, sized.error_box)
         regrowth.append({'round': rounds, 'box': {k: v[1] for k, v in sized.error_box.items()},
                          'outcome': 'left the box: ' + ", ".join(
                              f"|{k}| up to {v:.3g}" for k, v in grown.items())
                          if grown else 'stayed inside'})
+        if grown and rounds == 0 and ds.robust is None:
+            contained = _contain_start(sized, ref, ds, simulate, log)
+            regrowth.append(contained[0])
+            if contained[1] is not None:
+                sized, (resp, errors, grown) = contained[1]
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -320,6 +334,25 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                   inside=in_box(errors, sized.error_box),
                   saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
                   converged=converged(errors, ds.e0), regrowth=regrowth)
+
+
+def _contain_start(sized, ref: Reference, ds: DesignSettings, simulate, log) -> tuple:
+    """The round of :func:`fly` that flies :func:`~auv_example.sizing.contain_start` on the
+    box the error left: ``(record, (design, flight) or None)``, the flight kept only if it
+    stayed inside."""
+    start = contain_start(sized, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
+                          relaxation=ds.relaxation, pole_radius=ds.pole_radius)
+    record = {'round': 'start contained', 'box': {k: v[1] for k, v in sized.error_box.items()},
+              'outcome': "no design holds e0 in its certified region on this box"}
+    if start is None:
+        return record, None
+    log(f"      the error left the box: the design whose certified region holds e0 on the "
+        f"same box is flown ({start.proof})")
+    flight = simulate(start.design.controller, start.error_box)
+    record['outcome'] = ('left the box: ' + ", ".join(
+        f"|{k}| up to {v:.3g}" for k, v in flight[2].items())) if flight[2] else \
+        'stayed inside'
+    return record, None if flight[2] else (start, flight)
 
 
 def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:

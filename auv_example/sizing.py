@@ -75,7 +75,8 @@ from .tracking import (
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
-           'size_design', 'prove_mission', 'robust_design', 'ROBUST_ALPHA_SHARES',
+           'size_design', 'prove_mission', 'contain_start', 'robust_design',
+           'ROBUST_ALPHA_SHARES',
            'design_refusal', 'MissionDesign',
            'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
 
@@ -194,8 +195,7 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
         return (f"no TS design exists for this mission: DecayRate({alpha:.3g}) is proven "
                 f"infeasible for the error model {where}, over this reference's envelope: "
                 f"sway velocity |v_d| up to {vd:.3g} m/s at u_d >= {env['u_d'][0]:.3g} m/s, "
-                f"turn rate |r_d| up to {rd:.3g} rad/s; try larger radii, a smaller decay "
-                "rate (design.alpha) or a smaller initial error")
+                f"turn rate |r_d| up to {rd:.3g} rad/s; {_slower_decay(ts, alpha)}")
     room, mu = input_bound(ref, params, input_fraction)
     if no_level_exists(ts, decay, tsfuzzy.InputBound(mu, e0), (), 'auto'):
         return (f"no input-bounded design exists for this mission: DecayRate({alpha:.3g}) "
@@ -206,6 +206,26 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
                 "rate (design.alpha), a larger input_fraction, or actuators with more "
                 "headroom")
     return None
+
+
+#: Shares of the decay rate :func:`design_refusal` checks before it suggests a smaller one.
+SLOWER_DECAY = (0.25, 1.0 / 16.0)
+
+
+def _slower_decay(ts: tsfuzzy.TSSystem, alpha: float) -> str:
+    """What a refused decay rate leaves to try, checked on the same model: a smaller decay
+    rate that passes (:data:`SLOWER_DECAY`), or the proof that none does."""
+    for share in SLOWER_DECAY:
+        if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(share * alpha)):
+            return (f"design.alpha = {share * alpha:.3g} passes this check (feasible on the "
+                    "same box); or try larger radii, a lower v_ref or a smaller initial error")
+    if tsfuzzy.is_feasible(ts, tsfuzzy.Stability()) is False:
+        return ("even Stability (any decay rate) is proven infeasible there with one "
+                "quadratic Lyapunov function, so no smaller design.alpha helps; larger radii "
+                "or a lower v_ref shrink the sway drift v_d / u_d (about m11 v_ref / (d22 R) "
+                "in a steady turn), which may (not checked here)")
+    return (f"DecayRate({SLOWER_DECAY[-1] * alpha:.3g}) is not decided on the same box; try "
+            "larger radii, a lower v_ref, a smaller decay rate or a smaller initial error")
 
 
 @dataclass
@@ -433,6 +453,56 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
         reasons.append(f"feedback share {share:g}, decay rate {rate:.3g}: {proof.reason}")
     sized.proof = f"not proven a priori ({first.reason}); " + "; ".join(reasons)
     return sized
+
+
+def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e0,
+                  alpha: float, **design_kw) -> MissionDesign | None:
+    """A design on the same box whose certified region holds ``e0``: the start proven.
+
+    The design of :func:`prove_mission` with ``e0`` alone inside the certified level
+    set (no junction jump): until the first junction the error stays in that set,
+    so inside the box and within the input bound; after a junction the mission
+    rests on its simulation.  For a mission whose simulated error left every box
+    that has a design (the transient from ``e0`` is what leaves it), this is the
+    design that keeps the transient inside by construction.
+
+    Parameters
+    ----------
+    sized : MissionDesign
+        The design of :func:`size_design` (its box is kept).
+    ref : Reference
+    params : AUVParameters
+    e0 : array_like
+        Initial error.
+    alpha : float
+        The design's decay rate (the largest tried).
+    **design_kw
+        Q, R, relaxation, pole_radius, as for :func:`size_design`.
+
+    Returns
+    -------
+    MissionDesign or None
+        None if no share of :data:`PROOF_SHARES` gives a design (``sized.proof`` is
+        left as it is).
+
+    Examples
+    --------
+    >>> PROOF_SHARES
+    (0.5, 0.25)
+    """
+    e0 = np.asarray(e0, dtype=float)
+    for share in PROOF_SHARES:
+        found = _proof_design(sized, ref, params, e0, alpha, share, np.empty((0, e0.size)),
+                              np.empty(0), design_kw)
+        if isinstance(found, str):
+            continue
+        design, rate, note = found
+        return MissionDesign(sized.ts, design, sized.error_box, sized.headroom, design.mu,
+                             sized.attempts, proof=(
+                                 f"e0 inside the certified region at decay rate {rate:.3g}, "
+                                 f"{share:g} of the headroom to the feedback{note}: the start "
+                                 "is proven, the junction jumps are not"))
+    return None
 
 
 #: Shares of the actuator headroom given to the feedback by :func:`prove_mission`, in turn

@@ -375,6 +375,39 @@ def test_design_refusal_proves_a_too_small_input_bound():
                                    tsfuzzy.InputBound(mu, e0, level)) is False
 
 
+def test_a_refused_decay_rate_suggests_only_what_was_checked():
+    """CyberShip II at 0.2 m/s on 3 m radii: the decay rate is refused on the smallest box,
+    and so is any smaller one: the message says Stability itself is proven infeasible,
+    which cvxpy confirms on the same model (one quadratic V, common B: the single sum is
+    exact); a mission whose decay rate passes is not refused."""
+    import cvxpy as cp
+
+    from auv_example.dubins import plan
+    from auv_example.reference import reference
+    from auv_example.sizing import SHRINK, design_refusal, mission_box
+    from auv_example.tracking import error_tssystem
+
+    par = AUVParameters.preset('cybership2')
+    wp = np.array([[0.0, 0.0, 0.0], [15.0, 6.0, 45.0], [30.0, -4.0, -30.0]])
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    ref = reference(plan(wp, [3.0, 4.0]), 0.2, par)
+    e0 = np.array([-0.3, 0.3, np.deg2rad(5.0), -0.05, 0.0, 0.0])
+    reason = design_refusal(ref, par, e0, None, 0.0132)
+    assert reason.startswith("no TS design exists") and "even Stability" in reason
+    assert "passes this check" not in reason
+    ts = error_tssystem(par, mission_box(ref, e0, None, min(SHRINK)), ref.envelope())
+    n, m = ts.B.shape[1:]
+    X = cp.Variable((n, n), symmetric=True)
+    Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
+    cons = [X >> np.eye(n)] + [A @ X + X @ A.T - ts.B[0] @ Y - Y.T @ ts.B[0].T
+                               << -1e-6 * np.eye(n) for A, Y in zip(ts.A, Ys, strict=True)]
+    prob = cp.Problem(cp.Minimize(0), cons)
+    prob.solve(solver='CLARABEL')
+    assert prob.status == 'infeasible'
+    par5, ref5, e05 = _straight_ish_mission()
+    assert design_refusal(ref5, par5, e05, None, 0.05) is None
+
+
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
 SHORT_MISSION = """
 [mission]
@@ -718,3 +751,32 @@ def test_a_priori_verdict_is_borne_out_by_the_simulation():
     assert s['verdict'] == 'certified a posteriori' and s['validity']['error_box_respected']
     sim = r.controller.lyapunov(r.errors[:, starts].T)
     assert np.all(sim <= np.array(s['validity']['a_priori_segment_bounds']) * (1 + 1e-6))
+
+
+@pytest.mark.slow
+def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_region():
+    """At 0.5 m/s from a 4 m offset the sized design's transient leaves its box (re is
+    sized to the slow reference's turn rate); the design whose certified region holds e0
+    on the same box is flown instead, and the simulation bears its proof out: V(e0) within
+    the level, V decaying at the certified rate until the first junction, the error in
+    the box all along."""
+    import copy
+
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(waypoints=[[0, 0, 0], [300, 120, 45]], radii=[30.0], v_ref=0.5,
+                          dt=0.5)
+    cfg['initial']['error'] = [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]
+    r = run_mission(cfg, log=lambda *a: None)
+    s = summary(r)
+    rounds = s['sizing']['regrowth']
+    assert rounds[0]['outcome'].startswith('left the box')
+    assert rounds[1] == {'round': 'start contained', 'box': rounds[0]['box'],
+                         'outcome': 'stayed inside'}
+    assert s['verdict'] == 'certified a posteriori' and s['validity']['error_box_respected']
+    assert s['sizing']['proof'].startswith('e0 inside the certified region')
+    ctrl, level = r.controller, r.sizing.design.level
+    V = ctrl.lyapunov(r.errors.T)
+    assert V[0] <= level * (1 + 1e-6)
+    first = r.timepts <= r.reference.breakpoints[1]
+    decay = V[0] * np.exp(-2 * ctrl.alpha * r.timepts[first])
+    assert np.all(V[first] <= decay * (1 + 1e-4) + 1e-9)
