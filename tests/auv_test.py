@@ -777,6 +777,6 @@ def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_reg
     ctrl, level = r.controller, r.sizing.design.level
     V = ctrl.lyapunov(r.errors.T)
     assert V[0] <= level * (1 + 1e-6)
-    first = r.timepts <= r.reference.breakpoints[1]
+    first = r.timepts < r.reference.breakpoints[1]       # the jump is at the junction
     decay = V[0] * np.exp(-2 * ctrl.alpha * r.timepts[first])
     assert np.all(V[first] <= decay * (1 + 1e-4) + 1e-9)
