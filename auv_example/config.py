@@ -20,8 +20,8 @@ import numpy as np
 
 from .vehicle import PRESETS, AUVParameters
 
-__all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'SIMULATION_METHODS', 'BOX_KEYS',
-           'MAX_SAMPLES', 'PATHS']
+__all__ = ['DEFAULT_CONFIG', 'load_config', 'vehicle_parameters', 'campaign_corners',
+           'SIMULATION_METHODS', 'BOX_KEYS', 'MAX_SAMPLES', 'PATHS']
 
 #: Integration methods accepted in ``[simulation] method``.
 SIMULATION_METHODS = ('LSODA', 'RK45', 'RK23', 'DOP853', 'Radau', 'BDF')
@@ -112,6 +112,21 @@ def load_config(path: str | Path | None = None) -> dict:
                                  f"{sorted(known)}")
             cfg[section][key] = value
     return _validate(cfg, str(path))
+
+
+def campaign_corners(camp: dict) -> np.ndarray:
+    """The corners of the ``[campaign]`` initial-error box, ``psie`` in radians.
+
+    Examples
+    --------
+    >>> campaign_corners(load_config()['campaign']).shape      # ve and re fixed at 0
+    (16, 6)
+    """
+    lo = np.array(camp['initial_error_low'], dtype=float)
+    hi = np.array(camp['initial_error_high'], dtype=float)
+    lo[2], hi[2] = np.deg2rad(lo[2]), np.deg2rad(hi[2])
+    pick = (np.arange(2 ** lo.size)[:, None] >> np.arange(lo.size)) & 1
+    return np.unique(np.where(pick == 1, hi, lo), axis=0)
 
 
 def vehicle_parameters(cfg: dict) -> AUVParameters:

@@ -35,7 +35,13 @@ import tsfuzzy
 
 from .cli import EXIT_CODES, fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate  # noqa: F401  (old path)
-from .config import DEFAULT_CONFIG, MAX_SAMPLES, load_config, vehicle_parameters
+from .config import (
+    DEFAULT_CONFIG,
+    MAX_SAMPLES,
+    campaign_corners,
+    load_config,
+    vehicle_parameters,
+)
 from .dubins import cc_plan, plan
 from .evaluation import (
     commanded_thrust,
@@ -187,6 +193,7 @@ class DesignSettings:
     simulation: dict
     dt: float
     robust: tuple | None = None     # (mass_scale, damping_scale) of a robust design
+    starts: np.ndarray | None = None    # initial errors the robust design's input bound covers
 
 
 @dataclass
@@ -299,8 +306,8 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                               relaxation=ds.relaxation, pole_radius=ds.pole_radius)
         if ds.robust is not None:
             log("      robust design for every mass and damping of the [campaign] ranges ...")
-            sized = robust_design(sized, ds.params, ds.e0, ds.alpha, ds.robust, Q=ds.Q,
-                                  R=ds.R, relaxation=ds.relaxation)
+            sized = robust_design(sized, ds.params, ds.e0, ds.alpha, ds.robust, ds.starts,
+                                  relaxation=ds.relaxation)
         box, ctrl = sized.error_box, sized.design.controller
         log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
             f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
@@ -369,7 +376,7 @@ def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
         float(d['input_fraction']), d['relaxation'], bool(d['contain_e0']),
         float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']),
         (tuple(cfg['campaign']['mass_scale']), tuple(cfg['campaign']['damping_scale']))
-        if d['robust'] else None)
+        if d['robust'] else None, campaign_corners(cfg['campaign']) if d['robust'] else None)
 
 
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:

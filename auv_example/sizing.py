@@ -327,18 +327,22 @@ ROBUST_ALPHA_SHARES = (1.0, 0.4)
 
 
 def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
-                  scales: tuple, **design_kw) -> MissionDesign:
+                  scales: tuple, starts=None, relaxation: str = 'auto') -> MissionDesign:
     """The sized design made again for every vehicle whose masses and damping lie in
     `scales` times the nominal ones (:func:`auv_example.tracking.robust_error_model`).
 
     Same box, envelope and input bound ``mu``; the gains are scheduled on the five
     measured premises, the conditions hold at every vertex of the unmeasured ones (a
-    model of 2048 rules), so the certificate (decay rate, cost bound, input bound)
-    holds for every vehicle in the ranges.  The decay rate is the first share of
-    `alpha` in :data:`ROBUST_ALPHA_SHARES` that is feasible.  The feed-forward's
-    mismatch (the parts of the error dynamics that do not vanish with the error) and a
-    current are not in the model: they are bounded disturbances, and the verdict on a
-    perturbed vehicle rests on its simulation.
+    model of 2048 rules), so the certificate holds for every vehicle in the ranges:
+    ``DecayRate`` at the first share of `alpha` in :data:`ROBUST_ALPHA_SHARES` that is
+    feasible, and ``InputBound(mu, [e0, starts], 1)``: the feedback within ``mu`` on a
+    certified level set that holds ``e0`` and the `starts` (e.g. the corners of the
+    campaign's initial errors).  No cost: with it every solve of the 2048-rule model
+    takes minutes (measured: a design with the cost's level search ran for more than
+    35 min), without it about 10 s.  The feed-forward's mismatch (the parts of the
+    error dynamics that do not vanish with the error) and a current are not in the
+    model: they are bounded disturbances, and the verdict on a perturbed vehicle rests
+    on its simulation.
 
     Parameters
     ----------
@@ -351,35 +355,56 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
         The nominal decay rate.
     scales : (mass_scale, damping_scale)
         Ranges of the true values over the nominal ones.
-    **design_kw
-        Passed to :func:`auv_example.tracking.design_controller` (Q, R, relaxation).
+    starts : array_like, shape (N, 6), optional
+        Further initial errors the input bound covers.
+    relaxation : str
+        Passed to :func:`tsfuzzy.pdc`.
 
     Returns
     -------
     MissionDesign
+        Its ``design.eta_unconstrained`` is None (no cost).
 
     Raises
     ------
     tsfuzzy.InfeasibleError, tsfuzzy.CertificateError
         If no share of the decay rate gives a design.
+
+    Examples
+    --------
+    >>> ROBUST_ALPHA_SHARES
+    (1.0, 0.4)
     """
     domain = sized.ts.domain
     envelope = {str(s): tuple(domain[s]) for s in SCHEDULING}
     ts = error_tssystem(params, sized.error_box, envelope, robust=scales)
-    err = None
+    points = np.atleast_2d(np.asarray(e0, dtype=float))
+    if starts is not None and np.size(starts):
+        points = np.vstack([points, np.asarray(starts, dtype=float)])
+    bound = tsfuzzy.InputBound(sized.mu, points, 1.0)
+    (mlo, mhi), (dlo, dhi) = scales
+    tried = []
     for share in ROBUST_ALPHA_SHARES:
         try:
-            design = design_controller(ts, params, e0, share * alpha, mu=sized.mu,
-                                       hints=False, **design_kw)
+            ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(share * alpha), bound,
+                               relaxation=relaxation, hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as caught:
+            tried.append(f"decay rate {share * alpha:.3g}: {type(caught).__name__}")
             err = caught
             continue
-        (mlo, mhi), (dlo, dhi) = scales
+        design = TrackingDesign(ctrl, None, 1.0, sized.mu, [(1.0, "robust design")])
         return MissionDesign(
             ts, design, sized.error_box, sized.headroom, sized.mu, sized.attempts,
             proof=f"robust design (masses x [{mlo:g}, {mhi:g}], damping x [{dlo:g}, {dhi:g}]"
-                  f", decay rate {share * alpha:.3g}); nominal design: {sized.proof}")
-    raise err
+                  f", decay rate {share * alpha:.3g}, feedback within mu from {len(points)} "
+                  f"initial errors, no cost); nominal design: {sized.proof}")
+    message = (f"no robust design for masses x [{mlo:g}, {mhi:g}] and damping x [{dlo:g}, "
+               f"{dhi:g}] with the feedback within mu = {np.round(sized.mu, 4).tolist()} from "
+               f"{len(points)} initial errors ({'; '.join(tried)}): try narrower [campaign] "
+               f"ranges or [design] robust = false. Last: {err}")
+    if isinstance(err, tsfuzzy.InfeasibleError):
+        raise tsfuzzy.InfeasibleError(message, getattr(err, 'certificate', None)) from err
+    raise tsfuzzy.CertificateError(message) from err
 
 
 def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e0,

@@ -82,17 +82,18 @@ def designs():
                                                                                  *crit))
 
 
-def _worst_decay(ctrl, rng, samples: int, theta=None) -> float:
+def _worst_decay(ctrl, rng, samples: int, theta=None, scales=SCALES, box=BOX,
+                 envelope=ENVELOPE) -> float:
     """max (Vdot + 2 alpha V) / V of F(e, d, theta) e + B(theta) u over sampled errors in
     the box, references in the envelope and parameter values (lambdified from sympy)."""
-    F, B, ranges = robust_error_model(NOMINAL, *SCALES)
+    F, B, ranges = robust_error_model(NOMINAL, *scales)
     args = ERROR_STATES + SCHEDULING + TRUE_PARAMETERS
     Ff, Bf = sp.lambdify(args, F, 'numpy'), sp.lambdify(args, B, 'numpy')
     P, worst = ctrl.P, -np.inf
     for _ in range(samples):
-        e = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(*BOX['psie']),
-                      rng.uniform(*BOX['ue']), rng.uniform(-1, 1), rng.uniform(*BOX['re'])])
-        d = [rng.uniform(*ENVELOPE[k]) for k in ('u_d', 'v_d', 'r_d')]
+        e = np.array([rng.uniform(-5, 5), rng.uniform(-5, 5), rng.uniform(*box['psie']),
+                      rng.uniform(*box['ue']), rng.uniform(-1, 1), rng.uniform(*box['re'])])
+        d = [rng.uniform(*envelope[k]) for k in ('u_d', 'v_d', 'r_d')]
         th = [rng.uniform(*ranges[s]) for s in TRUE_PARAMETERS] if theta is None else theta
         vals = list(e) + d + th
         edot = np.array(Ff(*vals), float) @ e + np.array(Bf(*vals), float) @ ctrl.control(e, d)
@@ -113,3 +114,34 @@ def test_robust_auv_design_holds_for_every_vehicle_in_the_ranges(designs):
     extreme = [0.8 * p.m11, 1.2 * p.m22, 1.2 * p.m33, 0.8 * p.d11, 0.8 * p.d22, 0.8 * p.d33]
     assert _worst_decay(nominal, np.random.default_rng(23), 3000, extreme) > 0
     assert _worst_decay(robust, np.random.default_rng(23), 3000, extreme) < 0
+
+
+@pytest.mark.slow
+def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges():
+    """[design] robust = true with +-5 % ranges: the flown design is the robust one (2048
+    rules, 32 gains), every corner of the campaign's initial errors lies in its level
+    set, where every gain's feedback stays within mu (numpy: max over x'Px <= 1 of
+    |F_k,i x| = sqrt(F_k,i P^-1 F_k,i')), and Vdot <= -2 alpha V at sampled vehicles of
+    the ranges, errors of the mission's box and references of its envelope."""
+    import copy
+
+    from auv_example.config import campaign_corners, load_config
+    from auv_example.mission import run_mission, summary
+
+    cfg = copy.deepcopy(load_config())
+    cfg['design']['robust'] = True
+    cfg['campaign'].update(mass_scale=[0.95, 1.05], damping_scale=[0.95, 1.05])
+    r = run_mission(cfg, log=lambda *a: None)
+    s = summary(r)
+    ctrl = r.controller
+    assert s['sizing']['proof'].startswith('robust design (masses x [0.95, 1.05]')
+    assert ctrl.ts.nrules == 2048 and ctrl.gains.shape == (32, 2, 6)
+    P, mu = ctrl.P, r.sizing.mu
+    for x in campaign_corners(cfg['campaign']):
+        assert x @ P @ x <= 1 + 1e-6
+    Pinv = np.linalg.inv(P)
+    reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, Pinv, ctrl.gains))
+    assert np.all(reach <= mu * (1 + 1e-6))
+    envelope = {str(k): tuple(ctrl.ts.domain[k]) for k in SCHEDULING}
+    assert _worst_decay(ctrl, np.random.default_rng(24), 2000, scales=((0.95, 1.05),) * 2,
+                        box=r.sizing.error_box, envelope=envelope) < 0
