@@ -260,13 +260,12 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
     """Size, certify and simulate on `ref`; the box grown while the error leaves it.
 
-    When the first flight's error leaves the box, the design on the same box whose
-    certified region holds ``e0`` (:func:`~auv_example.sizing.contain_start`: the
-    transient from ``e0`` kept inside by construction) is flown, and kept if the
-    error stays inside.  Otherwise the box grows to 1.2 times the peaks seen, at
-    most :data:`REGROW` times, until the simulated error stays inside or no design
-    exists on the grown box (the previous design is then kept); every round is
-    recorded.
+    The box grows to 1.2 times the peaks seen, at most :data:`REGROW` times,
+    until the simulated error stays inside or no design exists on the grown box.
+    If the error left every box flown, the design on the first box whose certified
+    region holds ``e0`` (:func:`~auv_example.sizing.contain_start`: the transient
+    from ``e0`` kept inside by construction) is flown last, and kept if its error
+    stays inside (otherwise the last design is kept); every round is recorded.
 
     Raises
     ------
@@ -278,7 +277,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     x0 = np.concatenate([initial_state(ds.e0, ref.at(0.0)), [0.0]])
     refd = ref.at(timepts)
     sim = ds.simulation
-    observed, sized, regrowth = {}, None, []
+    observed, sized, regrowth, first = {}, None, [], None
 
     def simulate(ctrl, box):
         resp = tsfuzzy.simulate(
@@ -324,11 +323,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                          'outcome': 'left the box: ' + ", ".join(
                              f"|{k}| up to {v:.3g}" for k, v in grown.items())
                          if grown else 'stayed inside'})
-        if grown and rounds == 0 and ds.robust is None:
-            contained = _contain_start(sized, ref, ds, simulate, log)
-            regrowth.append(contained[0])
-            if contained[1] is not None:
-                sized, (resp, errors, grown) = contained[1]
+        first = sized if first is None else first
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -336,6 +331,11 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         log("      the tracking error left the box (" + ", ".join(
             f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
             "cover it and the design made again")
+    if grown and ds.robust is None:
+        record, contained = _contain_start(first, ref, ds, simulate, log)
+        regrowth.append(record)
+        if contained is not None:
+            sized, (resp, errors, grown) = contained
     commanded = commanded_thrust(sized.design.controller, refd, errors, ds.params)
     return Flight(ref, sized, resp, timepts, refd, errors, commanded,
                   inside=in_box(errors, sized.error_box),
@@ -344,8 +344,8 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
 
 
 def _contain_start(sized, ref: Reference, ds: DesignSettings, simulate, log) -> tuple:
-    """The round of :func:`fly` that flies :func:`~auv_example.sizing.contain_start` on the
-    box the error left: ``(record, (design, flight) or None)``, the flight kept only if it
+    """The last round of :func:`fly`: :func:`~auv_example.sizing.contain_start` on the first
+    box, flown: ``(record, (design, flight) or None)``, the flight kept only if its error
     stayed inside."""
     start = contain_start(sized, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
                           relaxation=ds.relaxation, pole_radius=ds.pole_radius)

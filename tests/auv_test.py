@@ -756,10 +756,10 @@ def test_a_priori_verdict_is_borne_out_by_the_simulation():
 @pytest.mark.slow
 def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_region():
     """At 0.5 m/s from a 4 m offset the sized design's transient leaves its box (re is
-    sized to the slow reference's turn rate); the design whose certified region holds e0
-    on the same box is flown instead, and the simulation bears its proof out: V(e0) within
-    the level, V decaying at the certified rate until the first junction, the error in
-    the box all along."""
+    sized to the slow reference's turn rate) and every grown one; the design whose
+    certified region holds e0 on the first box is flown last, and the simulation bears
+    its proof out: V(e0) within the level, V decaying at the certified rate until the
+    first junction, the error in the box all along."""
     import copy
 
     cfg = copy.deepcopy(load_config())
@@ -769,9 +769,10 @@ def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_reg
     r = run_mission(cfg, log=lambda *a: None)
     s = summary(r)
     rounds = s['sizing']['regrowth']
-    assert rounds[0]['outcome'].startswith('left the box')
-    assert rounds[1] == {'round': 'start contained', 'box': rounds[0]['box'],
-                         'outcome': 'stayed inside'}
+    assert all(r['outcome'].startswith(('left the box', 'no certified design'))
+               for r in rounds[:-1])
+    assert rounds[-1] == {'round': 'start contained', 'box': rounds[0]['box'],
+                          'outcome': 'stayed inside'}
     assert s['verdict'] == 'certified a posteriori' and s['validity']['error_box_respected']
     assert s['sizing']['proof'].startswith('e0 inside the certified region')
     ctrl, level = r.controller, r.sizing.design.level
