@@ -208,24 +208,26 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
     return None
 
 
-#: Shares of the decay rate :func:`design_refusal` checks before it suggests a smaller one.
-SLOWER_DECAY = (0.25, 1.0 / 16.0)
+#: Share of the decay rate :func:`design_refusal` checks before it suggests a smaller one.
+SLOWER_DECAY = 1.0 / 16.0
 
 
 def _slower_decay(ts: tsfuzzy.TSSystem, alpha: float) -> str:
-    """What a refused decay rate leaves to try, checked on the same model: a smaller decay
-    rate that passes (:data:`SLOWER_DECAY`), or the proof that none does."""
-    for share in SLOWER_DECAY:
-        if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(share * alpha)):
-            return (f"design.alpha = {share * alpha:.3g} passes this check (feasible on the "
-                    "same box); or try larger radii, a lower v_ref or a smaller initial error")
+    """What a refused decay rate leaves to try, checked on the same model (one or two
+    phase-I solves): the proof that even Stability fails, or a smaller decay rate
+    (:data:`SLOWER_DECAY` of it) that passes."""
     if tsfuzzy.is_feasible(ts, tsfuzzy.Stability()) is False:
         return ("even Stability (any decay rate) is proven infeasible there with one "
                 "quadratic Lyapunov function, so no smaller design.alpha helps; larger radii "
                 "or a lower v_ref shrink the sway drift v_d / u_d (about m11 v_ref / (d22 R) "
                 "in a steady turn), which may (not checked here)")
-    return (f"DecayRate({SLOWER_DECAY[-1] * alpha:.3g}) is not decided on the same box; try "
-            "larger radii, a lower v_ref, a smaller decay rate or a smaller initial error")
+    slower = SLOWER_DECAY * alpha
+    if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(slower)):
+        return (f"design.alpha = {slower:.3g} passes this check (feasible on the same box); "
+                "or try larger radii, a lower v_ref or a smaller initial error")
+    return (f"Stability is feasible on the same box but DecayRate({slower:.3g}) is not shown "
+            "to be: try a smaller design.alpha, larger radii, a lower v_ref or a smaller "
+            "initial error")
 
 
 @dataclass

@@ -2,12 +2,12 @@
 default mission's box, and how each design flies the same sampled vehicles.
 
 The default mission is designed as ``python -m auv_example`` does; on its box and envelope
-the robust error model (``auv_example.tracking.robust_error_model``, the ``[campaign]``
-mass and damping ranges) is given ``DecayRate(alpha)`` with, then without, the mission's
-input bound ``InputBound(mu, e0, 1)`` (feasibility designs, no cost: a robust design with
-the cost takes tens of minutes).  The nominal design and the first robust design that
-exists then fly ``--runs`` campaign missions on the same seed; the shares (certified,
-converged, saturated) and the final position errors of both are printed.
+the robust design of ``[design] robust = true`` (``auv_example.sizing.robust_design``: the
+``[campaign]`` mass and damping ranges, ``DecayRate`` at ``alpha`` or 0.4 ``alpha``, the
+mission's input bound from e0 and the corners of the campaign's initial errors, no cost) is
+made, and the same with the input bound from e0 alone.  The nominal design and each robust
+design that exists then fly ``--runs`` campaign missions on the same seed; the shares
+(certified, converged, saturated) and the final position errors are printed.
 
 ``--scale LO HI`` replaces the ``[campaign]`` ranges of the masses and the damping (the robust
 design covers them and the campaign draws from them), ``--current MAX`` the largest current.
@@ -30,9 +30,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import tsfuzzy  # noqa: E402
 from auv_example.campaign import prepare, run_campaign  # noqa: E402
-from auv_example.config import load_config  # noqa: E402
+from auv_example.config import campaign_corners, load_config  # noqa: E402
 from auv_example.mission import run_mission  # noqa: E402
-from auv_example.tracking import SCHEDULING, error_tssystem  # noqa: E402
+from auv_example.sizing import robust_design  # noqa: E402
 
 
 def main():
@@ -53,38 +53,31 @@ def main():
     sized = run_mission(cfg, **quiet).sizing
     nominal = prepare(cfg, **quiet)
     camp = cfg['campaign']
-    envelope = {str(s): tuple(sized.ts.domain[s]) for s in SCHEDULING}
-    ts = error_tssystem(nominal.params, sized.error_box, envelope,
-                        robust=(tuple(camp['mass_scale']), tuple(camp['damping_scale'])))
+    scales = (tuple(camp['mass_scale']), tuple(camp['damping_scale']))
     e0 = np.asarray(cfg['initial']['error'], dtype=float)
     e0[2] = np.deg2rad(e0[2])
-    report = {'ranges': {k: camp[k] for k in ('mass_scale', 'damping_scale', 'current_speed')},
-              'box': sized.error_box, 'mu': sized.mu.tolist(), 'rules': ts.nrules,
-              'gains': ts.ngains, 'designs': []}
-    robust = None
-    for name, extra in (('DecayRate + InputBound(mu, e0)',
-                         (tsfuzzy.InputBound(sized.mu, e0[None], 1.0),)),
-                        ('DecayRate', ())):
+    print(json.dumps({'ranges': {k: camp[k] for k in ('mass_scale', 'damping_scale',
+                                                       'current_speed')},
+                      'box': sized.error_box, 'mu': sized.mu.tolist()}), flush=True)
+    flown = [('nominal', nominal)]
+    for label, starts in (('robust, input bound from e0 and the campaign corners',
+                           campaign_corners(camp)), ('robust, input bound from e0', None)):
         t0 = time.perf_counter()
         try:
-            robust = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(args.alpha), *extra)
-            outcome = repr(robust)
+            robust = robust_design(sized, nominal.params, e0, args.alpha, scales, starts)
+            outcome = f"{robust.design.controller!r}: {robust.proof.split(';')[0]}"
+            flown.append((label, dataclasses.replace(nominal,
+                                                     controller=robust.design.controller)))
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-            outcome = f"{type(err).__name__}: {str(err)[:160]}"
-        report['designs'].append({'criteria': name, 'alpha': args.alpha, 'outcome': outcome,
-                                  'time_s': time.perf_counter() - t0})
-        print(json.dumps(report['designs'][-1]), flush=True)
-        if robust is not None:
-            break
-    flown = [('nominal', nominal)]
-    if robust is not None:
-        flown.append(('robust', dataclasses.replace(nominal, controller=robust)))
+            outcome = f"{type(err).__name__}: {str(err)[:300]}"
+        print(json.dumps({'design': label, 'outcome': outcome,
+                          'time_s': round(time.perf_counter() - t0, 1)}), flush=True)
     for label, design in flown:
         t0 = time.perf_counter()
         out = run_campaign(cfg, runs=args.runs, seed=args.seed, design=design,
                            progress=False, **quiet)
-        report[label] = dict(out['summary'], time_s=time.perf_counter() - t0)
-        print(label, json.dumps(report[label]), flush=True)
+        print(label, json.dumps(dict(out['summary'], time_s=time.perf_counter() - t0)),
+              flush=True)
 
 
 if __name__ == "__main__":
