@@ -634,7 +634,8 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
                                                                       waypoints, e0):
     """Each mission either completes with an honest verdict (certified ones stayed in the
     box without saturation; every completed one converged: final position error below half
-    the initial offset, no saturation), or is refused by the pre-check in under 5 s."""
+    the initial offset, no saturation), or is refused up front: by the physical pre-check
+    in under 5 s, by a proof (phase-I solves) in under 10 s."""
     import time
 
     from auv_example.mission import MissionRefused, run_mission, summary
@@ -644,8 +645,11 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
     try:
         s = summary(run_mission(cfg, log=lambda *a: None))
     except MissionRefused as err:
-        assert time.perf_counter() - t0 < 5.0
-        assert "what fits is v_ref <=" in str(err) or "no TS design exists" in str(err)
+        took = time.perf_counter() - t0
+        if "what fits is v_ref <=" in str(err):         # the physical pre-check
+            assert took < 5.0
+        else:                                           # a refusal that rests on a proof
+            assert "no TS design exists" in str(err) and took < 10.0
         return
     act, val = s['actuators'], s['validity']
     saturated = act['saturated_Fu_s'] + act['saturated_Fr_s'] > 0
