@@ -495,16 +495,8 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
 
     Parameters
     ----------
-    sized : MissionDesign
-        The design of :func:`size_design` (its box is kept).
-    ref : Reference
-    params : AUVParameters
-    e0 : array_like
-        Initial error.
-    alpha : float
-        The design's decay rate (the largest tried).
-    **design_kw
-        Q, R, relaxation, pole_radius, as for :func:`size_design`.
+    sized, ref, params, e0, alpha, **design_kw
+        As for :func:`prove_mission`.
 
     Returns
     -------
