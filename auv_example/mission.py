@@ -247,14 +247,15 @@ class StageTimes:
 
 
 def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
-    """The mission-sized design on `ref` (the box floored at the `observed` errors)."""
+    """The mission-sized design on `ref` (the box floored at the `observed` errors; a
+    regrown box, refused, searches no hints: the previous design is kept)."""
     with warnings.catch_warnings():
         # whether e0 lies in the certified region is reported in summary.json
         warnings.filterwarnings('ignore', message='.*outside the certified region')
         return size_design(ref, ds.params, ds.e0, ds.fixed, floor=observed, shrink=shrink,
                            input_fraction=ds.input_fraction, alpha=ds.alpha, Q=ds.Q, R=ds.R,
                            relaxation=ds.relaxation, contain_e0=ds.contain_e0,
-                           pole_radius=ds.pole_radius)
+                           pole_radius=ds.pole_radius, hints=not observed)
 
 
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:

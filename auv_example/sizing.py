@@ -264,7 +264,7 @@ class MissionDesign:
 
 def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = None,
                 input_fraction: float = 0.9, shrink=SHRINK, floor: dict | None = None,
-                **design_kw) -> MissionDesign:
+                hints: bool = True, **design_kw) -> MissionDesign:
     """The first certified design over the candidate box and its shrunk versions.
 
     Parameters
@@ -283,6 +283,9 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         Box scales tried in turn.
     floor : dict, optional
         Smallest half-widths, as for :func:`mission_box`.
+    hints : bool
+        Search what would work when the last box is refused (several more solves;
+        False where the refusal is caught and the previous design kept).
     **design_kw
         Passed to :func:`~auv_example.tracking.design_controller` (alpha,
         Q, R, relaxation, contain_e0).
@@ -307,7 +310,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
     def attempt(item):
         i, (scale, box) = item
         ts = error_tssystem(params, box, env)
-        return ts, design_controller(ts, params, e0, mu=mu, hints=i == len(boxes) - 1,
+        return ts, design_controller(ts, params, e0, mu=mu, hints=hints and i == len(boxes) - 1,
                                      restarts=restarts, **design_kw)
 
     run = tsfuzzy.first_certified(enumerate(boxes), attempt)
