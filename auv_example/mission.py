@@ -320,10 +320,8 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         stages.done('synthesis')
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
         resp, errors, grown = simulate(ctrl, sized.error_box)
-        regrowth.append({'round': rounds, 'box': {k: v[1] for k, v in sized.error_box.items()},
-                         'outcome': 'left the box: ' + ", ".join(
-                             f"|{k}| up to {v:.3g}" for k, v in grown.items())
-                         if grown else 'stayed inside'})
+        regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
+                         'outcome': _box_outcome(grown)})
         first = sized if first is None else first
         if not grown or rounds == REGROW:
             break
@@ -350,17 +348,26 @@ def _contain_start(sized, ref: Reference, ds: DesignSettings, simulate, log) -> 
     stayed inside."""
     start = contain_start(sized, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
                           relaxation=ds.relaxation, pole_radius=ds.pole_radius)
-    record = {'round': 'start contained', 'box': {k: v[1] for k, v in sized.error_box.items()},
+    record = {'round': 'start contained', 'box': _half_widths(sized.error_box),
               'outcome': "no design holds e0 in its certified region on this box"}
     if start is None:
         return record, None
-    log(f"      the error left the box: the design whose certified region holds e0 on the "
-        f"same box is flown ({start.proof})")
+    log(f"      the error left every box: the design whose certified region holds e0 on the "
+        f"first box is flown ({start.proof})")
     flight = simulate(start.design.controller, start.error_box)
-    record['outcome'] = ('left the box: ' + ", ".join(
-        f"|{k}| up to {v:.3g}" for k, v in flight[2].items())) if flight[2] else \
-        'stayed inside'
+    record['outcome'] = _box_outcome(flight[2])
     return record, None if flight[2] else (start, flight)
+
+
+def _half_widths(box: dict) -> dict:
+    """The upper bounds of an error box (its half-widths), as ``sizing.regrowth`` records."""
+    return {k: v[1] for k, v in box.items()}
+
+
+def _box_outcome(grown: dict) -> str:
+    """A flight's round in ``sizing.regrowth``: where its error left the box, or not."""
+    return ('left the box: ' + ", ".join(f"|{k}| up to {v:.3g}" for k, v in grown.items())
+            if grown else 'stayed inside')
 
 
 def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
