@@ -69,7 +69,7 @@ from .vehicle import AUVParameters
 
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
            'planner',
-           'DesignSettings', 'Flight', 'StageTimes', 'fly',
+           'DesignSettings', 'Flight', 'StageTimes', 'fly', 'REGROW_DECAY_SHARES',
            'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
            'EXIT_CODES', 'SUMMARY_KEYS', 'main']
 
@@ -246,23 +246,60 @@ class StageTimes:
         self.clock = now
 
 
-def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink) -> object:
+def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
+          alpha: float | None = None) -> object:
     """The mission-sized design on `ref` (the box floored at the `observed` errors; a
-    regrown box, refused, searches no hints: the previous design is kept)."""
+    regrown box, refused, searches no hints and is first checked by one phase-I solve
+    (``design_controller(precheck=True)``): the previous design is kept), at the decay
+    rate `alpha` (default ``ds.alpha``)."""
     with warnings.catch_warnings():
         # whether e0 lies in the certified region is reported in summary.json
         warnings.filterwarnings('ignore', message='.*outside the certified region')
         return size_design(ref, ds.params, ds.e0, ds.fixed, floor=observed, shrink=shrink,
-                           input_fraction=ds.input_fraction, alpha=ds.alpha, Q=ds.Q, R=ds.R,
+                           input_fraction=ds.input_fraction,
+                           alpha=ds.alpha if alpha is None else alpha, Q=ds.Q, R=ds.R,
                            relaxation=ds.relaxation, contain_e0=ds.contain_e0,
-                           pole_radius=ds.pole_radius, hints=not observed)
+                           pole_radius=ds.pole_radius, hints=not observed,
+                           precheck=bool(observed))
+
+
+#: Shares of the design's decay rate a grown box is tried at, in turn: a larger box
+#: admits a smaller decay rate only (the feasibility envelope shrinks as alpha grows;
+#: measured: CyberShip II at 0.2 m/s on 15 m radii, re grown to +-0.14 rad/s, is
+#: infeasible at 0.0132 and certified at a quarter of it).
+REGROW_DECAY_SHARES = (1.0, 0.5, 0.25)
+
+
+def _regrow_rates(alpha: float, below: float) -> list:
+    """The decay rates a grown box is tried at: :data:`REGROW_DECAY_SHARES` times the
+    design's `alpha`, none above `below` (the previous box's rate: the LMIs of a larger
+    box are harder, so it never admits a faster decay)."""
+    return [share * alpha for share in REGROW_DECAY_SHARES
+            if share * alpha <= below * (1.0 + 1e-12)]
+
+
+def _regrown(ref: Reference, ds: DesignSettings, observed: dict, scale: float,
+             rates: list) -> tuple:
+    """The design on the box grown to the `observed` errors at the first of the decay
+    `rates` that is certified: ``(design, alpha, refusals)``, the refusals of the faster
+    rates as ``(alpha, error name)``; raises the last rate's error if none is."""
+    refusals = []
+    for alpha in rates:
+        try:
+            return _size(ref, ds, observed, (scale,), alpha), alpha, refusals
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            refusals.append((alpha, type(err).__name__))
+            if alpha == rates[-1]:
+                raise
+    raise AssertionError("no decay rate to try")
 
 
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
     """Size, certify and simulate on `ref`; the box grown while the error leaves it.
 
     The box grows to 1.2 times the peaks seen, at most :data:`REGROW` times,
-    until the simulated error stays inside or no design exists on the grown box.
+    until the simulated error stays inside or no design exists on the grown box
+    (tried at the decay rates of :data:`REGROW_DECAY_SHARES`, the largest certified kept).
     If the error left every box flown, the design on the first box whose certified
     region holds ``e0`` (:func:`~auv_example.sizing.contain_start`: the transient
     from ``e0`` kept inside by construction) is flown last, and kept if its error
@@ -278,7 +315,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     x0 = np.concatenate([initial_state(ds.e0, ref.at(0.0)), [0.0]])
     refd = ref.at(timepts)
     sim = ds.simulation
-    observed, sized, regrowth, first = {}, None, [], None
+    observed, sized, regrowth, first, flown = {}, None, [], None, ds.alpha
 
     def simulate(ctrl, box):
         resp = tsfuzzy.simulate(
@@ -290,23 +327,33 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         return resp, errors, outside_box(errors, box, ds.fixed)
 
     for rounds in range(1 + REGROW):
+        alpha, refusals = ds.alpha, []
         try:
-            candidate = _size(ref, ds, observed,
-                              SHRINK if sized is None else (sized.attempts[-1][0],))
+            if sized is None:
+                candidate = _size(ref, ds, observed, SHRINK)
+            else:
+                rates = _regrow_rates(ds.alpha, flown)
+                candidate, alpha, refusals = _regrown(ref, ds, observed, sized.attempts[-1][0],
+                                                      rates)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             if sized is None:
                 raise
-            log(f"      no certified design on the grown box ({type(err).__name__}); the "
-                "previous design is kept")
+            tried = [float(f"{a:.3g}") for a in rates]
+            log(f"      no certified design on the grown box at decay rates {tried} "
+                f"({type(err).__name__}); the previous design is kept")
             regrowth.append({'round': rounds,
                              'grown_to': {k: 1.2 * v for k, v in observed.items()},
-                             'outcome': f"no certified design ({type(err).__name__})"})
+                             'outcome': f"no certified design at decay rates {tried} "
+                                        f"({type(err).__name__})"})
             break
-        sized = prove_mission(candidate, ref, ds.params, ds.e0, ds.alpha, Q=ds.Q, R=ds.R,
+        if refusals:
+            log("      grown box refused at decay rate " + ", ".join(
+                f"{a:.3g} ({name})" for a, name in refusals) + f"; certified at {alpha:.3g}")
+        sized = prove_mission(candidate, ref, ds.params, ds.e0, alpha, Q=ds.Q, R=ds.R,
                               relaxation=ds.relaxation, pole_radius=ds.pole_radius)
         if ds.robust is not None:
             log("      robust design for every mass and damping of the [campaign] ranges ...")
-            sized = robust_design(sized, ds.params, ds.e0, ds.alpha, ds.robust, ds.starts,
+            sized = robust_design(sized, ds.params, ds.e0, alpha, ds.robust, ds.starts,
                                   relaxation=ds.relaxation)
         box, ctrl = sized.error_box, sized.design.controller
         log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
@@ -321,8 +368,8 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
         resp, errors, grown = simulate(ctrl, sized.error_box)
         regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
-                         'outcome': _box_outcome(grown)})
-        first = sized if first is None else first
+                         'decay_rate': alpha, 'outcome': _box_outcome(grown)})
+        first, flown = sized if first is None else first, alpha
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v)

@@ -143,8 +143,10 @@ SUMMARY_KEYS = {
     'sizing.input_bound_mu': "bounds of the virtual inputs [m/s^2, rad/s^2]",
     'sizing.box_scale': "scale of the mission's candidate error box that was certified",
     'sizing.regrowth': "every round of the box search of the flight kept: the box's "
-                       "half-widths and whether the simulated error stayed inside (the box "
-                       "grows to 1.2 times the peaks, at most mission.REGROW times; last, if "
+                       "half-widths, its decay rate and whether the simulated error stayed "
+                       "inside (the box grows to 1.2 times the peaks, at most mission.REGROW "
+                       "times, each at the largest of mission.REGROW_DECAY_SHARES of the "
+                       "decay rate that is certified there; last, if "
                        "the error left every box, round 'start contained': the design holding "
                        "e0 in its certified region on the first box, sizing.contain_start)",
     'sizing.proof': "how the design relates to the a-priori proof of the whole mission "

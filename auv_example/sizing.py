@@ -288,7 +288,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         False where the refusal is caught and the previous design kept).
     **design_kw
         Passed to :func:`~auv_example.tracking.design_controller` (alpha,
-        Q, R, relaxation, contain_e0).
+        Q, R, relaxation, contain_e0, pole_radius, precheck).
 
     Returns
     -------

@@ -368,7 +368,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
                       level_factors=tsfuzzy.AUTO_LEVEL_FACTORS,
                       contain_e0: bool = False, mu=None, hints: bool = True,
                       pole_radius: float | None = None, restarts=None,
-                      contain=None) -> TrackingDesign:
+                      contain=None, precheck: bool = False) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
     First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
@@ -398,7 +398,11 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     with ``e0`` alone (``attempts`` says so).  When the first level fails,
     one phase-I solve of the design without the cost decides whether any
     level can work (:func:`no_level_exists`); if none can, the other levels
-    are skipped.
+    are skipped.  With `precheck` that solve comes first, from ``e0`` (the weakest
+    input bound tried), before any design with the cost: a refused design then costs
+    one solve instead of a level search (measured: a grown box of a 0.5 m/s mission
+    refused at three decay rates in 420 s of level searches, each rate proven in
+    3-6 s by this solve; the mission command's regrown boxes use it).
 
     Returns
     -------
@@ -414,15 +418,22 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     mu = input_bounds(params, input_fraction) if mu is None else np.asarray(mu, dtype=float)
     decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
     region = () if not pole_radius else (tsfuzzy.PoleRegion(radius=pole_radius),)
-    base = tsfuzzy.pdc(ts, decay, cost, *region, relaxation=relaxation, hints=hints)
-    attempts = []
-    covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
-        np.size(restarts) else []
-
     inside = e0 if contain is None and contain_e0 else contain
 
     def extra(level):
         return region + (() if inside is None else (tsfuzzy.RegionContains(inside, level),))
+
+    if precheck and no_level_exists(ts, decay, InputBound(mu, e0, 1.0), extra(1.0),
+                                    relaxation):
+        raise tsfuzzy.InfeasibleError(
+            f"no input-bounded design at any level: DecayRate({alpha:.4g}) with the feedback "
+            f"within mu = {mu} from e0 is proven infeasible without the cost (one phase-I "
+            "solve); try a smaller error box, a smaller initial error, a smaller decay rate "
+            "or a larger input_fraction")
+    base = tsfuzzy.pdc(ts, decay, cost, *region, relaxation=relaxation, hints=hints)
+    attempts = []
+    covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
+        np.size(restarts) else []
 
     for what, points in covered + [('e0', e0)]:
         notes = []

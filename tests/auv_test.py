@@ -408,6 +408,48 @@ def test_a_refused_decay_rate_suggests_only_what_was_checked():
     assert design_refusal(ref5, par5, e05, None, 0.05) is None
 
 
+
+def test_a_prechecked_design_is_refused_by_one_solve_that_cvxpy_confirms(monkeypatch):
+    """design_controller(precheck=True) with the feedback allowed 1e-3 of the headroom
+    raises InfeasibleError before any design with the cost (tsfuzzy.pdc is never called),
+    and cvxpy/Clarabel, on the same model written directly as LMIs (decay rate, e0 in
+    the level set, each gain row within mu on it), finds them infeasible; with 0.9 of the
+    headroom the prechecked design is certified."""
+    import cvxpy as cp
+
+    import tsfuzzy
+    from auv_example.sizing import input_bound, mission_box
+    from auv_example.tracking import design_controller, error_tssystem
+
+    par, ref, e0 = _straight_ish_mission()
+    ts = error_tssystem(par, mission_box(ref, e0), ref.envelope())
+    _, small = input_bound(ref, par, 1e-3)
+    with monkeypatch.context() as patch:
+        def no_design(*args, **kw):
+            raise AssertionError("a design with the cost was tried")
+        patch.setattr(tsfuzzy, 'pdc', no_design)
+        with pytest.raises(tsfuzzy.InfeasibleError, match="proven infeasible without the cost"):
+            design_controller(ts, par, e0, alpha=0.05, mu=small, precheck=True)
+    n, m = ts.B.shape[1:]
+
+    def status(mu):
+        X = cp.Variable((n, n), symmetric=True)
+        Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
+        cons = [cp.bmat([[np.ones((1, 1)), e0[None, :]], [e0[:, None], X]]) >> 0]
+        for A, B, Y in zip(ts.A, ts.B, Ys, strict=True):
+            cons.append(A @ X + X @ A.T - B @ Y - Y.T @ B.T + 0.1 * X << 0)
+            cons += [cp.bmat([[X, Y[i][:, None]], [Y[i][None, :], np.array([[mu[i] ** 2]])]])
+                     >> 0 for i in range(m)]
+        prob = cp.Problem(cp.Minimize(0), cons)
+        prob.solve(solver='CLARABEL')
+        return prob.status
+
+    assert status(small) == 'infeasible'
+    _, mu = input_bound(ref, par, 0.9)
+    assert status(mu) == 'optimal'
+    design = design_controller(ts, par, e0, alpha=0.05, mu=mu, precheck=True)
+    assert design.controller.certificate.passed
+
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
 SHORT_MISSION = """
 [mission]
@@ -785,3 +827,44 @@ def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_reg
     first = r.timepts < r.reference.breakpoints[1]       # the jump is at the junction
     decay = V[0] * np.exp(-2 * ctrl.alpha * r.timepts[first])
     assert np.all(V[first] <= decay * (1 + 1e-4) + 1e-9)
+
+
+@pytest.mark.slow
+def test_a_grown_box_refused_at_the_decay_rate_is_designed_at_a_slower_one():
+    """The model ship's mission without its hand-set pole disk: the sized design's error
+    leaves the box (re), the grown box is refused at the vessel's decay rate and designed
+    at a slower one of mission.REGROW_DECAY_SHARES; that flight stays in its box and is
+    kept, certified a posteriori.  Checked against the simulation and numpy: the kept
+    controller's decay rate is the round's, its LMIs hold at that rate on every rule of
+    the grown box's model (eigenvalues), the error stays in the box, no saturation."""
+    from pathlib import Path
+
+    from auv_example.mission import REGROW_DECAY_SHARES
+    from auv_example.sizing import decay_rate
+
+    mission = Path(__file__).resolve().parents[1] / "auv_example" / "model_ship.toml"
+    cfg = load_config(mission)
+    cfg['design']['pole_radius'] = 0.0
+    r = run_mission(cfg, log=lambda *a: None)
+    s = summary(r)
+    rounds = [x for x in s['sizing']['regrowth'] if isinstance(x['round'], int)]
+    alpha = decay_rate(AUVParameters.preset('cybership2'))
+    assert rounds[0]['decay_rate'] == pytest.approx(alpha)
+    assert rounds[0]['outcome'].startswith('left the box')
+    kept = rounds[-1]
+    assert kept['outcome'] == 'stayed inside' and kept['round'] >= 1
+    assert kept['decay_rate'] < alpha
+    assert any(kept['decay_rate'] == pytest.approx(f * alpha) for f in REGROW_DECAY_SHARES)
+    assert s['verdict'] == 'certified a posteriori'
+    ctrl, ts = r.controller, r.ts
+    assert ctrl.alpha == pytest.approx(kept['decay_rate'])
+    for k in range(ts.nrules):
+        G = ts.A[k] - ts.B[k] @ ctrl.gains[k]
+        M = G.T @ ctrl.P + ctrl.P @ G + 2 * kept['decay_rate'] * ctrl.P
+        assert np.linalg.eigvalsh(M)[-1] <= 1e-9 * np.abs(M).max()
+    assert np.linalg.eigvalsh(ctrl.P)[0] > 0
+    idx = {'psie': 2, 'ue': 3, 're': 5}
+    for key, (lo, hi) in r.error_box.items():
+        assert kept['box'][key] == pytest.approx(hi)
+        assert np.all((r.errors[idx[key]] >= lo - 1e-9) & (r.errors[idx[key]] <= hi + 1e-9))
+    assert s['actuators']['saturated_Fu_s'] == s['actuators']['saturated_Fr_s'] == 0
