@@ -249,9 +249,11 @@ class StageTimes:
 def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
           alpha: float | None = None) -> object:
     """The mission-sized design on `ref` (the box floored at the `observed` errors; a
-    regrown box, refused, searches no hints and is first checked by one phase-I solve
-    (``design_controller(precheck=True)``): the previous design is kept), at the decay
-    rate `alpha` (default ``ds.alpha``)."""
+    regrown box, refused, searches no hints: the previous design is kept), at the decay
+    rate `alpha` (default ``ds.alpha``).  Every box is first checked by one phase-I solve
+    (``design_controller(precheck=True)``), so that a box with no design at any level
+    costs seconds (measured: the first box search of a 5 m/s mission on 30 m radii, 64 s
+    to 47 s, the same design; the default mission's, no change)."""
     with warnings.catch_warnings():
         # whether e0 lies in the certified region is reported in summary.json
         warnings.filterwarnings('ignore', message='.*outside the certified region')
@@ -259,8 +261,7 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
                            input_fraction=ds.input_fraction,
                            alpha=ds.alpha if alpha is None else alpha, Q=ds.Q, R=ds.R,
                            relaxation=ds.relaxation, contain_e0=ds.contain_e0,
-                           pole_radius=ds.pole_radius, hints=not observed,
-                           precheck=bool(observed))
+                           pole_radius=ds.pole_radius, hints=not observed, precheck=True)
 
 
 #: Shares of the design's decay rate a grown box is tried at, in turn: a larger box

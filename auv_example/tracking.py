@@ -402,7 +402,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     input bound tried), before any design with the cost: a refused design then costs
     one solve instead of a level search (measured: a grown box of a 0.5 m/s mission
     refused at three decay rates in 420 s of level searches, each rate proven in
-    3-6 s by this solve; the mission command's regrown boxes use it).
+    3-6 s by this solve; the mission command prechecks every box).
 
     Returns
     -------
