@@ -7,10 +7,15 @@ reference envelope; synthesise the certified PDC controller (decay rate,
 guaranteed cost, input bound); simulate the *nonlinear* vehicle under
 feed-forward plus PDC feedback, segment by segment; evaluate and plot.
 If a thruster saturates at the paper's constant speed, or the simulated error
-leaves the validity box and does not converge, the mission is flown again with
+leaves the validity box (even if it converges), the mission is flown again with
 a reference that slows down at the junctions (``mission.junction_speed``, :data:`JUNCTION_SPEEDS`,
 :func:`auv_example.reference.junction_slowdown`): the reference's jumps there
 grow with the speed, and slowing down shrinks them without changing the path.
+The first slower flight that holds (in the box, unsaturated) is kept, else the
+best of all (in the box, least saturated, closest at the end): a flight that
+converged but left the box has no guarantee, and a slower one may keep it
+(measured: CyberShip II at 0.5 m/s on 30 m radii, certified a posteriori at 0.7
+v_ref where the constant speed converged outside the box).
 
 Run it with ``python -m auv_example [--config FILE] [--out DIR]``.
 
@@ -219,7 +224,7 @@ class Flight:
 
     @property
     def enough(self) -> bool:
-        """Unsaturated, and in the box or converged: no slower flight is needed."""
+        """Unsaturated, and in the box or converged (the outcome 'converged, unsaturated')."""
         return self.saturated_s == 0 and (self.inside or self.converged)
 
     @property
@@ -514,12 +519,12 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     first = flights[0][1]
     onset = first_saturation(first.commanded, params, first.timepts)
     before = None if len(ref.breakpoints) < 3 else ref.breakpoints[1] - ramp / v_ref
-    if not first.enough and onset is not None and (before is None or onset < before):
+    if not first.held and onset is not None and (before is None or onset < before):
         log(f"      a thruster saturates at t = {onset:.3g} s, before the first junction "
             "slowdown begins: slowing down at the junctions cannot help (the initial error "
             "asks for more thrust than the actuators have); no slower flight")
-    elif not first.enough:
-        run = tsfuzzy.first_certified(speeds[1:], slower, accept=lambda f: f.enough)
+    elif not first.held:
+        run = tsfuzzy.first_certified(speeds[1:], slower, accept=lambda f: f.held)
         flights += [(f, None if isinstance(v, BaseException) else v) for f, v in run.tried]
     attempts = [(f, 'no design' if fl is None else fl.outcome) for f, fl in flights]
     factor, best = min(((f, fl) for f, fl in flights if fl is not None),
@@ -587,8 +592,8 @@ def main(argv: list[str] | None = None) -> int:
                "(the trajectory stayed in the validity box, no saturation); 2 bad input or a "
                "mission refused up front (the message says why); 3 guarantee lost (the error "
                "left the box, or a thruster saturated). With mission.junction_speed = "
-               "\"auto\" (the default) a mission that saturates or neither stays in the box "
-               "nor converges at constant speed is flown again slowing down at the junctions "
+               "\"auto\" (the default) a mission that saturates or leaves the box at constant "
+               "speed is flown again slowing down at the junctions "
                "(0.7, 0.5, 0.35 of v_ref); summary.json says which speed was kept "
                "(mission.junction_speed).")
     parser.add_argument('--config', help="TOML mission file (default: embedded mission)")

@@ -695,11 +695,12 @@ def test_user_missions_are_certified_converge_or_are_refused_up_front(vehicle, v
         return
     act, val = s['actuators'], s['validity']
     saturated = act['saturated_Fu_s'] + act['saturated_Fr_s'] > 0
-    # junction speeds: the constant speed first; a slower one only after a run that
-    # saturated or neither held nor converged
+    # junction speeds: the constant speed first; a slower one only after a run that did
+    # not hold (saturated, or left the box)
     tried = s['mission']['junction_attempts']
     assert tried[0]['junction_speed'] == 1.0
-    assert all(a['outcome'] in ('guarantee lost', 'no design') for a in tried[:-1])
+    assert all(a['outcome'] in ('guarantee lost', 'converged, unsaturated', 'no design')
+               for a in tried[:-1])
     assert s['mission']['junction_speed'] in [a['junction_speed'] for a in tried]
     if s['verdict'].startswith('certified'):
         assert val['error_box_respected'] and not saturated
