@@ -285,8 +285,8 @@ def test_hints_are_skipped_after_a_slow_refusal(monkeypatch):
 
 def test_adding_a_cost_never_turns_a_proof_into_a_certificate_error(monkeypatch):
     """An infeasible decay rate with a cost: even when every phase-I solve of the cost
-    design is undecided, the design without the cost decides it (a cost never changes
-    feasibility), and the answer is InfeasibleError with a verified certificate."""
+    design is undecided, the design without the cost decides it (a cost only adds
+    constraints), and the answer is InfeasibleError with a verified certificate."""
     from tsfuzzy import pipeline
 
     ts = _one_rule(np.array([[1.0, 0.0], [0.0, -1.0]]), np.array([[1.0], [0.0]]))

@@ -65,7 +65,7 @@ def infeasible_message(design, proven, cert) -> str:
     what = (f"criteria {describe(design.criteria)}, relaxation '{design.relaxation}'")
     if proven is not design:
         what += (f" (proven on the feasibility problem {describe(proven.criteria)}: a cost "
-                 "criterion never changes feasibility)")
+                 "criterion only adds constraints)")
     hints = []
     if design.relaxation == 'pairwise':
         hints.append("a less conservative relaxation (relaxation='tuan2001')")

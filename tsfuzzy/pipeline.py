@@ -241,8 +241,8 @@ class Design:
     def lift(self, point: Point) -> Point | None:
         """A certified point of this design from one of its feasibility design.
 
-        The criteria left out (costs) never change feasibility: their
-        conditions hold once ``(X, Y)`` is scaled down far enough, with
+        The criteria left out (costs) never change feasibility beside homogeneous
+        criteria: their conditions hold once ``(X, Y)`` is scaled down far enough, with
         their own variables at the smallest values they allow
         (:meth:`Criterion.certified_values`).
         """
@@ -448,7 +448,9 @@ class Run:
     def without_cost(self, design: Design, cert, used):
         """Phase I undecided on a design with a cost: decide its feasibility design (the
         cost left out) with the whole pipeline, whose homogeneous solve has a dual proof
-        of its own; a cost never changes feasibility, so its answer is the design's."""
+        of its own; a cost only adds constraints, so its proof of infeasibility is the
+        design's, and its point is lifted to the design when the cost allows (beside a
+        fixed-level criterion it may not: the lift then fails, undecided)."""
         reduced = design.feasibility_design()
         if reduced is None:
             return None, cert, used

@@ -152,8 +152,10 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     (then the design is retried from it, by Clarabel after a failed IPM
     solve, in the coordinates of that point and then in the first ones) and
     infeasibility, proven by its dual; for a cost problem the
-    feasibility problem without the cost is tried too (a cost criterion
-    never changes feasibility).  The certificate is always computed in the
+    feasibility problem without the cost is tried too (a cost criterion only
+    adds constraints: its proof of infeasibility holds for the design; its point is
+    lifted to the design by scaling, which a fixed-level input bound or region may
+    prevent, then the design is undecided).  The certificate is always computed in the
     user's coordinates from ``P`` and ``F_k`` alone.
 
     The guarantee holds while the state stays in the validity box of the TS
