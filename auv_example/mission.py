@@ -290,14 +290,12 @@ def _regrown(ref: Reference, ds: DesignSettings, observed: dict, scale: float,
     `rates` that is certified: ``(design, alpha, refusals)``, the refusals of the faster
     rates as ``(alpha, error name)``; raises the last rate's error if none is."""
     refusals = []
-    for alpha in rates:
+    for alpha in rates[:-1]:
         try:
             return _size(ref, ds, observed, (scale,), alpha), alpha, refusals
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             refusals.append((alpha, type(err).__name__))
-            if alpha == rates[-1]:
-                raise
-    raise AssertionError("no decay rate to try")
+    return _size(ref, ds, observed, (scale,), rates[-1]), rates[-1], refusals
 
 
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:

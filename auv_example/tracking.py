@@ -437,12 +437,15 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
 
     for what, points in covered + [('e0', e0)]:
         notes = []
+        # the solve that decides every level, after the first level fails (e0's was made
+        # already with `precheck`: its answer holds for every level)
+        decide_at = None if precheck and what == 'e0' else 1
 
-        def levels(points=points, what=what, notes=notes):
+        def levels(points=points, what=what, notes=notes, decide_at=decide_at):
             for i, factor in enumerate(level_factors):
                 level = factor * base.eta
-                if i == 1 and no_level_exists(ts, decay, InputBound(mu, points, level),
-                                              extra(level), relaxation):
+                if i == decide_at and no_level_exists(ts, decay, InputBound(mu, points, level),
+                                                      extra(level), relaxation):
                     notes.append((np.inf, f"every level proven infeasible without the cost "
                                           f"(input bound from {what})"))
                     return
