@@ -255,10 +255,8 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
           alpha: float | None = None) -> object:
     """The mission-sized design on `ref` (the box floored at the `observed` errors; a
     regrown box, refused, searches no hints: the previous design is kept), at the decay
-    rate `alpha` (default ``ds.alpha``).  Every box is first checked by one phase-I solve
-    (``design_controller(precheck=True)``), so that a box with no design at any level
-    costs seconds (measured: the first box search of a 5 m/s mission on 30 m radii, 64 s
-    to 47 s, the same design; the default mission's, no change)."""
+    rate `alpha` (default ``ds.alpha``).  Each box costs one or two solves
+    (:func:`~auv_example.tracking.design_controller`), a refused one included."""
     with warnings.catch_warnings():
         # whether e0 lies in the certified region is reported in summary.json
         warnings.filterwarnings('ignore', message='.*outside the certified region')
@@ -266,7 +264,7 @@ def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
                            input_fraction=ds.input_fraction,
                            alpha=ds.alpha if alpha is None else alpha, Q=ds.Q, R=ds.R,
                            relaxation=ds.relaxation, contain_e0=ds.contain_e0,
-                           pole_radius=ds.pole_radius, hints=not observed, precheck=True)
+                           pole_radius=ds.pole_radius, hints=not observed)
 
 
 #: Shares of the design's decay rate a grown box is tried at, in turn: a larger box
@@ -288,14 +286,25 @@ def _regrown(ref: Reference, ds: DesignSettings, observed: dict, scale: float,
              rates: list) -> tuple:
     """The design on the box grown to the `observed` errors at the first of the decay
     `rates` that is certified: ``(design, alpha, refusals)``, the refusals of the faster
-    rates as ``(alpha, error name)``; raises the last rate's error if none is."""
+    rates as ``(alpha, error name)``; raises the slowest rate's error if none is.
+
+    After the fastest rate, the slowest is tried: a design feasible at a decay rate is
+    feasible at every slower one, so a refusal there (one phase-I solve, proven) refuses
+    the rates between without trying them."""
     refusals = []
-    for alpha in rates[:-1]:
+    try:
+        return _size(ref, ds, observed, (scale,), rates[0]), rates[0], refusals
+    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+        if len(rates) == 1:
+            raise
+        refusals.append((rates[0], type(err).__name__))
+    slowest = _size(ref, ds, observed, (scale,), rates[-1])
+    for alpha in rates[1:-1]:
         try:
             return _size(ref, ds, observed, (scale,), alpha), alpha, refusals
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             refusals.append((alpha, type(err).__name__))
-    return _size(ref, ds, observed, (scale,), rates[-1]), rates[-1], refusals
+    return slowest, rates[-1], refusals
 
 
 def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Flight:
@@ -493,7 +502,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
 
     def flown(factor: float, again: bool) -> Reference:
         if factor >= 1:
-            log(f"[4/6] certified PDC synthesis: DecayRate({ds.alpha:.4g}) + GuaranteedCost "
+            log(f"[4/6] certified PDC synthesis: DecayRate({ds.alpha:.4g}) + LevelCost "
                 "+ InputBound, on the mission's box or a shrunk one ...")
             return ref
         log(f"[4/6] {'again, ' if again else ''}slowing to {factor:g} v_ref at the "

@@ -288,7 +288,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
         False where the refusal is caught and the previous design kept).
     **design_kw
         Passed to :func:`~auv_example.tracking.design_controller` (alpha,
-        Q, R, relaxation, contain_e0, pole_radius, precheck).
+        Q, R, relaxation, contain_e0, pole_radius).
 
     Returns
     -------
@@ -431,8 +431,8 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     ``InputBound`` on the same level set), homogeneous without the cost, so
     one solve decides a decay rate; the largest between ``PROOF_MIN_SHARE
     * alpha`` and `alpha` is found by bisection in log scale.  The cost is
-    then minimised on a level where that design is a witness
-    (:func:`_cost_scale`, :data:`COST_LEVEL_FACTORS`), and the result kept
+    then minimised at that rate with the level left to the solver
+    (:class:`tsfuzzy.LevelCost`, one solve), and the result kept
     only if the whole proof holds (:func:`~auv_example.guarantee.mission_guarantee`,
     the reference's residual included).  On a continuous-curvature path with the dynamic
     reference there are no jumps: only ``e0`` is contained.
@@ -579,61 +579,33 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
         tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(1.3))
     rate = max(a for a, c in found.items() if c is not None)
     Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
-    scale = _cost_scale(found[rate], Q, R)
-    pts = points(rate)
-    decay, cost = tsfuzzy.DecayRate(rate), tsfuzzy.GuaranteedCost(Q, R, e0)
-    run = tsfuzzy.first_certified(
-        (factor * scale for factor in COST_LEVEL_FACTORS),
-        lambda level: tsfuzzy.pdc(ts, decay, cost,
-                                  tsfuzzy.RegionContains(pts, level, region_box),
-                                  tsfuzzy.InputBound(mu, pts, level), *extra,
-                                  relaxation=relaxation, hints=False))
+    pts, decay = points(rate), tsfuzzy.DecayRate(rate)
+    try:
+        costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0),
+                             tsfuzzy.RegionContains(pts, 1.0, region_box),
+                             tsfuzzy.InputBound(mu, pts, 1.0), *extra,
+                             relaxation=relaxation, hints=False)
+    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+        costed = err
     gentle = found[rate].spectral_radius * GAIN_GROWTH
-    if run.found and run.value.spectral_radius <= gentle:
-        ctrl, level, note = run.value, run.candidate, ""
+    if not isinstance(costed, BaseException) and costed.spectral_radius <= gentle:
+        ctrl, note = costed, ""
         try:        # the cost without the containment and the input bound: a lower bound
-            free = tsfuzzy.pdc(ts, decay, cost, *extra, relaxation=relaxation,
-                               hints=False).eta
+            free = tsfuzzy.pdc(ts, decay, tsfuzzy.GuaranteedCost(Q, R, e0), *extra,
+                               relaxation=relaxation, hints=False).eta
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
             free = None
     else:
-        ctrl, free, level = found[rate], None, 1.0
-        note = (f" (the cost could not be added on the levels {list(COST_LEVEL_FACTORS)} x "
-                f"{scale:.4g}" + ("" if not run.found else
-                                  f" without a closed-loop spectral radius of "
-                                  f"{run.value.spectral_radius:.3g} against "
-                                  f"{found[rate].spectral_radius:.3g}") + "; no cost bound)")
-    return TrackingDesign(ctrl, free, level, mu, [(level, f"proof at decay rate {rate:.3g}")]), \
+        ctrl, free = found[rate], None
+        note = (" (the cost could not be added: " + (
+            f"{type(costed).__name__}" if isinstance(costed, BaseException) else
+            f"a closed-loop spectral radius of {costed.spectral_radius:.3g} against "
+            f"{found[rate].spectral_radius:.3g}") + "; no cost bound)")
+    return TrackingDesign(ctrl, free, 1.0, mu, [(1.0, f"proof at decay rate {rate:.3g}")]), \
         rate, note
 
-
-#: Levels of the proof design with the cost, tried in turn, over the smallest scale at which
-#: the design without the cost meets it (a witness there; measured: the solves at 1.5 and 4
-#: times it end undecided on a 2 m/s clothoid mission, at 16 certified).
-COST_LEVEL_FACTORS = (4.0, 16.0, 64.0)
 
 #: Largest growth of the closed loop's spectral radius a cost bound may buy in the proof
 #: design (measured: 961 against 26 on a 2 m/s clothoid mission, a stiff loop that took
 #: three times as long to simulate); beyond it the design without the cost is kept.
 GAIN_GROWTH = 10.0
-
-
-def _cost_scale(ctrl, Q: np.ndarray, R: np.ndarray) -> float:
-    """Smallest ``lam`` with ``lam (G_k' P + P G_k) + Q + F_k' R F_k <= 0`` for every rule.
-
-    ``P``, ``F_k`` of a design without the cost (decay rate, containment and
-    input bound at level 1, common B: the single sum is the closed loop):
-    ``lam P`` with the same gains meets the guaranteed-cost LMIs, with ``e0``
-    and the jumps inside its level ``lam`` set and the same ellipsoid, so the
-    design with the cost is feasible at level ``lam``.
-    """
-    ts, P = ctrl.ts, ctrl.P
-    lam = 0.0
-    for k in range(ts.nrules):
-        G = ts.A[k] - ts.B[k] @ ctrl.gains[k]
-        N = -(G.T @ P + P @ G)
-        w, V = np.linalg.eigh(N)
-        half = V @ np.diag(w ** -0.5) @ V.T
-        M = Q + ctrl.gains[k].T @ R @ ctrl.gains[k]
-        lam = max(lam, float(np.linalg.eigvalsh(half @ M @ half)[-1]))
-    return lam

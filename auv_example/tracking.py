@@ -27,7 +27,7 @@ __all__ = ['ERROR_STATES', 'SCHEDULING', 'TRUE_PARAMETERS', 'error_model', 'robu
            'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
            'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists',
-           'cost_weights']
+           'cost_weights', 'INPUT_LEVEL_SLACK']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
@@ -332,10 +332,21 @@ def no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
 
     Without the cost the LMIs of the decay rate, the input bound, the pole
     region and the region containment are homogeneous in ``(P^-1, level)``:
-    scaling ``P`` scales the level, so one level decides them all, and the
-    cost only adds constraints.
+    scaling ``P`` scales the level, so one level decides them all, and a cost
+    only adds constraints (:class:`tsfuzzy.LevelCost` beside them at level 1 none
+    that a large ``gamma`` does not meet).
     """
     return tsfuzzy.is_feasible(ts, decay, bound, *extra, relaxation=relaxation) is False
+
+
+#: The input bound of :func:`design_controller` holds on the level set this many times
+#: ``V(e0)`` (and the restarts'): the slack of the first level of the search it replaces
+#: (``2 eta0``, ``eta0 <= V(e0)``).  On most missions the error leaves the validity box,
+#: where ``V`` is not certified to decrease (with `contain_e0` or `contain` it cannot, and
+#: the slack is not taken); without the slack the bound is tight at e0
+#: and the feedback may exceed ``mu`` right after (measured: a 5 m/s mission on 150 m
+#: radii; its error reached psie 2.6 rad without the slack, ue 1.75 m/s with it).
+INPUT_LEVEL_SLACK = 2.0
 
 
 @dataclass
@@ -346,10 +357,12 @@ class TrackingDesign:
     ----------
     controller : tsfuzzy.PDCController
         The certified controller (decay rate, cost and input bound).
-    eta_unconstrained : float
-        Cost bound of the design without the input bound (a lower bound).
+    eta_unconstrained : float or None
+        Cost bound of the design without the input bound (a lower bound; None if
+        that design was not certified).
     level : float
-        Lyapunov level on which the input bound is certified.
+        Lyapunov level on which the input bound is certified (1 for the designs of
+        :func:`design_controller`: ``P`` is normalised to it).
     mu : ndarray
         Bounds on the virtual inputs.
     attempts : list of (float, str)
@@ -365,25 +378,31 @@ class TrackingDesign:
 
 def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: float = 0.05,
                       Q=None, R=None, input_fraction: float = 0.5, relaxation: str = "auto",
-                      level_factors=tsfuzzy.AUTO_LEVEL_FACTORS,
                       contain_e0: bool = False, mu=None, hints: bool = True,
                       pole_radius: float | None = None, restarts=None,
-                      contain=None, precheck: bool = False) -> TrackingDesign:
+                      contain=None) -> TrackingDesign:
     """Optimal PDC tracking controller: decay rate, guaranteed cost, input bound.
 
-    First ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))`` gives the
-    cost bound ``eta0`` without input bound (its gains are typically huge);
-    then ``InputBound(mu, e0, level)`` with ``mu`` from :func:`input_bounds`
-    is added (or the given `mu`, e.g. sized from the mission's actuator
-    headroom by :func:`auv_example.sizing.size_design`), for levels
-    ``level = factor * eta0`` tried in order until one is feasible.
-    Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
-    With `contain_e0`, ``RegionContains(e0, level)`` is added too, so that the
+    ``pdc(ts, DecayRate(alpha), LevelCost(Q, R, e0), InputBound(mu, s e0, 1))``:
+    the feedback within ``mu`` (:func:`input_bounds`, or the given `mu`, e.g.
+    sized from the mission's actuator headroom by
+    :func:`auv_example.sizing.size_design`) on the certified level set ``x'Px <=
+    1``, which holds ``e0`` with the slack ``V(e0) <= 1 / INPUT_LEVEL_SLACK``
+    (``s = sqrt(INPUT_LEVEL_SLACK)``; none beside a contained region, which keeps the
+    error inside the box, where ``V`` decreases), and the cost ``J <= gamma e0'Pe0`` minimised
+    with the level left to the solver (:class:`tsfuzzy.LevelCost`: one solve instead of a
+    search over fixed levels of :class:`tsfuzzy.GuaranteedCost`; measured on the
+    first box of a 5 m/s mission on 30 m radii: 1.5 s and eta 375, where the
+    level search spent 22 s on an undecided level and certified eta 568 at the
+    next).  Before it, ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))``
+    gives the cost bound ``eta0`` without the input bound (a lower bound,
+    reported).  Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
+    With `contain_e0`, ``RegionContains(e0, 1)`` is added too, so that the
     certified region contains ``e0`` (an a-priori guarantee, at a price in
     cost and feasibility); `contain` (shape (N, 6)) names the points
     instead (``auv_example.sizing.prove_mission``: ``e0`` and the junction
-    jumps over their budgets).  `hints` is passed to the first :func:`tsfuzzy.pdc`
-    (what would work, if that design is refused).  With `pole_radius`,
+    jumps over their budgets).  `hints` is passed to the design from ``e0`` (what
+    would work, if it is refused).  With `pole_radius`,
     ``PoleRegion(radius=pole_radius)`` joins every design: the closed-loop
     eigenvalues of every rule lie in that disk, which bounds the gains'
     aggressiveness (tsfuzzy's cure for high-gain designs).
@@ -392,17 +411,18 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     e.g. the jumps of the reference at its junctions
     (:func:`auv_example.reference.junction_jumps`: with the error settled
     before a junction, the error right after it is the jump).  The input
-    bound then covers them too, ``InputBound(mu, [e0, restarts], level)``,
+    bound then covers them too, ``InputBound(mu, [e0, restarts], 1)``,
     so that the feedback stays within ``mu`` after every junction and not
-    only from ``e0``; if no level admits them, the levels are tried again
-    with ``e0`` alone (``attempts`` says so).  When the first level fails,
-    one phase-I solve of the design without the cost decides whether any
-    level can work (:func:`no_level_exists`); if none can, the other levels
-    are skipped.  With `precheck` that solve comes first, from ``e0`` (the weakest
-    input bound tried), before any design with the cost: a refused design then costs
-    one solve instead of a level search (measured: a grown box of a 0.5 m/s mission
-    refused at three decay rates in 420 s of level searches, each rate proven in
-    3-6 s by this solve; the mission command prechecks every box).
+    only from ``e0``; if that design is refused, it is made again with ``e0``
+    alone (``attempts`` says so).  The input bound from ``e0`` is first decided
+    without the cost, then the one with the restarts: one phase-I solve each
+    (:func:`tsfuzzy.is_feasible`; LevelCost never changes feasibility beside criteria
+    at level 1), so a refusal is the solver's verified proof that no level and no cost
+    admit the design, in about a second where the design with the cost takes several
+    to refuse (measured: 2 s against 8 s on a grown box of a 5 m/s mission), and a box
+    refused from ``e0`` costs one solve.  A problem undecided without the cost is not
+    tried with it (CertificateError: measured on the model ship with a pole disk, the
+    designs with the cost on such boxes ended undecided after 15-20 s each).
 
     Returns
     -------
@@ -411,56 +431,63 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     Raises
     ------
     tsfuzzy.InfeasibleError
-        If no level is feasible (the message lists what was tried).
+        If every design is proven infeasible (the message lists them).
+    tsfuzzy.CertificateError
+        If one is undecided and none certified.
     """
     Q, R = cost_weights(Q, R)
     e0 = np.asarray(e0, dtype=float)
     mu = input_bounds(params, input_fraction) if mu is None else np.asarray(mu, dtype=float)
-    decay, cost = DecayRate(alpha), GuaranteedCost(Q, R, e0)
+    decay = DecayRate(alpha)
     region = () if not pole_radius else (tsfuzzy.PoleRegion(radius=pole_radius),)
     inside = e0 if contain is None and contain_e0 else contain
-
-    def extra(level):
-        return region + (() if inside is None else (tsfuzzy.RegionContains(inside, level),))
-
-    if precheck and no_level_exists(ts, decay, InputBound(mu, e0, 1.0), extra(1.0),
-                                    relaxation):
-        raise tsfuzzy.InfeasibleError(
-            f"no input-bounded design at any level: DecayRate({alpha:.4g}) with the feedback "
-            f"within mu = {mu} from e0 is proven infeasible without the cost (one phase-I "
-            "solve); try a smaller error box, a smaller initial error, a smaller decay rate "
-            "or a larger input_fraction")
-    base = tsfuzzy.pdc(ts, decay, cost, *region, relaxation=relaxation, hints=hints)
-    attempts = []
+    extra = region + (() if inside is None else (tsfuzzy.RegionContains(inside, 1.0),))
     covered = [('e0 and restarts', np.vstack([e0, restarts]))] if restarts is not None and \
         np.size(restarts) else []
+    reach = 1.0 if inside is not None else np.sqrt(INPUT_LEVEL_SLACK)
 
-    for what, points in covered + [('e0', e0)]:
-        notes = []
-        # the solve that decides every level, after the first level fails (e0's was made
-        # already with `precheck`: its answer holds for every level)
-        decide_at = None if precheck and what == 'e0' else 1
+    def without_cost(points, what: str) -> None:
+        """Raise unless the design without the cost is feasible (one phase-I solve; any
+        slack: the LMIs are homogeneous in the level)."""
+        found = tsfuzzy.is_feasible(ts, decay, InputBound(mu, points, 1.0), *extra,
+                                    relaxation=relaxation)
+        if found is False:
+            raise tsfuzzy.InfeasibleError(
+                f"no input-bounded design at DecayRate({alpha:.4g}) with the feedback within "
+                f"mu = {mu} from {what}: proven infeasible without the cost (one phase-I "
+                "solve), so at every level and with any cost; try a smaller error box, a "
+                "smaller initial error, a smaller decay rate or a larger input_fraction")
+        if found is None:
+            raise tsfuzzy.CertificateError(
+                f"the design at DecayRate({alpha:.4g}) with the feedback within mu = {mu} from "
+                f"{what} is undecided even without the cost (the box is at the boundary of "
+                "feasibility): not tried with it; try a smaller error box or decay rate")
 
-        def levels(points=points, what=what, notes=notes, decide_at=decide_at):
-            for i, factor in enumerate(level_factors):
-                level = factor * base.eta
-                if i == decide_at and no_level_exists(ts, decay, InputBound(mu, points, level),
-                                                      extra(level), relaxation):
-                    notes.append((np.inf, f"every level proven infeasible without the cost "
-                                          f"(input bound from {what})"))
-                    return
-                yield level
+    def attempt(item):
+        what, points = item
+        if what != 'e0':
+            without_cost(points, what)
+        return tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0),
+                           InputBound(mu, reach * points, 1.0), *extra,
+                           relaxation=relaxation, hints=hints and what == 'e0')
 
-        run = tsfuzzy.first_certified(levels(), lambda level, points=points: tsfuzzy.pdc(
-            ts, decay, cost, InputBound(mu, points, level), *extra(level),
-            relaxation=relaxation, hints=False))
-        attempts += [(level, ("certified" if not isinstance(out, BaseException) else
-                              type(out).__name__) + f" (input bound from {what})")
-                     for level, out in run.tried] + notes
-        if run.found:
-            return TrackingDesign(run.value, base.eta, run.candidate, mu, attempts)
-    levels = sorted({round(a, 3) for a, _ in attempts if np.isfinite(a)})
-    raise tsfuzzy.InfeasibleError(
-        f"no input-bounded design found: levels tried {levels} "
-        f"(x eta0 = {base.eta:.4g}) for mu = {mu}; try a smaller error box, a smaller initial "
-        "error, a smaller decay rate or a larger input_fraction")
+    without_cost(e0, 'e0')
+    run = tsfuzzy.first_certified(covered + [('e0', e0)], attempt)
+    attempts = [(1.0, ("certified" if not isinstance(out, BaseException) else
+                       type(out).__name__) + f" (input bound from {what})")
+                for (what, _), out in run.tried]
+    if run.found:
+        try:
+            free = tsfuzzy.pdc(ts, decay, GuaranteedCost(Q, R, e0), *region,
+                               relaxation=relaxation, hints=False).eta
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+            free = None
+        return TrackingDesign(run.value, free, 1.0, mu, attempts)
+    errors = [out for _, out in run.tried]
+    message = (f"no input-bounded design at DecayRate({alpha:.4g}) with the feedback within "
+               f"mu = {mu}: {'; '.join(a for _, a in attempts)}; try a smaller error box, a "
+               "smaller initial error, a smaller decay rate or a larger input_fraction. Last: "
+               f"{errors[-1]}")
+    if all(isinstance(err, tsfuzzy.InfeasibleError) for err in errors):
+        raise tsfuzzy.InfeasibleError(message, errors[-1].certificate) from errors[-1]
+    raise tsfuzzy.CertificateError(message) from errors[-1]

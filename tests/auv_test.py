@@ -330,9 +330,9 @@ def test_input_bound_covers_the_junction_restarts():
 
 def test_input_bound_falls_back_to_e0_when_no_level_admits_the_restarts():
     """Restarts far outside any input-bounded level set (sway errors of 50 m/s): the
-    cost-free problem with them is proven infeasible after the first level, the other
-    levels are skipped, and the design from e0 alone is returned, its bound checked with
-    numpy on its level set."""
+    design with them is proven infeasible (the cost-free problem is too, is_feasible),
+    and the design from e0 alone is returned, its bound checked with numpy on its level
+    set."""
     import tsfuzzy
     from auv_example.sizing import input_bound, mission_box
     from auv_example.tracking import design_controller, error_tssystem
@@ -345,9 +345,7 @@ def test_input_bound_falls_back_to_e0_when_no_level_admits_the_restarts():
                                tsfuzzy.InputBound(mu, np.vstack([e0, restarts]))) is False
     design = design_controller(ts, par, e0, mu=mu, restarts=restarts)
     outcomes = [o for _, o in design.attempts]
-    assert outcomes[0].startswith('InfeasibleError') or outcomes[0].startswith('Certificate')
-    assert outcomes[1] == ('every level proven infeasible without the cost (input bound '
-                           'from e0 and restarts)')
+    assert outcomes[0] == 'InfeasibleError (input bound from e0 and restarts)'
     assert outcomes[-1] == 'certified (input bound from e0)'
     ctrl, c = design.controller, design.level
     assert ctrl.lyapunov(e0) <= c * (1 + 1e-9) < ctrl.lyapunov(restarts[0])
@@ -409,12 +407,13 @@ def test_a_refused_decay_rate_suggests_only_what_was_checked():
 
 
 
-def test_a_prechecked_design_is_refused_by_one_solve_that_cvxpy_confirms(monkeypatch):
-    """design_controller(precheck=True) with the feedback allowed 1e-3 of the headroom
-    raises InfeasibleError before any design with the cost (tsfuzzy.pdc is never called),
-    and cvxpy/Clarabel, on the same model written directly as LMIs (decay rate, e0 in
-    the level set, each gain row within mu on it), finds them infeasible; with 0.9 of the
-    headroom the prechecked design is certified."""
+def test_a_design_with_too_little_headroom_is_refused_with_a_proof_that_cvxpy_confirms():
+    """design_controller with the feedback allowed 1e-3 of the headroom raises
+    InfeasibleError (every design proven: the level is the solver's, so no level and no
+    cost admit it), and cvxpy/Clarabel, on the same model written directly as LMIs
+    (decay rate, e0 in the level set, each gain row within mu on it), finds them
+    infeasible; with 0.9 of the headroom the design is certified, with e0 in its level
+    set x'Px <= 1 and every gain within mu there (numpy)."""
     import cvxpy as cp
 
     import tsfuzzy
@@ -424,12 +423,8 @@ def test_a_prechecked_design_is_refused_by_one_solve_that_cvxpy_confirms(monkeyp
     par, ref, e0 = _straight_ish_mission()
     ts = error_tssystem(par, mission_box(ref, e0), ref.envelope())
     _, small = input_bound(ref, par, 1e-3)
-    with monkeypatch.context() as patch:
-        def no_design(*args, **kw):
-            raise AssertionError("a design with the cost was tried")
-        patch.setattr(tsfuzzy, 'pdc', no_design)
-        with pytest.raises(tsfuzzy.InfeasibleError, match="proven infeasible without the cost"):
-            design_controller(ts, par, e0, alpha=0.05, mu=small, precheck=True)
+    with pytest.raises(tsfuzzy.InfeasibleError, match="no input-bounded design"):
+        design_controller(ts, par, e0, alpha=0.05, mu=small, hints=False)
     n, m = ts.B.shape[1:]
 
     def status(mu):
@@ -447,8 +442,14 @@ def test_a_prechecked_design_is_refused_by_one_solve_that_cvxpy_confirms(monkeyp
     assert status(small) == 'infeasible'
     _, mu = input_bound(ref, par, 0.9)
     assert status(mu) == 'optimal'
-    design = design_controller(ts, par, e0, alpha=0.05, mu=mu, precheck=True)
-    assert design.controller.certificate.passed
+    design = design_controller(ts, par, e0, alpha=0.05, mu=mu)
+    ctrl = design.controller
+    assert ctrl.certificate.passed and design.level == 1.0
+    assert e0 @ ctrl.P @ e0 <= 1 + 1e-9
+    reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P), ctrl.gains))
+    assert np.all(reach <= mu * (1 + 1e-7))
+    assert design.eta_unconstrained <= ctrl.eta * (1 + 1e-6)
+
 
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
 SHORT_MISSION = """
@@ -608,8 +609,11 @@ error = [-3.0, 3.0, 5.0, -1.2, 0.0, 0.0]
     summ = json.loads((tmp_path / 'out' / 'summary.json').read_text())
     act = summ['actuators']
     assert code == 3 and summ['verdict'] == 'guarantee lost'
-    assert act['saturated_Fu_s'] > 0 and act['peak_commanded_Fu_N'] > act['Fu_max_N']
-    assert act['peak_Fu_N'] <= act['Fu_max_N'] + 1e-9
+    unit = {'Fu': 'N', 'Fr': 'Nm'}
+    assert any(act[f'saturated_{a}_s'] > 0
+               and act[f'peak_commanded_{a}_{u}'] > act[f'{a}_max_{u}'] for a, u in unit.items())
+    for a, u in unit.items():
+        assert act[f'peak_{a}_{u}'] <= act[f'{a}_max_{u}'] + 1e-9
     assert capsys.readouterr().out.strip().splitlines()[-1].startswith("verdict: guarantee lost")
 
 
@@ -869,3 +873,38 @@ def test_a_grown_box_refused_at_the_decay_rate_is_designed_at_a_slower_one():
         assert kept['box'][key] == pytest.approx(hi)
         assert np.all((r.errors[idx[key]] >= lo - 1e-9) & (r.errors[idx[key]] <= hi + 1e-9))
     assert s['actuators']['saturated_Fu_s'] == s['actuators']['saturated_Fr_s'] == 0
+
+
+@pytest.mark.parametrize('certified,calls,kept', [
+    ((), [1.0, 0.25], None),
+    ((1.0,), [1.0], 1.0),
+    ((0.5, 0.25), [1.0, 0.25, 0.5], 0.5),
+    ((0.25,), [1.0, 0.25, 0.5], 0.25),
+])
+def test_a_regrown_box_refused_at_the_slowest_rate_skips_the_rates_between(
+        monkeypatch, certified, calls, kept):
+    """mission._regrown tries the fastest decay rate, then the slowest: a design feasible
+    at a rate is feasible at every slower one, so a refusal at the slowest ends the search
+    (the rates between are never tried); otherwise the first certified rate from the
+    fastest is kept, the slowest's design if none between is."""
+    import tsfuzzy
+    from auv_example import mission
+
+    tried = []
+
+    def fake_size(ref, ds, observed, shrink, alpha):
+        tried.append(alpha)
+        if alpha not in certified:
+            raise tsfuzzy.InfeasibleError(f"refused at {alpha}")
+        return f"design at {alpha}"
+
+    monkeypatch.setattr(mission, '_size', fake_size)
+    rates = [1.0, 0.5, 0.25]
+    if kept is None:
+        with pytest.raises(tsfuzzy.InfeasibleError, match="refused at 0.25"):
+            mission._regrown(None, None, {}, 1.0, rates)
+    else:
+        design, alpha, refusals = mission._regrown(None, None, {}, 1.0, rates)
+        assert (design, alpha) == (f"design at {kept}", kept)
+        assert [a for a, _ in refusals] == [a for a in rates if a > kept and a in tried]
+    assert tried == calls

@@ -22,6 +22,7 @@ from tsfuzzy import (
     GuaranteedCost,
     InfeasibleError,
     InputBound,
+    LevelCost,
     Stability,
     TSSystem,
     certify,
@@ -95,6 +96,29 @@ def test_one_rule_designs_reproduce_the_riccati_optimum(seed, n, m, log_q, log_r
     assert ball.certificate.passed
     assert ball.eta == pytest.approx(np.trace(S), rel=1e-3)
     np.testing.assert_allclose(ball.gains[0], K, atol=1e-2 * np.abs(K).max())
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(2, 6), m=st.integers(1, 3),
+       log_q=st.floats(-3, 3), log_r=st.floats(-3, 3), decay=st.sampled_from([0.0, 0.3]))
+def test_level_cost_on_one_rule_is_the_riccati_optimum(seed, n, m, log_q, log_r, decay):
+    """LevelCost beside an InputBound at level 1 that the LQR gain meets with room (mu twice
+    its reach on the Riccati level set of x0): eta = x0' P_are x0 (control.lqr of
+    A + alpha I), nothing below it; x0 on the level set x'Px <= 1."""
+    rng = np.random.default_rng(seed)
+    A, B = _random_plant(rng, n, m)
+    Q = 10 ** log_q * np.diag(10 ** rng.uniform(-1, 1, n))
+    R = 10 ** log_r * np.diag(10 ** rng.uniform(-1, 1, m))
+    x0 = rng.normal(size=n)
+    K, S, _ = control.lqr(A + decay * np.eye(n), B, Q, R)
+    eta_are = x0 @ S @ x0
+    mu = 2.0 * np.sqrt(eta_are * np.einsum('ij,jk,ik->i', K, np.linalg.inv(S), K))
+    extra = (DecayRate(decay),) if decay else ()
+    ctrl = pdc(_one_rule(A, B), *extra, LevelCost(Q, R, x0), InputBound(mu, x0, 1.0))
+    assert ctrl.certificate.passed and ctrl.certify().passed
+    assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
+    assert ctrl.eta >= eta_are * (1 - 1e-6)
+    assert ctrl.eta == pytest.approx(eta_are, rel=1e-3)
 
 
 def test_cost_is_exactly_homogeneous_in_the_weights():

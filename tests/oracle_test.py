@@ -18,6 +18,7 @@ from tsfuzzy import (
     GuaranteedCost,
     HInfinity,
     InputBound,
+    LevelCost,
     PoleRegion,
     RegionContains,
     TSSystem,
@@ -116,6 +117,39 @@ def test_decay_and_cost_hold_in_p_form_on_the_simplex(relaxation, common_B, r, n
         assert pform_worst(ts, ctrl, alpha) < 0
         # the cost bound: J <= x0'Px0 = eta (the criterion's promise, from P alone)
         assert ctrl.eta == pytest.approx(float(np.ones(n) @ ctrl.P @ np.ones(n)), rel=1e-9)
+
+
+@pytest.mark.parametrize("relaxation,common_B", RELAX_CASES)
+def test_level_cost_and_its_input_bound_hold_in_p_form_on_the_simplex(relaxation, common_B):
+    """LevelCost beside InputBound at level 1: gamma P meets the cost inequality
+    G(w)'(gamma P) + (gamma P) G(w) + 2 alpha gamma P + Q + F(w)'R F(w) < 0 over the simplex,
+    x0 lies in x'Px <= 1, every gain's feedback stays within mu there (numpy:
+    sqrt(F_k,i P^-1 F_k,i')), and eta = gamma x0'Px0.  Against the level search of
+    GuaranteedCost on the same model (InputBound(level='auto'), an independent design):
+    the level it certified maps to a LevelCost point with gamma = level, so the optimal
+    gamma is no larger."""
+    alpha, x0, mu = 0.2, np.array([1.0, -0.5, 0.3]), np.array([4.0, 3.0])
+    Q, R = np.eye(3), np.eye(2)
+
+    def design(ts):
+        return pdc(ts, DecayRate(alpha), LevelCost(Q, R, x0), InputBound(mu, x0, 1.0),
+                   relaxation=relaxation, hints=False)
+    for ts, ctrl in _bank(300, 2, 3, 3, 2, design, common_B=common_B):
+        gamma = ctrl.variables[1]['gamma'].item()
+        scaled = type('Scaled', (), {'P': gamma * ctrl.P, 'gains': ctrl.gains})
+        assert pform_worst(ts, scaled, alpha, Q, R) < 0
+        assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
+        reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P),
+                                  ctrl.gains))
+        assert np.all(reach <= mu * (1 + 1e-7))
+        assert ctrl.eta == pytest.approx(gamma * float(x0 @ ctrl.P @ x0), rel=1e-9)
+        try:
+            search = pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, x0),
+                         InputBound(mu, x0, 'auto'), relaxation=relaxation, hints=False)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+            continue
+        level = next(c.level for c in search.criteria if isinstance(c, InputBound))
+        assert gamma <= level * (1 + 1e-6)
 
 
 @pytest.mark.parametrize("relaxation", ['pairwise', 'tuan2001'])

@@ -154,7 +154,7 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
                  for name, val in vals.items()}
         extra.update({(None, name): val for name, val in ctrl.lyapunov_variables.items()})
         lyapunov, law = ctrl.family, ctrl.law
-        bound = cost_bound(criteria, P)
+        bound = cost_bound(criteria, P, extra)
         if bound is not None:
             eta = np.nan if ctrl.eta is None else ctrl.eta
             checks.append(check_lmi("eta >= cost bound at P", np.array([[eta - bound]]),

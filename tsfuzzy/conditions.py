@@ -22,7 +22,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
-from .criteria import DecayRate, GuaranteedCost, PoleRegion, SynthesisVariables
+from .criteria import DecayRate, PoleRegion, SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 from .lyapunov import LyapunovFamily, quadratic
@@ -266,8 +266,8 @@ def resolve_formulation(ts, criteria, relaxation: str, formulation: str) -> str:
     return formulation
 
 
-def cost_bound(criteria, P: np.ndarray) -> float | None:
-    """The cost bound of the design's GuaranteedCost at ``P`` (None without one).
+def cost_bound(criteria, P: np.ndarray, values: dict | None = None) -> float | None:
+    """The cost bound the design's cost criterion certifies at ``P`` (None without one).
 
     For the rule matrices ``P_k = X_k^-1`` of a fuzzy Lyapunov design, the
     largest of their bounds (``x0' X(w)^-1 x0 <= max_k x0' X_k^-1 x0``).
@@ -276,6 +276,9 @@ def cost_bound(criteria, P: np.ndarray) -> float | None:
     ----------
     criteria : sequence of Criterion
     P : ndarray, shape (n, n) or (r, n, n)
+    values : dict, optional
+        The criteria's own variables, keyed like ``v.extra`` (the ``gamma`` of a
+        :class:`~tsfuzzy.LevelCost`).
 
     Returns
     -------
@@ -287,12 +290,17 @@ def cost_bound(criteria, P: np.ndarray) -> float | None:
     >>> cost = tsfuzzy.GuaranteedCost(np.eye(2), np.eye(1), x0=[1.0, 2.0])
     >>> cost_bound([tsfuzzy.DecayRate(0.1), cost], np.diag([1.0, 3.0]))
     13.0
+    >>> level = tsfuzzy.LevelCost(np.eye(2), np.eye(1), x0=[1.0, 2.0])
+    >>> cost_bound([level], np.diag([1.0, 3.0]), {(id(level), 'gamma'): np.array([[2.0]])})
+    26.0
     """
-    cost = next((c for c in criteria if isinstance(c, GuaranteedCost)), None)
-    if cost is None:
-        return None
+    values = {} if values is None else values
     P = np.asarray(P, dtype=float)    # rule matrices of a fuzzy Lyapunov function: the worst
-    return max(cost.bound(Pk) for Pk in P) if P.ndim == 3 else cost.bound(P)
+    for c in criteria:
+        bounds = [c.cost_bound(Pk, values) for Pk in (P if P.ndim == 3 else P[None])]
+        if bounds[0] is not None:
+            return max(bounds)
+    return None
 
 
 def decay_rate_of(criteria) -> float:

@@ -43,9 +43,9 @@ import numpy as np
 from .analysis import validity_box
 from .conic import symmetric_part
 from .laws import ControlLaw, pdc_law
-from .lmi import LMIProblem, bmat
+from .lmi import Affine, LMIProblem, bmat
 
-__all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'InputBound',
+__all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'LevelCost', 'InputBound',
            'RegionContains', 'HInfinity', 'PoleRegion', 'SynthesisVariables']
 
 
@@ -192,6 +192,11 @@ class Criterion:
         keyed like ``v.extra``.
         """
         return {}
+
+    def cost_bound(self, P: np.ndarray, values: dict) -> float | None:
+        """The cost bound the criterion certifies at ``P`` and its variables' `values`
+        (keyed like ``v.extra``), or None for a criterion that bounds no cost."""
+        return None
 
     def _var(self, v: SynthesisVariables, name: str):
         return v.extra[(id(self), name)]
@@ -357,10 +362,109 @@ class GuaranteedCost(Criterion):
             return float(np.trace(self._ball.T @ P @ self._ball))
         return float(np.max(np.einsum('ni,ij,nj->n', self.x0, P, self.x0)))
 
+    def cost_bound(self, P, values):
+        return self.bound(P)
+
     def __repr__(self) -> str:
         pts = "unit ball" if self.x0 is None else \
             f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
         return f"GuaranteedCost(n={self.Q.shape[0]}, m={self.R.shape[0]}, x0: {pts})"
+
+
+class LevelCost(Criterion):
+    """Guaranteed cost on the level set ``V <= 1``: minimise ``gamma`` with ``J <= gamma V``.
+
+    Adds the Schur columns ``[X Q^1/2, -Y_m' R^1/2]`` with the diagonal ``-gamma I``
+    to every pair block, i.e. ``Ups_km + (X Q X + Y_m' R Y_m) / gamma < 0``: then
+    ``gamma x'Px`` is a Lyapunov function of the cost, ``J = int(x'Qx + u'Ru) dt
+    <= gamma x0' P x0`` from every ``x0``, and ``J <= gamma`` on the set ``V <= 1``
+    that :class:`InputBound` and :class:`RegionContains` at ``level = 1`` certify.
+
+    It is :class:`GuaranteedCost` with the level left to the solver: the design of
+    GuaranteedCost beside criteria on the level ``L`` is, with ``P`` divided by
+    ``L``, this one with ``gamma = L``, so one solve replaces the search over fixed
+    levels (``level="auto"``).  With ``x0 = e0`` among the level set's points the
+    bound is the same kind as GuaranteedCost's, ``J <= gamma e0' P e0 <= gamma``.
+    Beside homogeneous criteria and criteria at level 1 it never changes
+    feasibility (a large ``gamma`` meets its conditions at any strictly feasible
+    point), yet pdc decides such a design whole (its ``gamma`` depends on the gains,
+    which a lift from the design without it does not give).
+
+    Parameters
+    ----------
+    Q : array_like, shape (n, n)
+        State weight, symmetric positive definite.
+    R : array_like, shape (m, m)
+        Input weight, symmetric positive definite.
+    x0 : array_like, shape (n,) or (N, n)
+        Initial state(s) whose cost bound ``ctrl.eta = gamma max x0' P x0`` is reported.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[0.0, 1], [-1, -1]], [[0.0, 1], [-2, -1]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[[0.0], [1]]] * 2), [z])
+    >>> x0 = [1.0, 0.0]
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.1), tsfuzzy.LevelCost(np.eye(2), [[1.0]], x0),
+    ...                    tsfuzzy.InputBound(2.0, x0))
+    >>> ctrl.certificate.passed, bool(x0 @ ctrl.P @ x0 <= 1 + 1e-9)
+    (True, True)
+    >>> gamma = ctrl.variables[1]['gamma'].item()
+    >>> bool(np.isclose(ctrl.eta, gamma * (x0 @ ctrl.P @ x0)))
+    True
+
+    """
+
+    eliminable = False
+
+    def __init__(self, Q, R, x0) -> None:
+        self.Q = _spd(Q, "LevelCost: Q")
+        self.R = _spd(R, "LevelCost: R")
+        self.x0 = _points(x0, "LevelCost: x0")
+        self._Qh = _sqrtm(self.Q)
+        self._Rh = _sqrtm(self.R)
+
+    def transformed(self, L):
+        return LevelCost(symmetric_part(L.T @ self.Q @ L), self.R,
+                         np.linalg.solve(L, self.x0.T).T)
+
+    def check(self, ts) -> None:
+        n, m = ts.A.shape[1], ts.B.shape[2]
+        _check_shape(self.Q, (n, n), "LevelCost: Q")
+        _check_shape(self.R, (m, m), "LevelCost: R")
+        if self.x0.shape[1] != n:
+            raise ValueError(f"LevelCost: x0 must have {n} entries per point, got shape "
+                             f"{self.x0.shape}")
+
+    def setup(self, lmi, ts, v):
+        v.extra[(id(self), 'gamma')] = lmi.scalar()
+
+    def _gamma(self, v):
+        if (id(self), 'gamma') not in v.extra:
+            raise ValueError("LevelCost: its variable 'gamma' depends on the gains, not on P "
+                             "alone; give it in extra=, keyed (id(criterion), 'gamma')")
+        return self._var(v, 'gamma')
+
+    def pair_columns(self, ts, v, k, m):
+        gamma = self._gamma(v)
+        n, mm = self.Q.shape[0], self.R.shape[0]
+        return [(v.X @ self._Qh, _times_identity(gamma, n)),
+                (-(v.Y[m].T @ self._Rh), _times_identity(gamma, mm))]
+
+    def objective(self, v):
+        return self._gamma(v)
+
+    def surrogate_weights(self):
+        return self.Q, self.R
+
+    def cost_bound(self, P, values):
+        gamma = float(np.asarray(values[(id(self), 'gamma')]).item())
+        return gamma * float(np.max(np.einsum('ni,ij,nj->n', self.x0, P, self.x0)))
+
+    def __repr__(self) -> str:
+        pts = f"{self.x0.shape[0]} point{'s' if self.x0.shape[0] > 1 else ''}"
+        return f"LevelCost(n={self.Q.shape[0]}, m={self.R.shape[0]}, x0: {pts})"
 
 
 class InputBound(Criterion):
@@ -770,6 +874,15 @@ class PoleRegion(Criterion):
 #
 # Private helpers
 #
+
+def _times_identity(s, n: int):
+    """``s I_n`` for a 1 x 1 expression or a number."""
+    if isinstance(s, Affine):
+        eye = np.eye(n)
+        return Affine(float(s.const.item()) * eye,
+                      {k: eye[:, :, None] * c[0, 0][None, None, :] for k, c in s.terms.items()})
+    return float(np.asarray(s).item()) * np.eye(n)
+
 
 def _level(level, what: str) -> float | str:
     """A finite positive Lyapunov level, or "auto"."""

@@ -24,7 +24,7 @@ from .analysis import certified_region
 from .certificate import Certificate, LMICheck, certify  # noqa: F401  (the old import path)
 from .conditions import GAIN_BOUND, cost_bound, decay_rate_of, pair_block, resolve_formulation  # noqa: F401
 from .controller import PDCController
-from .criteria import Criterion, GuaranteedCost, RegionContains, Stability
+from .criteria import Criterion, GuaranteedCost, LevelCost, RegionContains, Stability
 from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
 from .lyapunov import LyapunovFamily, resolve_lyapunov
@@ -215,7 +215,8 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
             "the phase-I problem) is returned: the controller is certified, its cost bound "
             "is not optimal", stacklevel=2)
     ctrl = PDCController(
-        ts=ts, gains=gains, P=P, X=X, eta=cost_bound(criteria, P), alpha=decay_rate_of(criteria),
+        ts=ts, gains=gains, P=P, X=X, eta=cost_bound(criteria, P, extra),
+        alpha=decay_rate_of(criteria),
         relaxation=name, spectral_radius=_spectral_radius(ts, gains, X, design.law),
         solver_stats=run.stats(status), certificate=point.certificate, criteria=criteria,
         variables=design.public_variables(extra), formulation=formulation,
@@ -494,6 +495,8 @@ def _check_criteria(ts, criteria) -> tuple:
             raise TypeError(f"criteria must be tsfuzzy criteria (Stability(), DecayRate(a), "
                             f"...), got {c!r}")
         c.check(ts)
-    if sum(isinstance(c, GuaranteedCost) for c in criteria) > 1:
-        raise ValueError("pdc accepts at most one GuaranteedCost criterion (one objective)")
+    costs = [c for c in criteria if isinstance(c, GuaranteedCost | LevelCost)]
+    if len(costs) > 1:
+        raise ValueError(f"pdc accepts at most one cost criterion (one objective), got "
+                         f"{', '.join(map(repr, costs))}")
     return tuple(criteria)
