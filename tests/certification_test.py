@@ -72,18 +72,25 @@ def _decay_margin(ts, ctrl, alpha):
     return max(eigs)
 
 
-@settings(max_examples=30, deadline=None)
-@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(2, 8), m=st.integers(1, 3),
-       log_q=st.floats(-3, 3), log_r=st.floats(-3, 3), decay=st.sampled_from([0.0, 0.3]))
-def test_one_rule_designs_reproduce_the_riccati_optimum(seed, n, m, log_q, log_r, decay):
-    """GuaranteedCost on a linear plant is LQR: eta = x0' P_are x0, gains = control.lqr,
-    for weights scaled over 1e-3 .. 1e3 and with DecayRate(alpha) the ARE of A + alpha I."""
+def _lqr_case(seed, n, m, log_q, log_r, decay):
+    """A random controllable plant, weights scaled by 10**log_q, 10**log_r, an x0, and
+    control.lqr of A + decay I: ``(A, B, Q, R, x0, K, S)``."""
     rng = np.random.default_rng(seed)
     A, B = _random_plant(rng, n, m)
     Q = 10 ** log_q * np.diag(10 ** rng.uniform(-1, 1, n))
     R = 10 ** log_r * np.diag(10 ** rng.uniform(-1, 1, m))
     x0 = rng.normal(size=n)
     K, S, _ = control.lqr(A + decay * np.eye(n), B, Q, R)
+    return A, B, Q, R, x0, K, S
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), n=st.integers(2, 8), m=st.integers(1, 3),
+       log_q=st.floats(-3, 3), log_r=st.floats(-3, 3), decay=st.sampled_from([0.0, 0.3]))
+def test_one_rule_designs_reproduce_the_riccati_optimum(seed, n, m, log_q, log_r, decay):
+    """GuaranteedCost on a linear plant is LQR: eta = x0' P_are x0, gains = control.lqr,
+    for weights scaled over 1e-3 .. 1e3 and with DecayRate(alpha) the ARE of A + alpha I."""
+    A, B, Q, R, x0, K, S = _lqr_case(seed, n, m, log_q, log_r, decay)
     ts = _one_rule(A, B)
     extra = (DecayRate(decay),) if decay else ()
     ctrl = pdc(ts, *extra, GuaranteedCost(Q, R, x0))
@@ -105,12 +112,7 @@ def test_level_cost_on_one_rule_is_the_riccati_optimum(seed, n, m, log_q, log_r,
     """LevelCost beside an InputBound at level 1 that the LQR gain meets with room (mu twice
     its reach on the Riccati level set of x0): eta = x0' P_are x0 (control.lqr of
     A + alpha I), nothing below it; x0 on the level set x'Px <= 1."""
-    rng = np.random.default_rng(seed)
-    A, B = _random_plant(rng, n, m)
-    Q = 10 ** log_q * np.diag(10 ** rng.uniform(-1, 1, n))
-    R = 10 ** log_r * np.diag(10 ** rng.uniform(-1, 1, m))
-    x0 = rng.normal(size=n)
-    K, S, _ = control.lqr(A + decay * np.eye(n), B, Q, R)
+    A, B, Q, R, x0, K, S = _lqr_case(seed, n, m, log_q, log_r, decay)
     eta_are = x0 @ S @ x0
     mu = 2.0 * np.sqrt(eta_are * np.einsum('ij,jk,ik->i', K, np.linalg.inv(S), K))
     extra = (DecayRate(decay),) if decay else ()

@@ -392,10 +392,8 @@ class LevelCost(Criterion):
 
     Parameters
     ----------
-    Q : array_like, shape (n, n)
-        State weight, symmetric positive definite.
-    R : array_like, shape (m, m)
-        Input weight, symmetric positive definite.
+    Q, R : array_like, shapes (n, n) and (m, m)
+        The weights of the cost, symmetric positive definite (as for GuaranteedCost).
     x0 : array_like, shape (n,) or (N, n)
         Initial state(s) whose cost bound ``ctrl.eta = gamma max x0' P x0`` is reported.
 
