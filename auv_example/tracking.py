@@ -394,7 +394,7 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     search over fixed levels of :class:`tsfuzzy.GuaranteedCost`; measured on the
     first box of a 5 m/s mission on 30 m radii: 1.5 s and eta 375, where the
     level search spent 22 s on an undecided level and certified eta 568 at the
-    next).  Before it, ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))``
+    next).  After it, ``pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, e0))``
     gives the cost bound ``eta0`` without the input bound (a lower bound,
     reported).  Defaults ``Q = 0.1 I``, ``R = 0.03 I`` (the paper's weights).
     With `contain_e0`, ``RegionContains(e0, 1)`` is added too, so that the
