@@ -199,8 +199,11 @@ def test_bad_arguments():
         pdc(ts, relaxation='foo')
     with pytest.raises(TypeError, match="criteria must be tsfuzzy criteria"):
         pdc(ts, 0.5)
-    with pytest.raises(ValueError, match="at most one GuaranteedCost"):
+    with pytest.raises(ValueError, match="at most one cost criterion .*GuaranteedCost"):
         pdc(ts, GuaranteedCost(np.eye(2), np.eye(1)), GuaranteedCost(np.eye(2), np.eye(1)))
+    with pytest.raises(ValueError, match="at most one cost criterion .*LevelCost"):
+        pdc(ts, GuaranteedCost(np.eye(2), np.eye(1)),
+            tsfuzzy.LevelCost(np.eye(2), np.eye(1), [1.0, 0.0]))
 
 
 def test_certify_rejects_wrong_gains():
