@@ -46,7 +46,8 @@ from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'LevelCost', 'InputBound',
-           'RegionContains', 'HInfinity', 'PoleRegion', 'SynthesisVariables']
+           'RegionContains', 'HInfinity', 'BoundedDisturbance', 'PoleRegion',
+           'SynthesisVariables']
 
 
 @dataclass
@@ -757,6 +758,118 @@ class HInfinity(Criterion):
     def __repr__(self) -> str:
         g = "minimised" if self.gamma is None else f"{self.gamma:g}"
         return (f"HInfinity(nw={self.E.shape[2]}, nz={self.C.shape[1]}, gamma={g})")
+
+
+class BoundedDisturbance(Criterion):
+    """Invariance under a bounded disturbance: the level set ``V <= 1`` holds every
+    trajectory of ``xdot = A x + B u + E w`` for every ``w`` within its bounds.
+
+    Adds the Schur column ``E`` with the diagonal ``-D`` and ``2 alpha X`` to every
+    pair block::
+
+        [[Ups_km + 2 alpha X,  E ],
+         [E',                  -D]] < 0,    D = diag(tau_j / b_j^2),  sum_j tau_j <= 2 alpha
+
+    (``tau_j`` the multipliers of the S-procedure, variables).  By congruence with
+    ``diag(P, I)``, ``Vdot <= -2 alpha V + sum_j tau_j w_j^2 / b_j^2`` for every
+    membership, so ``Vdot <= -2 alpha (V - 1)`` whenever every ``|w_j| <= b_j``: the
+    set ``V <= 1`` is invariant and attracts every trajectory at that rate, and with
+    ``w = 0`` ``V`` decays as under :class:`DecayRate` ``(alpha)`` (the ellipsoid bound
+    of Boyd et al. 1994, sec. 6.1.3, for unit-peak inputs).  With one bound for the
+    whole ``w`` (its Euclidean norm) ``D = (2 alpha / b^2) I`` and no multiplier is
+    needed.  Beside :class:`InputBound` and :class:`RegionContains` at ``level = 1``:
+    from their points the state stays in the box and the input within ``mu`` for
+    every such disturbance.  Continuous time; not homogeneous.
+
+    Parameters
+    ----------
+    E : array_like, shape (n, nw) or (r, n, nw)
+        Disturbance input matrix (one per rule or common).
+    bound : float or array_like, shape (nw,)
+        A bound on the Euclidean norm of ``w`` (scalar), or one bound per component
+        (``|w_j| <= bound[j]``).
+    alpha : float
+        The rate (> 0) at which ``V`` decays outside the set, and to zero without
+        disturbance.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[0.0, 1.0], [1.0, 0.0]]]),
+    ...                                     np.array([[0.0], [1.0]]), [])
+    >>> w = tsfuzzy.BoundedDisturbance(E=[[0.0], [1.0]], bound=0.5, alpha=0.5)
+    >>> ctrl = tsfuzzy.pdc(ts, w, tsfuzzy.InputBound(10.0, [0.5, 0.0]))
+    >>> ctrl.certificate.passed, bool([0.5, 0] @ ctrl.P @ [0.5, 0] <= 1)
+    (True, True)
+
+    """
+
+    eliminable = False
+
+    def __init__(self, E, bound, alpha: float) -> None:
+        self.E = _per_rule(E, "BoundedDisturbance: E")
+        nw = self.E.shape[2]
+        bound = np.atleast_1d(np.asarray(bound, dtype=float))
+        if bound.ndim != 1 or bound.size not in (1, nw) or not np.all(np.isfinite(bound)) \
+                or np.any(bound <= 0):
+            raise ValueError(f"BoundedDisturbance: bound must be a positive number or {nw} "
+                             f"positive numbers (one per column of E), got {bound}")
+        alpha = _number(alpha, "BoundedDisturbance: alpha")
+        if not np.isfinite(alpha) or alpha <= 0:
+            raise ValueError(f"BoundedDisturbance: alpha must be a finite positive number, "
+                             f"got {alpha}")
+        self.bound = bound
+        self.alpha = alpha
+        self.per_component = bound.size > 1
+
+    def check(self, ts) -> None:
+        r, n = ts.A.shape[0], ts.A.shape[1]
+        if ts.isdtime(strict=True):
+            raise ValueError("BoundedDisturbance: continuous-time models only (the model has "
+                             f"dt = {ts.dt})")
+        if self.E.shape[0] not in (1, r):
+            raise ValueError(f"BoundedDisturbance: E holds {self.E.shape[0]} matrices but the "
+                             f"model has {r} rules")
+        if self.E.shape[1] != n:
+            raise ValueError(f"BoundedDisturbance: E must have {n} rows (one per state), got "
+                             f"shape {self.E.shape[1:]}")
+
+    def transformed(self, L):
+        return BoundedDisturbance(np.linalg.solve(L, self.E), self.bound, self.alpha)
+
+    def setup(self, lmi, ts, v):
+        if self.per_component:
+            v.extra[(id(self), 'tau')] = lmi.full(self.E.shape[2], 1)
+
+    def _D(self, v):
+        """``diag(tau_j / b_j^2)``, or ``(2 alpha / b^2) I`` for one Euclidean bound."""
+        nw = self.E.shape[2]
+        if not self.per_component:
+            return 2.0 * self.alpha / self.bound[0] ** 2 * np.eye(nw)
+        if (id(self), 'tau') not in v.extra:
+            raise ValueError("BoundedDisturbance: its multipliers 'tau' depend on the gains, "
+                             "not on P alone; give them in extra=, keyed (id(criterion), 'tau')")
+        tau, e = self._var(v, 'tau'), np.eye(nw)
+        return sum((e[:, [j]] @ (e[[j]] @ tau) @ e[[j]] * (1.0 / self.bound[j] ** 2)
+                    for j in range(nw)), np.zeros((nw, nw)))
+
+    def pair_terms(self, ts, v, k, m):
+        return [2.0 * self.alpha * v.X]
+
+    def pair_columns(self, ts, v, k, m):
+        return [(self.E[k % self.E.shape[0]], self._D(v))]
+
+    def constraints(self, ts, v):
+        if not self.per_component:
+            return []
+        tau = self._var(v, 'tau')
+        return [("2 alpha - sum(tau) >= 0",
+                 2.0 * self.alpha * np.ones((1, 1)) - np.ones((1, self.E.shape[2])) @ tau)]
+
+    def __repr__(self) -> str:
+        b = f"{self.bound[0]:g}" if self.bound.size == 1 else \
+            "[" + ", ".join(f"{v:g}" for v in self.bound) + "]"
+        return f"BoundedDisturbance(nw={self.E.shape[2]}, bound={b}, alpha={self.alpha:g})"
 
 
 class PoleRegion(Criterion):
