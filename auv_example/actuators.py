@@ -6,10 +6,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .reference import Reference
+from .reference import Reference, reference
 from .vehicle import AUVParameters
 
-__all__ = ['feedforward_peaks', 'headroom', 'input_bound']
+__all__ = ['feedforward_peaks', 'headroom', 'input_bound', 'flyable']
 
 
 def feedforward_peaks(ref: Reference) -> np.ndarray:
@@ -58,3 +58,32 @@ def input_bound(ref: Reference, params: AUVParameters,
         raise ValueError(f"input_fraction must be in (0, 1], got {input_fraction}")
     room = headroom(ref, params)
     return room, input_fraction * room / np.array([params.m11, params.m33])
+
+
+def flyable(ref: Reference, plant: AUVParameters) -> tuple[bool, np.ndarray]:
+    """Whether `plant` can fly the reference's path and speed within its thrust limits.
+
+    The reference of the same path and speed is computed for `plant`'s own masses and
+    damping (Eqs. 3-7, its own sway), and its feed-forward peaks are compared with
+    ``Fu_max`` and ``Fr_max``: the mission command's physical pre-check for that vehicle.
+    A vehicle that fails it needs more thrust than it has just to follow the path with
+    zero error, so every controller saturates it somewhere.
+
+    Returns
+    -------
+    (bool, ndarray)
+        The verdict and the peaks ``(max |Fu|, max |Fr|)`` of its own feed-forward.
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    >>> ok, peaks = flyable(ref, AUVParameters())
+    >>> ok, peaks.round(1).tolist()
+    (True, [370.0, 251.9])
+    >>> flyable(ref, AUVParameters(m11=172.0, m22=318.0))[0]      # sway 1.2x, surge 0.8x
+    False
+    """
+    own = reference(ref.path, ref.v_ref, plant, eq7=ref.eq7, sway=ref.sway)
+    peaks = feedforward_peaks(own).max(axis=0)
+    return bool(np.all(peaks <= [plant.Fu_max, plant.Fr_max])), peaks

@@ -13,8 +13,10 @@ of random speed and direction (:class:`~auv_example.vehicle.OceanCurrent`),
 a random initial error, and optional measurement noise on the state the
 controller sees.  Each run records its ``sample`` and, with the key names of
 ``summary.json``, its position errors, whether the error stayed in the
-validity box, the verdict, thrust peaks and time in saturation, and the
-``worker`` that ran it.
+validity box, the verdict, thrust peaks and time in saturation, whether the
+sampled vehicle can fly the mission at all within its thrust limits
+(:func:`~auv_example.actuators.flyable`: no controller keeps such a vehicle unsaturated on the
+path), and the ``worker`` that ran it.
 
 Runs are independent tasks on a :class:`concurrent.futures.Executor`: a local
 process pool by default, the executor of a ``distributed.Client(ADDRESS)``
@@ -40,6 +42,7 @@ import numpy as np
 
 import tsfuzzy
 
+from .actuators import flyable
 from .cli import fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate
 from .config import load_config
@@ -161,6 +164,7 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     inside = in_box(errors, design.error_box)
     verdict, _ = mission_verdict(NOT_PROVEN, inside, saturated)
     pos = np.hypot(errors[0], errors[1])
+    can_fly, own_peaks = flyable(ref, plant)
     return {
         'index': index, 'sample': sample,
         'final_position_error_m': float(pos[-1]),
@@ -173,6 +177,8 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
         'peak_commanded_Fu_N': float(np.max(np.abs(commanded[0]))),
         'peak_commanded_Fr_Nm': float(np.max(np.abs(commanded[1]))),
         'saturated_Fu_s': saturated[0], 'saturated_Fr_s': saturated[1],
+        'flyable': can_fly, 'own_feedforward_peak_Fu_N': float(own_peaks[0]),
+        'own_feedforward_peak_Fr_Nm': float(own_peaks[1]),
         'worker': worker_name(),
         'track': resp.states[:2, ::max(1, len(t) // 400)].tolist(),
     }
@@ -240,12 +246,16 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
 def campaign_summary(records: list) -> dict:
     """Shares (certified, converged, ...) and percentiles of the errors.
 
+    ``share_flyable`` is the share of runs whose vehicle can fly the mission within its
+    thrust limits (:func:`~auv_example.actuators.flyable`), ``share_certified_of_flyable``
+    the certified share among them (None without such runs).
+
     Examples
     --------
     >>> r = {'verdict': 'certified a posteriori', 'converged': True,
     ...      'error_box_respected': True, 'saturated_Fu_s': 0.0, 'saturated_Fr_s': 0.0,
     ...      'final_position_error_m': 0.1, 'rms_position_error_m': 0.5,
-    ...      'max_position_error_m': 4.0}
+    ...      'max_position_error_m': 4.0, 'flyable': True}
     >>> campaign_summary([r])['share_certified']
     1.0
     """
@@ -258,7 +268,11 @@ def campaign_summary(records: list) -> dict:
            'share_certified': share(lambda r: r['verdict'].startswith('certified')),
            'share_converged': share(lambda r: r['converged']),
            'share_error_box_respected': share(lambda r: r['error_box_respected']),
-           'share_saturated': share(lambda r: r['saturated_Fu_s'] + r['saturated_Fr_s'] > 0)}
+           'share_saturated': share(lambda r: r['saturated_Fu_s'] + r['saturated_Fr_s'] > 0),
+           'share_flyable': share(lambda r: r['flyable'])}
+    able = [r for r in records if r['flyable']]
+    out['share_certified_of_flyable'] = sum(
+        1 for r in able if r['verdict'].startswith('certified')) / len(able) if able else None
     for key in ('final_position_error_m', 'rms_position_error_m', 'max_position_error_m'):
         vals = np.array([r[key] for r in records])
         out[key] = {f"p{q}": float(np.percentile(vals, q)) for q in PERCENTILES}
@@ -316,7 +330,9 @@ def main(argv: list[str] | None = None) -> int:
     s, tm = result['summary'], result['timing']
     print(f"{s['runs']} runs in {tm['runs_s']:.1f} s ({tm['runs_per_second']:.2f} runs/s, "
           f"{result['scheduler']}): certified {s['share_certified']:.0%}, converged "
-          f"{s['share_converged']:.0%}, saturated {s['share_saturated']:.0%}; final position "
+          f"{s['share_converged']:.0%}, saturated {s['share_saturated']:.0%}; "
+          f"{s['share_flyable']:.0%} of the vehicles can fly the mission within their thrust "
+          f"limits{_of_flyable(s)}; final position "
           f"error median {s['final_position_error_m']['p50']:.3g} m, p95 "
           f"{s['final_position_error_m']['p95']:.3g} m -> {args.out}/")
     return 0
@@ -340,6 +356,11 @@ def _noise(design: CampaignDesign, seed: int):
     def noise(t):
         return np.array([np.interp(t, grid, v) for v in vals])
     return noise
+
+
+def _of_flyable(s: dict) -> str:
+    share = s['share_certified_of_flyable']
+    return "" if share is None or s['share_flyable'] == 1 else f" ({share:.0%} of them certified)"
 
 
 def _progress(done: int, total: int) -> None:

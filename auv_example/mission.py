@@ -30,6 +30,8 @@ LMIs infeasible; see README.md for the feasible boxes.
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import itertools
 import time
 import warnings
 from dataclasses import dataclass
@@ -38,6 +40,7 @@ import numpy as np
 
 import tsfuzzy
 
+from .actuators import flyable
 from .cli import EXIT_CODES, fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate  # noqa: F401  (old path)
 from .config import (
@@ -75,7 +78,8 @@ from .vehicle import AUVParameters
 __all__ = ['DEFAULT_CONFIG', 'load_config', 'MissionResult', 'MissionRefused', 'run_mission',
            'planner',
            'DesignSettings', 'Flight', 'StageTimes', 'fly', 'REGROW_DECAY_SHARES',
-           'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'summary', 'write_outputs',
+           'closed_loop', 'saturate', 'feedforward_peaks', 'precheck', 'robust_precheck',
+           'summary', 'write_outputs',
            'EXIT_CODES', 'SUMMARY_KEYS', 'main']
 
 @dataclass
@@ -113,7 +117,8 @@ class MissionResult:
 
 class MissionRefused(ValueError):
     """The mission is refused before any synthesis: the feed-forward alone exceeds an
-    actuator limit (the message names the leg and what would fit), or no TS design can
+    actuator limit (the message names the leg and what would fit), a robust design's
+    ranges hold a vehicle that cannot fly it (:func:`robust_precheck`), or no TS design can
     exist for it (:func:`auv_example.sizing.design_refusal`)."""
 
 
@@ -166,6 +171,60 @@ def precheck(mission, waypoints, radii, v_ref: float, params: AUVParameters,
         f"{legs[seg] + 1} ({mission.legs[legs[seg]].word}), above {name[2]} = "
         f"{limits[ch]:.4g} {name[1]}: what fits is v_ref <= {lo:.3g} m/s with these radii, "
         f"or {fit_r}")
+
+
+def robust_precheck(ref: Reference, params: AUVParameters, scales: tuple) -> None:
+    """Refuse a robust design whose ranges hold a vehicle that cannot fly the mission.
+
+    Each of the 64 corner vehicles of the ``(mass_scale, damping_scale)`` ranges is checked
+    with :func:`~auv_example.actuators.flyable` (its own feed-forward along the mission's
+    path and speed against its thrust limits).  A vehicle that fails needs more thrust than
+    it has with zero tracking error, so no controller keeps it unsaturated, and a design
+    for every vehicle of the ranges cannot hold.
+
+    Raises
+    ------
+    MissionRefused
+        Naming the corner vehicle that needs most over its limits, the thrust it needs and
+        the limit, and how many corners fail.
+
+    Examples
+    --------
+    >>> from auv_example.dubins import plan
+    >>> ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    >>> robust_precheck(ref, AUVParameters(), ((0.95, 1.05), (0.95, 1.05)))
+    >>> robust_precheck(ref, AUVParameters(), ((0.8, 1.2), (0.8, 1.2)))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    auv_example.mission.MissionRefused: the [campaign] ranges hold vehicles that cannot fly ...
+    """
+    (mlo, mhi), (dlo, dhi) = scales
+    names = ('m11', 'm22', 'm33', 'd11', 'd22', 'd33')
+    limits = np.array([params.Fu_max, params.Fr_max])
+    worst, failing = None, 0
+    for corner in itertools.product((mlo, mhi), (mlo, mhi), (mlo, mhi), (dlo, dhi), (dlo, dhi),
+                                    (dlo, dhi)):
+        vehicle = dataclasses.replace(params, **{k: getattr(params, k) * f
+                                                 for k, f in zip(names, corner, strict=True)})
+        ok, peaks = flyable(ref, vehicle)
+        if ok:
+            continue
+        failing += 1
+        over = peaks / limits
+        if worst is None or over.max() > worst[2].max():
+            worst = (corner, peaks, over)
+    if worst is None:
+        return
+    corner, peaks, over = worst
+    ch = int(np.argmax(over))
+    name, unit = ('Fu', 'N') if ch == 0 else ('Fr', 'N m')
+    raise MissionRefused(
+        f"the [campaign] ranges hold vehicles that cannot fly this mission within their thrust "
+        f"limits ({failing} of the 64 corners of masses x [{mlo:g}, {mhi:g}], damping x "
+        f"[{dlo:g}, {dhi:g}]): masses x {list(corner[:3])}, damping x {list(corner[3:])} need "
+        f"|{name}| = {peaks[ch]:.4g} {unit} with zero tracking error, above {name}_max = "
+        f"{limits[ch]:.4g} {unit}, so no controller keeps them unsaturated; narrow the ranges, "
+        f"lower v_ref or widen the radii")
 
 
 def _radius_scale(waypoints, radii, v_ref, fits, plan=plan) -> float | None:
@@ -492,6 +551,8 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         ", ".join(f"{k} in [{lo:.4g}, {hi:.4g}]" for k, (lo, hi) in env.items()))
 
     ds = _design_settings(cfg, params)
+    if ds.robust is not None:
+        robust_precheck(ref, params, ds.robust)
     e0 = ds.e0
     log("[3/6] error box and input bound for this mission, TS model (sector nonlinearity);")
     reason = design_refusal(ref, params, e0, ds.fixed, ds.alpha, ds.input_fraction)

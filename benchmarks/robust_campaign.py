@@ -10,10 +10,13 @@ design that exists then fly ``--runs`` campaign missions on the same seed; the s
 (certified, converged, saturated) and the final position errors are printed.
 
 ``--scale LO HI`` replaces the ``[campaign]`` ranges of the masses and the damping (the robust
-design covers them and the campaign draws from them), ``--current MAX`` the largest current.
+design covers them and the campaign draws from them), ``--current MAX`` the largest current,
+``--path`` the mission's path (``dubins`` or ``continuous_curvature``).  Each summary line
+also gives the share of sampled vehicles that can fly the mission within their thrust limits
+at all (``share_flyable``, ``auv_example.actuators.flyable``).
 
 Usage: ``python benchmarks/robust_campaign.py [--runs N] [--seed S] [--alpha A] [--scale LO HI]
-[--current MAX]``
+[--current MAX] [--path PATH]``
 """
 
 import argparse
@@ -30,7 +33,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 
 import tsfuzzy  # noqa: E402
 from auv_example.campaign import prepare, run_campaign  # noqa: E402
-from auv_example.config import campaign_corners, load_config  # noqa: E402
+from auv_example.config import PATHS, campaign_corners, load_config  # noqa: E402
 from auv_example.mission import run_mission  # noqa: E402
 from auv_example.sizing import robust_design  # noqa: E402
 
@@ -42,9 +45,11 @@ def main():
     parser.add_argument('--alpha', type=float, default=0.02)
     parser.add_argument('--scale', type=float, nargs=2, default=None, metavar=('LO', 'HI'))
     parser.add_argument('--current', type=float, default=None, metavar='MAX')
+    parser.add_argument('--path', default='dubins', choices=PATHS)
     args = parser.parse_args()
     warnings.simplefilter('ignore')
     cfg = load_config()
+    cfg['mission']['path'] = args.path
     if args.scale is not None:
         cfg['campaign'].update(mass_scale=list(args.scale), damping_scale=list(args.scale))
     if args.current is not None:

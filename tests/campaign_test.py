@@ -6,9 +6,14 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
-from auv_example.campaign import main, prepare, run_campaign, write_campaign
+from auv_example.actuators import flyable
+from auv_example.campaign import campaign_summary, main, prepare, run_campaign, write_campaign
 from auv_example.config import load_config
+from auv_example.dubins import plan
+from auv_example.reference import reference
 from auv_example.vehicle import AUVParameters, OceanCurrent, auv_dynamics
 
 SHORT = {'waypoints': [[0, 0, 0], [150, 60, 90], [120, 220, 180]], 'radii': [50, 60],
@@ -37,6 +42,45 @@ def test_current_moves_the_vehicle_with_the_water():
     np.testing.assert_allclose(moving[2:], still[2:])
     assert OceanCurrent(0.2, 0.0, variation=0.5, period=100.0).velocity(25.0)[0] == \
         pytest.approx(0.3)
+
+
+@settings(max_examples=30, deadline=None)
+@given(scales=st.lists(st.floats(0.6, 1.4), min_size=6, max_size=6),
+       speed=st.floats(1.0, 7.0), radius=st.floats(20.0, 120.0))
+def test_a_vehicle_is_flyable_iff_its_steady_turn_and_straight_fit_its_thrusts(scales, speed,
+                                                                              radius):
+    """Oracle: the steady turn of radius R at path speed U in closed form (sway
+    v = -(m11 r / d22) u, u^2 + v^2 = U^2, r = U / R; Fu = d11 u - m22 v r, Fr = (m22 -
+    m11) u v + d33 r) and the straight leg (Fu = d11 U) against the feed-forward peaks of
+    the vehicle's own reference, on a mission of two straights and turns of that radius."""
+    p = AUVParameters()
+    names = ('m11', 'm22', 'm33', 'd11', 'd22', 'd33')
+    vehicle = AUVParameters(**{**p.as_dict(), **{k: getattr(p, k) * f
+                                                for k, f in zip(names, scales, strict=True)}})
+    ref = reference(plan(np.array([[0.0, 0.0, 0.0], [400.0, 300.0, 0.0]]), [radius]), speed, p)
+    ok, peaks = flyable(ref, vehicle)
+    m11, m22, d11, d22, d33 = (getattr(vehicle, k) for k in ('m11', 'm22', 'd11', 'd22', 'd33'))
+    r = speed / radius
+    k = -m11 * r / d22
+    u = speed / np.sqrt(1 + k * k)
+    v = k * u
+    fu = max(abs(d11 * u - m22 * v * r), d11 * speed)
+    fr = abs((m22 - m11) * u * v + d33 * r)
+    np.testing.assert_allclose(peaks, [fu, fr], rtol=1e-6)
+    assert ok == (fu <= vehicle.Fu_max and fr <= vehicle.Fr_max)
+
+
+def test_the_summary_counts_the_vehicles_that_cannot_fly():
+    base = {'converged': True, 'error_box_respected': True, 'saturated_Fu_s': 0.0,
+            'saturated_Fr_s': 0.0, 'final_position_error_m': 0.1, 'rms_position_error_m': 0.5,
+            'max_position_error_m': 4.0}
+    runs = [dict(base, verdict='certified a posteriori', flyable=True),
+            dict(base, verdict='guarantee lost', flyable=True, saturated_Fr_s=3.0),
+            dict(base, verdict='guarantee lost', flyable=False, saturated_Fr_s=9.0)]
+    s = campaign_summary(runs)
+    assert s['share_flyable'] == pytest.approx(2 / 3)
+    assert s['share_certified_of_flyable'] == pytest.approx(1 / 2)
+    assert campaign_summary(runs[2:])['share_certified_of_flyable'] is None
 
 
 @pytest.mark.slow
@@ -78,6 +122,7 @@ def test_outputs_and_summary(short_design, tmp_path):
     final = [r['final_position_error_m'] for r in data['runs']]
     assert s['final_position_error_m']['p50'] == pytest.approx(np.median(final))
     assert s['share_converged'] == np.mean([r['converged'] for r in data['runs']])
+    assert s['share_flyable'] == np.mean([r['flyable'] for r in data['runs']])
     rows = (tmp_path / 'campaign.csv').read_text().splitlines()
     assert len(rows) == 4 and 'mass_scale_0' in rows[0] and 'worker' in rows[0]
     for name in ('campaign_tracks', 'campaign_ecdf', 'campaign_error_vs_current'):

@@ -145,3 +145,50 @@ def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges():
     envelope = {str(k): tuple(ctrl.ts.domain[k]) for k in SCHEDULING}
     assert _worst_decay(ctrl, np.random.default_rng(24), 2000, scales=((0.95, 1.05),) * 2,
                         box=r.sizing.error_box, envelope=envelope) < 0
+
+
+def test_ranges_holding_a_vehicle_that_cannot_fly_are_refused_before_any_synthesis(
+        monkeypatch):
+    """The default +-20 % ranges with robust = true: refused by the physical pre-check (no
+    LMI is solved), naming a corner vehicle whose steady turn on the mission's tightest arc
+    needs more yaw moment than it has (closed form: sway v = -(m11 r / d22) u with u^2 + v^2
+    = U^2, r = U / R_min, Fr = (m22 - m11) u v + d33 r); +-5 % passes the pre-check."""
+    import copy
+    import re
+
+    from auv_example.config import load_config
+    from auv_example.mission import MissionRefused, robust_precheck, run_mission
+
+    def no_lmi(*args, **kwargs):
+        raise AssertionError("an LMI was solved before the physical pre-check refused")
+    monkeypatch.setattr(tsfuzzy, 'pdc', no_lmi)
+    monkeypatch.setattr(tsfuzzy, 'is_feasible', no_lmi)
+    cfg = copy.deepcopy(load_config())
+    cfg['design']['robust'] = True
+    with pytest.raises(MissionRefused, match="cannot fly this mission") as info:
+        run_mission(cfg, log=lambda *a: None)
+    found = re.search(r"masses x \[([^\]]+)\], damping x \[([^\]]+)\] need \|Fr\| = ([0-9.]+)",
+                      str(info.value))
+    ms, ds = ([float(v) for v in g.split(',')] for g in found.groups()[:2])
+    m11, m22 = NOMINAL.m11 * ms[0], NOMINAL.m22 * ms[1]
+    d22, d33 = NOMINAL.d22 * ds[1], NOMINAL.d33 * ds[2]
+    U, R = cfg['mission']['v_ref'], min(cfg['mission']['radii'])
+    r = U / R
+    k = -m11 * r / d22
+    u = U / np.sqrt(1 + k * k)
+    fr = abs((m22 - m11) * u * k * u + d33 * r)
+    assert fr > NOMINAL.Fr_max
+    assert float(found.group(3)) == pytest.approx(fr, rel=1e-3)
+    # the shipped robust mission (+-5 %, continuous curvature) passes it
+    from pathlib import Path
+
+    from auv_example.mission import planner
+    from auv_example.reference import reference
+    shipped = load_config(Path(__file__).resolve().parents[1] / "auv_example" / "robust.toml")
+    assert shipped['design']['robust'] and shipped['mission']['path'] == 'continuous_curvature'
+    wp = np.array(shipped['mission']['waypoints'], float)
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    planned, sway = planner(shipped)
+    ref = reference(planned(wp, shipped['mission']['radii']), U, NOMINAL, sway=sway)
+    c = shipped['campaign']
+    robust_precheck(ref, NOMINAL, (tuple(c['mass_scale']), tuple(c['damping_scale'])))
