@@ -258,6 +258,7 @@ class DesignSettings:
     dt: float
     robust: tuple | None = None     # (mass_scale, damping_scale) of a robust design
     starts: np.ndarray | None = None    # initial errors the robust design's input bound covers
+    current: float = 0.0            # the largest current the robust design covers [m/s]
 
 
 @dataclass
@@ -424,9 +425,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         sized = prove_mission(candidate, ref, ds.params, ds.e0, alpha, Q=ds.Q, R=ds.R,
                               relaxation=ds.relaxation, pole_radius=ds.pole_radius)
         if ds.robust is not None:
-            log("      robust design for every mass and damping of the [campaign] ranges ...")
+            log("      robust design for every mass and damping of the [campaign] ranges"
+                + (f" and every current up to {ds.current:g} m/s" if ds.current else "") + " ...")
             sized = robust_design(sized, ds.params, ds.e0, alpha, ds.robust, ds.starts,
-                                  relaxation=ds.relaxation)
+                                  relaxation=ds.relaxation, current=ds.current)
         box, ctrl = sized.error_box, sized.design.controller
         log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
             f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
@@ -503,7 +505,8 @@ def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
         float(d['input_fraction']), d['relaxation'], bool(d['contain_e0']),
         float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']),
         (tuple(cfg['campaign']['mass_scale']), tuple(cfg['campaign']['damping_scale']))
-        if d['robust'] else None, campaign_corners(cfg['campaign']) if d['robust'] else None)
+        if d['robust'] else None, campaign_corners(cfg['campaign']) if d['robust'] else None,
+        float(cfg['campaign']['current_speed'][1]) if d['robust'] else 0.0)
 
 
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:

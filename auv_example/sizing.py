@@ -332,7 +332,8 @@ ROBUST_ALPHA_SHARES = (1.0, 0.4)
 
 
 def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
-                  scales: tuple, starts=None, relaxation: str = 'auto') -> MissionDesign:
+                  scales: tuple, starts=None, relaxation: str = 'auto',
+                  current: float = 0.0) -> MissionDesign:
     """The sized design made again for every vehicle whose masses and damping lie in
     `scales` times the nominal ones (:func:`auv_example.tracking.robust_error_model`).
 
@@ -342,12 +343,17 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     ``DecayRate`` at the first share of `alpha` in :data:`ROBUST_ALPHA_SHARES` that is
     feasible, and ``InputBound(mu, [e0, starts], 1)``: the feedback within ``mu`` on a
     certified level set that holds ``e0`` and the `starts` (e.g. the corners of the
-    campaign's initial errors).  No cost: with it every solve of the 2048-rule model
-    takes minutes (measured: a design with the cost's level search ran for more than
-    35 min), without it about 10 s.  The feed-forward's mismatch (the parts of the
-    error dynamics that do not vanish with the error) and a current are not in the
-    model: they are bounded disturbances, and the verdict on a perturbed vehicle rests
-    on its simulation.
+    campaign's initial errors).  With a `current`, ``BoundedDisturbance`` at that rate
+    replaces ``DecayRate``: the current enters the position errors (``xe, ye``) with at
+    most its speed, and the level set stays invariant under every current up to
+    `current` (so the feedback stays within ``mu`` from those starts, while the error
+    stays in the box), the decay rate holding without it.  No cost: with it every solve
+    of the 2048-rule model takes minutes (measured: a design with the cost's level search
+    ran for more than 35 min), without it about 10 s.  The feed-forward's mismatch (the
+    parts of the error dynamics that do not vanish with the error) is not in the model:
+    its bound over the box makes the design infeasible (measured on the default mission
+    at +-2 %: the yaw part alone reaches 1.1 rad/s^2, 40 % of ``mu``), and the verdict
+    on a perturbed vehicle rests on its simulation.
 
     Parameters
     ----------
@@ -364,6 +370,8 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
         Further initial errors the input bound covers.
     relaxation : str
         Passed to :func:`tsfuzzy.pdc`.
+    current : float
+        The largest current speed [m/s] the design covers (0: none).
 
     Returns
     -------
@@ -389,10 +397,16 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     bound = tsfuzzy.InputBound(sized.mu, points, 1.0)
     (mlo, mhi), (dlo, dhi) = scales
     tried = []
+    drift = np.zeros((6, 2))
+    drift[0, 0] = drift[1, 1] = 1.0          # the current moves xe, ye by at most its speed
+
+    def decay(rate: float) -> tsfuzzy.Criterion:
+        return tsfuzzy.BoundedDisturbance(drift, current, rate) if current > 0 else \
+            tsfuzzy.DecayRate(rate)
     for share in ROBUST_ALPHA_SHARES:
         try:
-            ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(share * alpha), bound,
-                               relaxation=relaxation, hints=False)
+            ctrl = tsfuzzy.pdc(ts, decay(share * alpha), bound, relaxation=relaxation,
+                               hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as caught:
             tried.append(f"decay rate {share * alpha:.3g}: {type(caught).__name__}")
             err = caught
@@ -402,14 +416,21 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
             ts, design, sized.error_box, sized.headroom, sized.mu, sized.attempts,
             proof=f"robust design (masses x [{mlo:g}, {mhi:g}], damping x [{dlo:g}, {dhi:g}]"
                   f", decay rate {share * alpha:.3g}, feedback within mu from {len(points)} "
-                  f"initial errors, no cost); nominal design: {sized.proof}")
+                  f"initial errors{_under_current(current)}, no cost); nominal design: "
+                  f"{sized.proof}")
     message = (f"no robust design for masses x [{mlo:g}, {mhi:g}] and damping x [{dlo:g}, "
                f"{dhi:g}] with the feedback within mu = {np.round(sized.mu, 4).tolist()} from "
-               f"{len(points)} initial errors ({'; '.join(tried)}): try narrower [campaign] "
-               f"ranges or [design] robust = false. Last: {err}")
+               f"{len(points)} initial errors{_under_current(current)} ({'; '.join(tried)}): "
+               f"try narrower [campaign] ranges, a weaker current or [design] robust = false. "
+               f"Last: {err}")
     if isinstance(err, tsfuzzy.InfeasibleError):
         raise tsfuzzy.InfeasibleError(message, getattr(err, 'certificate', None)) from err
     raise tsfuzzy.CertificateError(message) from err
+
+
+def _under_current(current: float) -> str:
+    return f" under every current up to {current:g} m/s (invariant level set)" if current > 0 \
+        else ""
 
 
 def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e0,

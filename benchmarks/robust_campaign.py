@@ -5,7 +5,8 @@ The default mission is designed as ``python -m auv_example`` does; on its box an
 the robust design of ``[design] robust = true`` (``auv_example.sizing.robust_design``: the
 ``[campaign]`` mass and damping ranges, ``DecayRate`` at ``alpha`` or 0.4 ``alpha``, the
 mission's input bound from e0 and the corners of the campaign's initial errors, no cost) is
-made, and the same with the input bound from e0 alone.  The nominal design and each robust
+made (with the ``[campaign]``'s largest current as a bounded disturbance, as the command
+does), and the same with the input bound from e0 alone.  The nominal design and each robust
 design that exists then fly ``--runs`` campaign missions on the same seed; the shares
 (certified, converged, saturated) and the final position errors are printed.
 
@@ -69,7 +70,8 @@ def main():
                            campaign_corners(camp)), ('robust, input bound from e0', None)):
         t0 = time.perf_counter()
         try:
-            robust = robust_design(sized, nominal.params, e0, args.alpha, scales, starts)
+            robust = robust_design(sized, nominal.params, e0, args.alpha, scales, starts,
+                                   current=float(camp['current_speed'][1]))
             outcome = f"{robust.design.controller!r}: {robust.proof.split(';')[0]}"
             flown.append((label, dataclasses.replace(nominal,
                                                      controller=robust.design.controller)))

@@ -86,7 +86,7 @@ def test_the_level_set_holds_under_the_worst_disturbance_on_the_simplex(relaxati
         return pdc(ts, crit, InputBound(8.0, x0), relaxation=relaxation, hints=False)
     for ts, ctrl in _bank(500, 2, 3, 3, 1, design, common_B=common_B):
         assert _worst_vdot_on_boundary(ts, ctrl, crit) <= 1e-9
-        assert pform_worst(ts, ctrl, alpha) < 0
+        assert pform_worst(ts, ctrl, alpha) < 0 and ctrl.alpha == alpha
         assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
 
 

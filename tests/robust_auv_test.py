@@ -83,9 +83,11 @@ def designs():
 
 
 def _worst_decay(ctrl, rng, samples: int, theta=None, scales=SCALES, box=BOX,
-                 envelope=ENVELOPE) -> float:
+                 envelope=ENVELOPE, current=None) -> float:
     """max (Vdot + 2 alpha V) / V of F(e, d, theta) e + B(theta) u over sampled errors in
-    the box, references in the envelope and parameter values (lambdified from sympy)."""
+    the box, references in the envelope and parameter values (lambdified from sympy).
+    With ``current = (E, c)`` the worst disturbance ``E w``, ``|w| <= c``, is added and
+    the margin is that of ``Vdot <= -2 alpha (V - 1)``: max (Vdot + 2 alpha (V - 1)) / V."""
     F, B, ranges = robust_error_model(NOMINAL, *scales)
     args = ERROR_STATES + SCHEDULING + TRUE_PARAMETERS
     Ff, Bf = sp.lambdify(args, F, 'numpy'), sp.lambdify(args, B, 'numpy')
@@ -97,7 +99,14 @@ def _worst_decay(ctrl, rng, samples: int, theta=None, scales=SCALES, box=BOX,
         th = [rng.uniform(*ranges[s]) for s in TRUE_PARAMETERS] if theta is None else theta
         vals = list(e) + d + th
         edot = np.array(Ff(*vals), float) @ e + np.array(Bf(*vals), float) @ ctrl.control(e, d)
-        worst = max(worst, (2 * e @ P @ edot + 2 * ctrl.alpha * e @ P @ e) / (e @ P @ e))
+        V = e @ P @ e
+        if current is None:
+            worst = max(worst, (2 * e @ P @ edot + 2 * ctrl.alpha * V) / V)
+            continue
+        E, c = current
+        g = E.T @ P @ e
+        edot = edot + E @ (c * g / np.linalg.norm(g))
+        worst = max(worst, (2 * e @ P @ edot + 2 * ctrl.alpha * (V - 1)) / V)
     return worst
 
 
@@ -145,6 +154,13 @@ def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges():
     envelope = {str(k): tuple(ctrl.ts.domain[k]) for k in SCHEDULING}
     assert _worst_decay(ctrl, np.random.default_rng(24), 2000, scales=((0.95, 1.05),) * 2,
                         box=r.sizing.error_box, envelope=envelope) < 0
+    # under the campaign's largest current c (entering xe, ye, |w| <= c), the worst one
+    # (w = c E'Pe / |E'Pe|) keeps Vdot <= -2 alpha (V - 1): V <= 1 is invariant
+    c = cfg['campaign']['current_speed'][1]
+    assert c > 0 and 'every current up to' in s['sizing']['proof']
+    E = np.eye(6)[:, :2]
+    assert _worst_decay(ctrl, np.random.default_rng(25), 2000, scales=((0.95, 1.05),) * 2,
+                        box=r.sizing.error_box, envelope=envelope, current=(E, c)) < 0
 
 
 def test_ranges_holding_a_vehicle_that_cannot_fly_are_refused_before_any_synthesis(
