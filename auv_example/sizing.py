@@ -328,7 +328,7 @@ def size_design(ref: Reference, params: AUVParameters, e0, fixed: dict | None = 
 
 
 #: Shares of the decay rate tried by :func:`robust_design` (the first that is feasible).
-ROBUST_ALPHA_SHARES = (1.0, 0.4)
+ROBUST_ALPHA_SHARES = (1.0, 0.4, 0.16)
 
 
 def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
@@ -386,7 +386,7 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     Examples
     --------
     >>> ROBUST_ALPHA_SHARES
-    (1.0, 0.4)
+    (1.0, 0.4, 0.16)
     """
     domain = sized.ts.domain
     envelope = {str(s): tuple(domain[s]) for s in SCHEDULING}

@@ -232,3 +232,18 @@ def test_an_uncertain_model_and_its_controller_pickle(plant, robust):
     x = np.array([0.4, -0.3])
     np.testing.assert_allclose(ctrl2.control(x), robust.control(x), rtol=1e-12)
     assert ctrl2.certify().passed
+
+
+def test_the_eigenvalue_figure_pairs_each_rule_with_its_measured_gain(plant, robust):
+    """Every plant rule (measured x parameter vertex) closed with the gain of its measured
+    rule: the plotted eigenvalues are those numpy gives for A_k - B_k F_gain_rules[k]."""
+    import matplotlib
+    matplotlib.use('Agg')
+    fig = tsfuzzy.plot_eigenvalues(robust)
+    pts = np.vstack([c.get_offsets() for c in fig.axes[0].collections])
+    ts = robust.ts
+    assert robust.gains.shape[0] < ts.nrules
+    want = np.concatenate([np.linalg.eigvals(ts.A[k] - ts.B[k] @ robust.gains[ts.gain_rules[k]])
+                           for k in range(ts.nrules)])
+    np.testing.assert_allclose(np.sort_complex(pts[:, 0] + 1j * pts[:, 1]),
+                               np.sort_complex(want), atol=1e-9)

@@ -191,6 +191,9 @@ def plot_weights(timepts, w, max_legend: int = 8) -> Figure:
 def plot_eigenvalues(ctrl) -> Figure:
     """Closed-loop eigenvalues of ``A_k - B_k F_k`` per rule, and eigenvalues of P.
 
+    With unmeasured premises (uncertain parameters) ``F_k`` is the gain of the measured
+    rule that rule ``k`` belongs to (:attr:`TSSystem.gain_rules`).
+
     Parameters
     ----------
     ctrl : PDCController
@@ -209,7 +212,7 @@ def plot_eigenvalues(ctrl) -> Figure:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     cmap = plt.get_cmap('viridis')
     norm = plt.Normalize(0, max(ts.nrules - 1, 1))
-    K = ctrl.law.vertex_gains(ctrl.gains, ctrl.X)
+    K = ctrl.law.vertex_gains(ctrl.gains, ctrl.X)[ts.gain_rules]   # the gain of each rule
     for k in range(ts.nrules):
         ev = np.linalg.eigvals(ts.A[k] - ts.B[k] @ K[k])
         ax1.scatter(ev.real, ev.imag, s=12, color=cmap(norm(k)))
