@@ -22,7 +22,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ._doc import TWO_RULE_EXAMPLE, insert_at_examples
-from .criteria import DecayRate, PoleRegion, SynthesisVariables
+from .criteria import BoundedDisturbance, DecayRate, PoleRegion, SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
 from .lyapunov import LyapunovFamily, quadratic
@@ -304,9 +304,10 @@ def cost_bound(criteria, P: np.ndarray, values: dict | None = None) -> float | N
 
 
 def decay_rate_of(criteria) -> float:
-    """The decay rate of ``V`` the criteria certify: the largest of a DecayRate's alpha and
-    a continuous-time PoleRegion's half-plane alpha (its LMI ``M + M' + 2 alpha X < 0`` is
-    the decay condition itself); 0 without either.
+    """The decay rate of ``V`` the criteria certify: the largest of a DecayRate's alpha, a
+    continuous-time PoleRegion's half-plane alpha (its LMI ``M + M' + 2 alpha X < 0`` is
+    the decay condition itself) and a BoundedDisturbance's alpha (its rate without
+    disturbance); 0 without any.
 
     Parameters
     ----------
@@ -327,6 +328,7 @@ def decay_rate_of(criteria) -> float:
     rates = [c.alpha for c in criteria if isinstance(c, DecayRate)]
     rates += [c.alpha for c in criteria
               if isinstance(c, PoleRegion) and c.alpha is not None and c.alpha > 0]
+    rates += [c.alpha for c in criteria if isinstance(c, BoundedDisturbance)]
     return max(rates, default=0.0)
 
 
