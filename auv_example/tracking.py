@@ -447,9 +447,9 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     reach = 1.0 if inside is not None else np.sqrt(INPUT_LEVEL_SLACK)
 
     def without_cost(points, what: str) -> None:
-        """Raise unless the design without the cost is feasible (one phase-I solve; any
-        slack: the LMIs are homogeneous in the level)."""
-        found = tsfuzzy.is_feasible(ts, decay, InputBound(mu, points, 1.0), *extra,
+        """Raise unless the design without the cost is feasible (one phase-I solve of the
+        LMIs the design solves, the slack `reach` included)."""
+        found = tsfuzzy.is_feasible(ts, decay, InputBound(mu, reach * points, 1.0), *extra,
                                     relaxation=relaxation)
         if found is False:
             raise tsfuzzy.InfeasibleError(

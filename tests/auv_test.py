@@ -451,6 +451,58 @@ def test_a_design_with_too_little_headroom_is_refused_with_a_proof_that_cvxpy_co
     assert design.eta_unconstrained <= ctrl.eta * (1 + 1e-6)
 
 
+def test_the_design_precheck_decides_the_lmis_the_design_solves(monkeypatch):
+    """design_controller's phase-I pre-check must decide the design it stands for, whose
+    level set holds e0 with the slack (InputBound from sqrt(INPUT_LEVEL_SLACK) e0).  The
+    cost-free LMIs from a point x0 within mu are feasible iff those from t x0 within
+    t mu are (X, Y scaled by t^2), so with the feedback share found by bisection at which
+    e0 itself just fits, 1.2 times that share fits e0 but not sqrt(2) e0: refused by the
+    pre-check (pdc never called) with the proof, which cvxpy confirms on the LMIs written
+    directly; at 1.6 times the share the design is certified, e0 inside V <= 1/2."""
+    import cvxpy as cp
+
+    import tsfuzzy
+    from auv_example import tracking
+    from auv_example.sizing import input_bound, mission_box
+    from auv_example.tracking import INPUT_LEVEL_SLACK, design_controller, error_tssystem
+
+    par, ref, e0 = _straight_ish_mission()
+    ts = error_tssystem(par, mission_box(ref, e0), ref.envelope())
+    _, mu = input_bound(ref, par, 0.9)
+    decay = tsfuzzy.DecayRate(0.05)
+    edge = tsfuzzy.bisect(lambda s: tsfuzzy.is_feasible(ts, decay, tsfuzzy.InputBound(
+        s * mu, e0, 1.0)) is True, 1e-3, 1.0, 1e-3, largest=False)
+    assert edge < 0.5
+    n, m = ts.B.shape[1:]
+
+    def status(mu_, x0):
+        X = cp.Variable((n, n), symmetric=True)
+        Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
+        cons = [cp.bmat([[np.ones((1, 1)), x0[None, :]], [x0[:, None], X]]) >> 0]
+        for A, B, Y in zip(ts.A, ts.B, Ys, strict=True):
+            cons.append(A @ X + X @ A.T - B @ Y - Y.T @ B.T + 0.1 * X << 0)
+            cons += [cp.bmat([[X, Y[i][:, None]], [Y[i][None, :], np.array([[mu_[i] ** 2]])]])
+                     >> 0 for i in range(m)]
+        prob = cp.Problem(cp.Minimize(0), cons)
+        prob.solve(solver='CLARABEL')
+        return prob.status
+
+    slack = np.sqrt(INPUT_LEVEL_SLACK)
+    assert status(1.2 * edge * mu, e0) == 'optimal'
+    assert status(1.2 * edge * mu, slack * e0) == 'infeasible'
+    real = tsfuzzy.pdc
+    monkeypatch.setattr(tracking.tsfuzzy, 'pdc', lambda *a, **k: pytest.fail("pdc called"))
+    with pytest.raises(tsfuzzy.InfeasibleError, match="proven infeasible without the cost"):
+        design_controller(ts, par, e0, alpha=0.05, mu=1.2 * edge * mu, hints=False)
+    monkeypatch.setattr(tracking.tsfuzzy, 'pdc', real)
+    design = design_controller(ts, par, e0, alpha=0.05, mu=1.6 * edge * mu, hints=False)
+    ctrl = design.controller
+    assert ctrl.certificate.passed
+    assert e0 @ ctrl.P @ e0 <= 1 / INPUT_LEVEL_SLACK + 1e-9
+    reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P), ctrl.gains))
+    assert np.all(reach <= 1.6 * edge * mu * (1 + 1e-7))
+
+
 #: A short two-leg mission (TOML), shared by the end-to-end tests.
 SHORT_MISSION = """
 [mission]

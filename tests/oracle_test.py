@@ -152,6 +152,47 @@ def test_level_cost_and_its_input_bound_hold_in_p_form_on_the_simplex(relaxation
         assert gamma <= level * (1 + 1e-6)
 
 
+@pytest.mark.parametrize("relaxation,common_B", RELAX_CASES)
+def test_an_undecided_level_cost_design_is_lifted_from_the_design_without_it(
+        relaxation, common_B, monkeypatch):
+    """Every optimising solve and every phase-I solve of the design with LevelCost made to
+    fail: pdc still returns the design, from the point of the design without the cost
+    with the smallest gamma the certificate accepts at its gains.  Checked with numpy as
+    for an optimised design (gamma P meets the cost inequality over the simplex, x0 in
+    x'Px <= 1, every gain within mu there, eta = gamma x0'Px0), and gamma is the edge:
+    the certificate refuses gamma / 1.1."""
+    from tsfuzzy import pipeline
+
+    alpha, x0, mu = 0.2, np.array([1.0, -0.5, 0.3]), np.array([4.0, 3.0])
+    Q, R = np.eye(3), np.eye(2)
+    real = pipeline.Run._solve
+
+    def failing(self, stage, prob, defaults=None, solver=None):
+        res = real(self, stage, prob, defaults, solver)
+        if stage != 'phase I' or any(isinstance(c, LevelCost) for c in self.design.criteria):
+            return tsfuzzy.ConicResult('solver_error', None, None, None, res.stats)
+        return res
+    monkeypatch.setattr(pipeline.Run, '_solve', failing)
+
+    def design(ts):
+        return pdc(ts, DecayRate(alpha), LevelCost(Q, R, x0), InputBound(mu, x0, 1.0),
+                   relaxation=relaxation, hints=False)
+    for ts, ctrl in _bank(300, 2, 3, 3, 2, design, common_B=common_B):
+        assert ctrl.certificate.passed
+        gamma = ctrl.variables[1]['gamma'].item()
+        scaled = type('Scaled', (), {'P': gamma * ctrl.P, 'gains': ctrl.gains})
+        assert pform_worst(ts, scaled, alpha, Q, R) < 0
+        assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
+        reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P),
+                                  ctrl.gains))
+        assert np.all(reach <= mu * (1 + 1e-7))
+        assert ctrl.eta == pytest.approx(gamma * float(x0 @ ctrl.P @ x0), rel=1e-9)
+        key = (id(ctrl.criteria[1]), 'gamma')
+        below = tsfuzzy.certify(ts, ctrl.criteria, ctrl.relaxation_function, ctrl.P,
+                                ctrl.gains, {key: np.array([[gamma / 1.1]])})
+        assert not below.passed
+
+
 @pytest.mark.parametrize("relaxation", ['pairwise', 'tuan2001'])
 def test_discrete_decay_and_cost_hold_in_p_form(relaxation):
     dt = 0.1

@@ -36,6 +36,7 @@ numerically for the certificate (on numpy arrays).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -44,6 +45,7 @@ from .analysis import validity_box
 from .conic import symmetric_part
 from .laws import ControlLaw, pdc_law
 from .lmi import Affine, LMIProblem, bmat
+from .search import bisect
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'LevelCost', 'InputBound',
            'RegionContains', 'HInfinity', 'BoundedDisturbance', 'PoleRegion',
@@ -198,6 +200,16 @@ class Criterion:
         """The cost bound the criterion certifies at ``P`` and its variables' `values`
         (keyed like ``v.extra``), or None for a criterion that bounds no cost."""
         return None
+
+    def gain_values(self, certifies: Callable[[dict], bool]) -> dict | None:
+        """Values of the criterion's own variables that depend on the gains, not on ``P``
+        alone, for a point lifted to a design from the design without the criterion.
+
+        `certifies(values)` re-checks the whole design at the point with these values
+        (numpy, :func:`tsfuzzy.certify`).  Returns the values it accepts, ``{}`` for a
+        criterion without such variables (the default), or None if no value is accepted.
+        """
+        return {}
 
     def _var(self, v: SynthesisVariables, name: str):
         return v.extra[(id(self), name)]
@@ -372,6 +384,12 @@ class GuaranteedCost(Criterion):
         return f"GuaranteedCost(n={self.Q.shape[0]}, m={self.R.shape[0]}, x0: {pts})"
 
 
+#: The bracket of LevelCost's lifted ``gamma``, ``10^-d .. 10^d``, and the width of the
+#: bisection's final bracket, in decades.
+_LIFT_DECADES = 30.0
+_LIFT_TOL = 0.02
+
+
 class LevelCost(Criterion):
     """Guaranteed cost on the level set ``V <= 1``: minimise ``gamma`` with ``J <= gamma V``.
 
@@ -386,10 +404,12 @@ class LevelCost(Criterion):
     ``L``, this one with ``gamma = L``, so one solve replaces the search over fixed
     levels (``level="auto"``).  With ``x0 = e0`` among the level set's points the
     bound is the same kind as GuaranteedCost's, ``J <= gamma e0' P e0 <= gamma``.
-    Beside homogeneous criteria and criteria at level 1 it never changes
-    feasibility (a large ``gamma`` meets its conditions at any strictly feasible
-    point), yet pdc decides such a design whole (its ``gamma`` depends on the gains,
-    which a lift from the design without it does not give).
+    It never changes feasibility: a large enough ``gamma`` meets its conditions at any
+    strictly feasible point of the other criteria.  When the design with it is undecided,
+    pdc decides the design without it and lifts that point, with the smallest ``gamma``
+    the certificate accepts at its gains (found by bisection in log scale,
+    :meth:`gain_values`): the cost bound is then certified but not minimised
+    (``solver_stats['path']`` says which).
 
     Parameters
     ----------
@@ -416,6 +436,7 @@ class LevelCost(Criterion):
     """
 
     eliminable = False
+    preserves_feasibility = True
 
     def __init__(self, Q, R, x0) -> None:
         self.Q = _spd(Q, "LevelCost: Q")
@@ -456,6 +477,14 @@ class LevelCost(Criterion):
 
     def surrogate_weights(self):
         return self.Q, self.R
+
+    def gain_values(self, certifies):
+        key = (id(self), 'gamma')
+        at = lambda t: bool(certifies({key: np.array([[10.0 ** t]])}))  # noqa: E731
+        if not at(_LIFT_DECADES):
+            return None
+        t = bisect(at, -_LIFT_DECADES, _LIFT_DECADES, _LIFT_TOL, largest=False)
+        return {key: np.array([[10.0 ** t]])}
 
     def cost_bound(self, P, values):
         gamma = float(np.asarray(values[(id(self), 'gamma')]).item())

@@ -244,7 +244,8 @@ class Design:
         The criteria left out (costs) never change feasibility beside homogeneous
         criteria: their conditions hold once ``(X, Y)`` is scaled down far enough, with
         their own variables at the smallest values they allow
-        (:meth:`Criterion.certified_values`).
+        (:meth:`Criterion.certified_values`, or, for variables that depend on the
+        gains, the smallest the certificate accepts: :meth:`Criterion.gain_values`).
         """
         P, gains, X = self.from_user(*point.user()[:2])
         for c in 10.0 ** -np.arange(0.0, 13.0):
@@ -253,9 +254,20 @@ class Design:
                            for Y, F in zip(self.v.Y, gains, strict=True)])
             extra = {key: val for crit in self.criteria
                      for key, val in crit.certified_values(Pc).items()}
-            cert = certify(self.ts, self.criteria, self.relax, Pc, Fc, extra, self.fold,
-                           self.lyapunov, self.law)
-            if cert.passed:
+
+            def check(values: dict, Pc=Pc, Fc=Fc, extra=extra) -> Certificate:
+                return certify(self.ts, self.criteria, self.relax, Pc, Fc,
+                               {**extra, **values}, self.fold, self.lyapunov, self.law)
+
+            cert = None
+            for crit in self.criteria:
+                found = crit.gain_values(lambda values: check(values).passed)
+                if found is None:
+                    break
+                extra.update(found)
+            else:
+                cert = check({})
+            if cert is not None and cert.passed:
                 lifted = self.point(self.pack_gains(c * X, Fc, extra), 0.0)
                 lifted.certificate = cert
                 return lifted

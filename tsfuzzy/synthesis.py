@@ -155,8 +155,10 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     feasibility problem without the cost is tried too (a cost criterion only
     adds constraints: its proof of infeasibility holds for the design; its point is
     lifted to the design by scaling, which a fixed-level input bound or region may
-    prevent, then the design is undecided).  The certificate is always computed in the
-    user's coordinates from ``P`` and ``F_k`` alone.
+    prevent, then the design is undecided; :class:`LevelCost` is lifted without
+    scaling, with the smallest ``gamma`` the certificate accepts at the point's gains).
+    The certificate is always computed in the user's coordinates from ``P`` and ``F_k``
+    alone.
 
     The guarantee holds while the state stays in the validity box of the TS
     model (where the model is exact).  With a common B the ``"single"``
