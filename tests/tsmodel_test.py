@@ -105,7 +105,9 @@ def test_weights_convex(auv_ts, seed):
     assert w.shape == (20, 32)
     assert np.all(w >= 0)
     np.testing.assert_allclose(w.sum(axis=1), 1.0, rtol=1e-12)
-    assert auv_ts.weights(x[0], s[0]).shape == (32,)
+    # one point at a time (the simulation's path, in plain floats) gives the same rows
+    for i in range(20):
+        np.testing.assert_allclose(auv_ts.weights(x[i], s[i]), w[i], rtol=0, atol=1e-15)
 
 
 def test_rule_order_documented():

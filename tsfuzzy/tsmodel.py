@@ -203,6 +203,7 @@ class TSSystem(control.NonlinearIOSystem):
         self._ends = rule_ends(q)
         bounds = np.array([p.bounds for p in self.premises]).reshape(q, 2)
         self._lo, self._width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
+        self._intervals = list(zip(self._lo.tolist(), self._width.tolist(), strict=True))
         self.A, self.B = A, B
         self.nrules = r
         self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
@@ -654,12 +655,13 @@ class TSSystem(control.NonlinearIOSystem):
         z = np.atleast_2d(np.asarray(z, dtype=float))
         if not self.premises:
             return np.ones((z.shape[0], 1))
-        w_hi = np.clip((z - self._lo) / self._width, 0.0, 1.0)
-        if z.shape[0] == 1:                                  # one point: Kronecker products
+        if z.shape[0] == 1:                 # one point: Kronecker products in plain floats
             w = [1.0]
-            for wh in w_hi[0].tolist():
+            for zi, (lo, width) in zip(z[0].tolist(), self._intervals, strict=True):
+                wh = min(max((zi - lo) / width, 0.0), 1.0)
                 w = [a * b for a in w for b in (1.0 - wh, wh)]
             return np.array([w])
+        w_hi = np.clip((z - self._lo) / self._width, 0.0, 1.0)
         return _membership_products(w_hi, self._ends)
 
     def blended(self, x, s=None, theta: Mapping | None = None) -> tuple[np.ndarray, np.ndarray]:
