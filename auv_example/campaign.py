@@ -141,10 +141,7 @@ NOT_PROVEN = MissionGuarantee(np.nan, np.empty(0), np.empty(0), False,
 def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     """Fly the design once under the sampled conditions; the run's record."""
     p, ref = design.params, design.reference
-    ms, ds = sample['mass_scale'], sample['damping_scale']
-    plant = AUVParameters(**{**p.as_dict(), 'm11': p.m11 * ms[0], 'm22': p.m22 * ms[1],
-                             'm33': p.m33 * ms[2], 'd11': p.d11 * ds[0], 'd22': p.d22 * ds[1],
-                             'd33': p.d33 * ds[2]})
+    plant = p.scaled(sample['mass_scale'], sample['damping_scale'])
     current = OceanCurrent(sample['current_speed'], np.deg2rad(sample['current_direction_deg']))
     noise = _noise(design, sample['noise_seed'])
     e0 = np.array(sample['initial_error'], dtype=float)

@@ -30,7 +30,6 @@ LMIs infeasible; see README.md for the feasible boxes.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import itertools
 import time
 import warnings
@@ -199,14 +198,11 @@ def robust_precheck(ref: Reference, params: AUVParameters, scales: tuple) -> Non
     auv_example.mission.MissionRefused: the [campaign] ranges hold vehicles that cannot fly ...
     """
     (mlo, mhi), (dlo, dhi) = scales
-    names = ('m11', 'm22', 'm33', 'd11', 'd22', 'd33')
     limits = np.array([params.Fu_max, params.Fr_max])
     worst, failing = None, 0
     for corner in itertools.product((mlo, mhi), (mlo, mhi), (mlo, mhi), (dlo, dhi), (dlo, dhi),
                                     (dlo, dhi)):
-        vehicle = dataclasses.replace(params, **{k: getattr(params, k) * f
-                                                 for k, f in zip(names, corner, strict=True)})
-        ok, peaks = flyable(ref, vehicle)
+        ok, peaks = flyable(ref, params.scaled(corner[:3], corner[3:]))
         if ok:
             continue
         failing += 1

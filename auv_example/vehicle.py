@@ -12,7 +12,7 @@ the steady thrusts of a 5 m/s mission use about a fifth of them.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass, fields, replace
 
 import control
 import numpy as np
@@ -76,6 +76,35 @@ class AUVParameters:
     def as_dict(self) -> dict[str, float]:
         """The parameters as a plain dictionary."""
         return asdict(self)
+
+    def scaled(self, mass=(1.0, 1.0, 1.0), damping=(1.0, 1.0, 1.0)) -> AUVParameters:
+        """The vehicle with its inertias and dampings multiplied by factors.
+
+        Parameters
+        ----------
+        mass : sequence of 3 floats
+            Factors of ``m11, m22, m33``.
+        damping : sequence of 3 floats
+            Factors of ``d11, d22, d33``.
+
+        Returns
+        -------
+        AUVParameters
+            The actuator limits unchanged.
+
+        Examples
+        --------
+        >>> v = AUVParameters().scaled((1.2, 0.8, 1.0), (1.0, 1.0, 0.5))
+        >>> v.m11, v.m22, v.d33, v.Fr_max
+        (258.0, 212.0, 25.0, 500.0)
+        """
+        mass, damping = tuple(mass), tuple(damping)
+        if len(mass) != 3 or len(damping) != 3:
+            raise ValueError(f"scaled: mass and damping need 3 factors each, got {len(mass)} "
+                             f"and {len(damping)}")
+        names = ('m11', 'm22', 'm33', 'd11', 'd22', 'd33')
+        return replace(self, **{k: getattr(self, k) * float(f)
+                                for k, f in zip(names, mass + damping, strict=True)})
 
     @classmethod
     def preset(cls, name: str = 'literature', **overrides: float) -> AUVParameters:

@@ -407,6 +407,24 @@ def test_a_refused_decay_rate_suggests_only_what_was_checked():
 
 
 
+def _cvxpy_input_bound_status(ts, mu, x0) -> str:
+    """cvxpy/Clarabel's status on the design's cost-free LMIs written directly: decay rate
+    0.05 on every rule, x0 in the level set x'Px <= 1, each gain row within mu on it."""
+    import cvxpy as cp
+
+    n, m = ts.B.shape[1:]
+    X = cp.Variable((n, n), symmetric=True)
+    Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
+    cons = [cp.bmat([[np.ones((1, 1)), x0[None, :]], [x0[:, None], X]]) >> 0]
+    for A, B, Y in zip(ts.A, ts.B, Ys, strict=True):
+        cons.append(A @ X + X @ A.T - B @ Y - Y.T @ B.T + 0.1 * X << 0)
+        cons += [cp.bmat([[X, Y[i][:, None]], [Y[i][None, :], np.array([[mu[i] ** 2]])]])
+                 >> 0 for i in range(m)]
+    prob = cp.Problem(cp.Minimize(0), cons)
+    prob.solve(solver='CLARABEL')
+    return prob.status
+
+
 def test_a_design_with_too_little_headroom_is_refused_with_a_proof_that_cvxpy_confirms():
     """design_controller with the feedback allowed 1e-3 of the headroom raises
     InfeasibleError (every design proven: the level is the solver's, so no level and no
@@ -414,7 +432,6 @@ def test_a_design_with_too_little_headroom_is_refused_with_a_proof_that_cvxpy_co
     (decay rate, e0 in the level set, each gain row within mu on it), finds them
     infeasible; with 0.9 of the headroom the design is certified, with e0 in its level
     set x'Px <= 1 and every gain within mu there (numpy)."""
-    import cvxpy as cp
 
     import tsfuzzy
     from auv_example.sizing import input_bound, mission_box
@@ -425,23 +442,9 @@ def test_a_design_with_too_little_headroom_is_refused_with_a_proof_that_cvxpy_co
     _, small = input_bound(ref, par, 1e-3)
     with pytest.raises(tsfuzzy.InfeasibleError, match="no input-bounded design"):
         design_controller(ts, par, e0, alpha=0.05, mu=small, hints=False)
-    n, m = ts.B.shape[1:]
-
-    def status(mu):
-        X = cp.Variable((n, n), symmetric=True)
-        Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
-        cons = [cp.bmat([[np.ones((1, 1)), e0[None, :]], [e0[:, None], X]]) >> 0]
-        for A, B, Y in zip(ts.A, ts.B, Ys, strict=True):
-            cons.append(A @ X + X @ A.T - B @ Y - Y.T @ B.T + 0.1 * X << 0)
-            cons += [cp.bmat([[X, Y[i][:, None]], [Y[i][None, :], np.array([[mu[i] ** 2]])]])
-                     >> 0 for i in range(m)]
-        prob = cp.Problem(cp.Minimize(0), cons)
-        prob.solve(solver='CLARABEL')
-        return prob.status
-
-    assert status(small) == 'infeasible'
+    assert _cvxpy_input_bound_status(ts, small, e0) == 'infeasible'
     _, mu = input_bound(ref, par, 0.9)
-    assert status(mu) == 'optimal'
+    assert _cvxpy_input_bound_status(ts, mu, e0) == 'optimal'
     design = design_controller(ts, par, e0, alpha=0.05, mu=mu)
     ctrl = design.controller
     assert ctrl.certificate.passed and design.level == 1.0
@@ -459,7 +462,6 @@ def test_the_design_precheck_decides_the_lmis_the_design_solves(monkeypatch):
     e0 itself just fits, 1.2 times that share fits e0 but not sqrt(2) e0: refused by the
     pre-check (pdc never called) with the proof, which cvxpy confirms on the LMIs written
     directly; at 1.6 times the share the design is certified, e0 inside V <= 1/2."""
-    import cvxpy as cp
 
     import tsfuzzy
     from auv_example import tracking
@@ -473,23 +475,9 @@ def test_the_design_precheck_decides_the_lmis_the_design_solves(monkeypatch):
     edge = tsfuzzy.bisect(lambda s: tsfuzzy.is_feasible(ts, decay, tsfuzzy.InputBound(
         s * mu, e0, 1.0)) is True, 1e-3, 1.0, 1e-3, largest=False)
     assert edge < 0.5
-    n, m = ts.B.shape[1:]
-
-    def status(mu_, x0):
-        X = cp.Variable((n, n), symmetric=True)
-        Ys = [cp.Variable((m, n)) for _ in range(ts.nrules)]
-        cons = [cp.bmat([[np.ones((1, 1)), x0[None, :]], [x0[:, None], X]]) >> 0]
-        for A, B, Y in zip(ts.A, ts.B, Ys, strict=True):
-            cons.append(A @ X + X @ A.T - B @ Y - Y.T @ B.T + 0.1 * X << 0)
-            cons += [cp.bmat([[X, Y[i][:, None]], [Y[i][None, :], np.array([[mu_[i] ** 2]])]])
-                     >> 0 for i in range(m)]
-        prob = cp.Problem(cp.Minimize(0), cons)
-        prob.solve(solver='CLARABEL')
-        return prob.status
-
     slack = np.sqrt(INPUT_LEVEL_SLACK)
-    assert status(1.2 * edge * mu, e0) == 'optimal'
-    assert status(1.2 * edge * mu, slack * e0) == 'infeasible'
+    assert _cvxpy_input_bound_status(ts, 1.2 * edge * mu, e0) == 'optimal'
+    assert _cvxpy_input_bound_status(ts, 1.2 * edge * mu, slack * e0) == 'infeasible'
     real = tsfuzzy.pdc
     monkeypatch.setattr(tracking.tsfuzzy, 'pdc', lambda *a, **k: pytest.fail("pdc called"))
     with pytest.raises(tsfuzzy.InfeasibleError, match="proven infeasible without the cost"):
@@ -711,6 +699,11 @@ def test_vehicle_presets(tmp_path):
     assert par.Fr_max == 2.0 and par.Fu_max == PRESETS['cybership2']['parameters']['Fu_max']
     assert vehicle_parameters(load_config()) == AUVParameters()
     assert all('source' in p and 'assumption' in p['source'] for p in PRESETS.values())
+    scaled = par.scaled((2.0, 1.0, 0.5), (1.0, 3.0, 1.0))
+    assert (scaled.m11, scaled.m22, scaled.m33, scaled.d11, scaled.d22, scaled.d33) == \
+        (51.6, 33.8, 1.38, 0.72, 2.67, 1.9) and scaled.Fr_max == par.Fr_max
+    with pytest.raises(ValueError, match="3 factors each, got 2 and 3"):
+        par.scaled((1.0, 1.0), (1.0, 1.0, 1.0))
 
 
 def _mission_grid():

@@ -54,9 +54,7 @@ def test_a_vehicle_is_flyable_iff_its_steady_turn_and_straight_fit_its_thrusts(s
     m11) u v + d33 r) and the straight leg (Fu = d11 U) against the feed-forward peaks of
     the vehicle's own reference, on a mission of two straights and turns of that radius."""
     p = AUVParameters()
-    names = ('m11', 'm22', 'm33', 'd11', 'd22', 'd33')
-    vehicle = AUVParameters(**{**p.as_dict(), **{k: getattr(p, k) * f
-                                                for k, f in zip(names, scales, strict=True)}})
+    vehicle = p.scaled(scales[:3], scales[3:])
     ref = reference(plan(np.array([[0.0, 0.0, 0.0], [400.0, 300.0, 0.0]]), [radius]), speed, p)
     ok, peaks = flyable(ref, vehicle)
     m11, m22, d11, d22, d33 = (getattr(vehicle, k) for k in ('m11', 'm22', 'd11', 'd22', 'd33'))

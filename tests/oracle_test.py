@@ -119,6 +119,20 @@ def test_decay_and_cost_hold_in_p_form_on_the_simplex(relaxation, common_B, r, n
         assert ctrl.eta == pytest.approx(float(np.ones(n) @ ctrl.P @ np.ones(n)), rel=1e-9)
 
 
+def _check_level_cost(ts, ctrl, alpha, Q, R, x0, mu) -> float:
+    """numpy checks of a LevelCost + InputBound design; its gamma.  gamma P meets the cost
+    inequality over the simplex, x0 lies in x'Px <= 1, every gain's feedback is within mu
+    there (sqrt(F_k,i P^-1 F_k,i')), and eta = gamma x0'Px0."""
+    gamma = ctrl.variables[1]['gamma'].item()
+    scaled = type('Scaled', (), {'P': gamma * ctrl.P, 'gains': ctrl.gains})
+    assert pform_worst(ts, scaled, alpha, Q, R) < 0
+    assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
+    reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P), ctrl.gains))
+    assert np.all(reach <= mu * (1 + 1e-7))
+    assert ctrl.eta == pytest.approx(gamma * float(x0 @ ctrl.P @ x0), rel=1e-9)
+    return gamma
+
+
 @pytest.mark.parametrize("relaxation,common_B", RELAX_CASES)
 def test_level_cost_and_its_input_bound_hold_in_p_form_on_the_simplex(relaxation, common_B):
     """LevelCost beside InputBound at level 1: gamma P meets the cost inequality
@@ -135,14 +149,7 @@ def test_level_cost_and_its_input_bound_hold_in_p_form_on_the_simplex(relaxation
         return pdc(ts, DecayRate(alpha), LevelCost(Q, R, x0), InputBound(mu, x0, 1.0),
                    relaxation=relaxation, hints=False)
     for ts, ctrl in _bank(300, 2, 3, 3, 2, design, common_B=common_B):
-        gamma = ctrl.variables[1]['gamma'].item()
-        scaled = type('Scaled', (), {'P': gamma * ctrl.P, 'gains': ctrl.gains})
-        assert pform_worst(ts, scaled, alpha, Q, R) < 0
-        assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
-        reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P),
-                                  ctrl.gains))
-        assert np.all(reach <= mu * (1 + 1e-7))
-        assert ctrl.eta == pytest.approx(gamma * float(x0 @ ctrl.P @ x0), rel=1e-9)
+        gamma = _check_level_cost(ts, ctrl, alpha, Q, R, x0, mu)
         try:
             search = pdc(ts, DecayRate(alpha), GuaranteedCost(Q, R, x0),
                          InputBound(mu, x0, 'auto'), relaxation=relaxation, hints=False)
@@ -179,14 +186,7 @@ def test_an_undecided_level_cost_design_is_lifted_from_the_design_without_it(
                    relaxation=relaxation, hints=False)
     for ts, ctrl in _bank(300, 2, 3, 3, 2, design, common_B=common_B):
         assert ctrl.certificate.passed
-        gamma = ctrl.variables[1]['gamma'].item()
-        scaled = type('Scaled', (), {'P': gamma * ctrl.P, 'gains': ctrl.gains})
-        assert pform_worst(ts, scaled, alpha, Q, R) < 0
-        assert x0 @ ctrl.P @ x0 <= 1 + 1e-9
-        reach = np.sqrt(np.einsum('kij,jl,kil->ki', ctrl.gains, np.linalg.inv(ctrl.P),
-                                  ctrl.gains))
-        assert np.all(reach <= mu * (1 + 1e-7))
-        assert ctrl.eta == pytest.approx(gamma * float(x0 @ ctrl.P @ x0), rel=1e-9)
+        gamma = _check_level_cost(ts, ctrl, alpha, Q, R, x0, mu)
         key = (id(ctrl.criteria[1]), 'gamma')
         below = tsfuzzy.certify(ts, ctrl.criteria, ctrl.relaxation_function, ctrl.P,
                                 ctrl.gains, {key: np.array([[gamma / 1.1]])})

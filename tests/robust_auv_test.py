@@ -31,9 +31,7 @@ ENVELOPE = {'u_d': (4.95, 5.0), 'v_d': (-0.45, 0.45), 'r_d': (-0.07, 0.07)}
 def _true_vehicle(rng) -> AUVParameters:
     s = rng.uniform(0.8, 1.2, 6)
     p = NOMINAL
-    return AUVParameters(**{**p.as_dict(), 'm11': p.m11 * s[0], 'm22': p.m22 * s[1],
-                            'm33': p.m33 * s[2], 'd11': p.d11 * s[3], 'd22': p.d22 * s[4],
-                            'd33': p.d33 * s[5]})
+    return p.scaled(s[:3], s[3:])
 
 
 def _theta(true: AUVParameters) -> dict:

@@ -720,19 +720,11 @@ class HInfinity(Criterion):
         self.gamma = gamma
 
     def check(self, ts) -> None:
-        r, n, m = ts.A.shape[0], ts.A.shape[1], ts.B.shape[2]
-        for name, M, cols in (('E', self.E, None), ('C', self.C, n), ('D', self.D, m)):
-            if M is None:
-                continue
-            if M.shape[0] not in (1, r):
-                raise ValueError(f"HInfinity: {name} holds {M.shape[0]} matrices but the "
-                                 f"model has {r} rules")
-            if name == 'E' and M.shape[1] != n:
-                raise ValueError(f"HInfinity: E must have {n} rows (one per state), got "
-                                 f"shape {M.shape[1:]}")
-            if cols is not None and M.shape[2] != cols:
-                raise ValueError(f"HInfinity: {name} must have {cols} columns, got shape "
-                                 f"{M.shape[1:]}")
+        n, m = ts.A.shape[1], ts.B.shape[2]
+        for name, M, rows, cols in (('E', self.E, n, None), ('C', self.C, None, n),
+                                    ('D', self.D, None, m)):
+            if M is not None:
+                _check_per_rule(M, ts, f"HInfinity: {name}", rows, cols)
 
     def transformed(self, L):
         return HInfinity(np.linalg.solve(L, self.E), self.C @ L, self.D, self.gamma)
@@ -852,16 +844,11 @@ class BoundedDisturbance(Criterion):
         self.per_component = bound.size > 1
 
     def check(self, ts) -> None:
-        r, n = ts.A.shape[0], ts.A.shape[1]
+        n = ts.A.shape[1]
         if ts.isdtime(strict=True):
             raise ValueError("BoundedDisturbance: continuous-time models only (the model has "
                              f"dt = {ts.dt})")
-        if self.E.shape[0] not in (1, r):
-            raise ValueError(f"BoundedDisturbance: E holds {self.E.shape[0]} matrices but the "
-                             f"model has {r} rules")
-        if self.E.shape[1] != n:
-            raise ValueError(f"BoundedDisturbance: E must have {n} rows (one per state), got "
-                             f"shape {self.E.shape[1:]}")
+        _check_per_rule(self.E, ts, "BoundedDisturbance: E", rows=n)
 
     def transformed(self, L):
         return BoundedDisturbance(np.linalg.solve(L, self.E), self.bound, self.alpha)
@@ -1059,6 +1046,19 @@ def _per_rule(M, what: str) -> np.ndarray:
     if not np.all(np.isfinite(M)):
         raise ValueError(f"{what} must be finite")
     return M
+
+
+def _check_per_rule(M: np.ndarray, ts, what: str, rows: int | None = None,
+                    cols: int | None = None) -> None:
+    """Refuse a stack of per-rule matrices (one, or one per rule) that does not fit `ts`."""
+    r = ts.A.shape[0]
+    if M.shape[0] not in (1, r):
+        raise ValueError(f"{what} holds {M.shape[0]} matrices but the model has {r} rules")
+    if rows is not None and M.shape[1] != rows:
+        raise ValueError(f"{what} must have {rows} rows (one per state), got shape "
+                         f"{M.shape[1:]}")
+    if cols is not None and M.shape[2] != cols:
+        raise ValueError(f"{what} must have {cols} columns, got shape {M.shape[1:]}")
 
 
 def _check_shape(M: np.ndarray, shape, what: str) -> None:
