@@ -415,11 +415,12 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
     so that the feedback stays within ``mu`` after every junction and not
     only from ``e0``; if that design is refused, it is made again with ``e0``
     alone (``attempts`` says so).  The input bound from ``e0`` is first decided
-    without the cost, then the one with the restarts: one phase-I solve each
-    (:func:`tsfuzzy.is_feasible`; LevelCost never changes feasibility beside criteria
-    at level 1), so a refusal is the solver's verified proof that no level and no cost
-    admit the design, in about a second where the design with the cost takes several
-    to refuse (measured: 2 s against 8 s on a grown box of a 5 m/s mission), and a box
+    without the cost, then the one with the restarts: one phase-I solve each of the
+    very LMIs the design solves, the slack included (:func:`tsfuzzy.is_feasible`;
+    LevelCost never changes feasibility), so a refusal is the solver's verified proof
+    that no cost admits the design, in about a second where the design with the cost
+    takes several to refuse (measured: 2 s against 8 s on a grown box of a 5 m/s
+    mission; 5-9 s per box on the model ship's 0.2 m/s grid mission), and a box
     refused from ``e0`` costs one solve.  A problem undecided without the cost is not
     tried with it (CertificateError: measured on the model ship with a pole disk, the
     designs with the cost on such boxes ended undecided after 15-20 s each).
