@@ -67,10 +67,10 @@ from .reference import Reference, junction_jumps
 from .tracking import (
     SCHEDULING,
     TrackingDesign,
+    cost_lower_bound,
     cost_weights,
     design_controller,
     error_tssystem,
-    no_level_exists,
 )
 from .vehicle import AUVParameters
 
@@ -171,8 +171,8 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
     infeasibility there (a verified certificate, :func:`tsfuzzy.is_feasible`)
     means the search cannot succeed.  Then the decay rate with the input
     bound sized from the headroom, ``InputBound(mu, e0)``, without the cost:
-    one level decides every level the search would try
-    (:func:`~auv_example.tracking.no_level_exists`).  Undecided problems are
+    those LMIs are homogeneous in ``(P^-1, level)``, so one level decides every level
+    the search would try, and a cost only adds constraints.  Undecided problems are
     left to the search.
 
     Examples
@@ -197,7 +197,7 @@ def design_refusal(ref: Reference, params: AUVParameters, e0, fixed: dict | None
                 f"sway velocity |v_d| up to {vd:.3g} m/s at u_d >= {env['u_d'][0]:.3g} m/s, "
                 f"turn rate |r_d| up to {rd:.3g} rad/s; {_slower_decay(ts, alpha)}")
     room, mu = input_bound(ref, params, input_fraction)
-    if no_level_exists(ts, decay, tsfuzzy.InputBound(mu, e0), (), 'auto'):
+    if tsfuzzy.is_feasible(ts, decay, tsfuzzy.InputBound(mu, e0)) is False:
         return (f"no input-bounded design exists for this mission: DecayRate({alpha:.3g}) "
                 f"with the feedback bounded by mu = ({mu[0]:.3g} m/s^2, {mu[1]:.3g} rad/s^2) "
                 f"(input_fraction {input_fraction:g} of the headroom {room[0]:.4g} N, "
@@ -611,11 +611,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     gentle = found[rate].spectral_radius * GAIN_GROWTH
     if not isinstance(costed, BaseException) and costed.spectral_radius <= gentle:
         ctrl, note = costed, ""
-        try:        # the cost without the containment and the input bound: a lower bound
-            free = tsfuzzy.pdc(ts, decay, tsfuzzy.GuaranteedCost(Q, R, e0), *extra,
-                               relaxation=relaxation, hints=False).eta
-        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
-            free = None
+        free = cost_lower_bound(ts, decay, Q, R, e0, extra, relaxation)
     else:
         ctrl, free = found[rate], None
         note = (" (the cost could not be added: " + (

@@ -26,8 +26,8 @@ __all__ = ['ERROR_STATES', 'SCHEDULING', 'TRUE_PARAMETERS', 'error_model', 'robu
            'model_mismatch',
            'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
-           'input_bounds', 'design_controller', 'TrackingDesign', 'no_level_exists',
-           'cost_weights', 'INPUT_LEVEL_SLACK']
+           'input_bounds', 'design_controller', 'TrackingDesign',
+           'cost_weights', 'cost_lower_bound', 'INPUT_LEVEL_SLACK']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
 ERROR_STATES = sp.symbols('xe ye psie ue ve re')
@@ -327,16 +327,31 @@ def cost_weights(Q=None, R=None) -> tuple[np.ndarray, np.ndarray]:
     return Q, R
 
 
-def no_level_exists(ts, decay, bound, extra, relaxation) -> bool:
-    """True if the design without the cost is proven infeasible (one phase-I solve).
+def cost_lower_bound(ts: tsfuzzy.TSSystem, decay: tsfuzzy.Criterion, Q, R, e0,
+                     extra: tuple = (), relaxation: str = 'auto') -> float | None:
+    """The certified cost bound without the input bound and any region: a lower bound of a
+    design's ``eta`` (None if that design is refused or undecided).
 
-    Without the cost the LMIs of the decay rate, the input bound, the pole
-    region and the region containment are homogeneous in ``(P^-1, level)``:
-    scaling ``P`` scales the level, so one level decides them all, and a cost
-    only adds constraints (:class:`tsfuzzy.LevelCost` beside them at level 1 none
-    that a large ``gamma`` does not meet).
+    ``pdc(ts, decay, GuaranteedCost(Q, R, e0), *extra)``: the criteria a design adds on
+    top (an input bound, a region) only remove points, so its optimum is at least this.
+
+    Examples
+    --------
+    >>> ts = error_tssystem(error_box={'re': (-0.3, 0.3), 'ue': (-1.0, 1.0),
+    ...                                'psie': (-0.5, 0.5)},
+    ...                     envelope={'u_d': (4.9, 5.0), 'v_d': (-0.3, 0.3),
+    ...                               'r_d': (-0.05, 0.05)})
+    >>> e0 = [-1.0, 1.0, 0.05, -0.2, 0.0, 0.0]
+    >>> eta0 = cost_lower_bound(ts, DecayRate(0.05), *cost_weights(), e0)
+    >>> d = design_controller(ts, AUVParameters(), e0, mu=[7.0, 3.0], hints=False)
+    >>> bool(eta0 <= d.controller.eta), d.eta_unconstrained == eta0
+    (True, True)
     """
-    return tsfuzzy.is_feasible(ts, decay, bound, *extra, relaxation=relaxation) is False
+    try:
+        return tsfuzzy.pdc(ts, decay, GuaranteedCost(Q, R, e0), *extra, relaxation=relaxation,
+                           hints=False).eta
+    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+        return None
 
 
 #: The input bound of :func:`design_controller` holds on the level set this many times
@@ -478,12 +493,8 @@ def design_controller(ts: tsfuzzy.TSSystem, params: AUVParameters, e0, alpha: fl
                        type(out).__name__) + f" (input bound from {what})")
                 for (what, _), out in run.tried]
     if run.found:
-        try:
-            free = tsfuzzy.pdc(ts, decay, GuaranteedCost(Q, R, e0), *region,
-                               relaxation=relaxation, hints=False).eta
-        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
-            free = None
-        return TrackingDesign(run.value, free, 1.0, mu, attempts)
+        return TrackingDesign(run.value, cost_lower_bound(ts, decay, Q, R, e0, region,
+                                                          relaxation), 1.0, mu, attempts)
     errors = [out for _, out in run.tried]
     message = (f"no input-bounded design at DecayRate({alpha:.4g}) with the feedback within "
                f"mu = {mu}: {'; '.join(a for _, a in attempts)}; try a smaller error box, a "
