@@ -203,7 +203,6 @@ class TSSystem(control.NonlinearIOSystem):
         self._ends = rule_ends(q)
         bounds = np.array([p.bounds for p in self.premises]).reshape(q, 2)
         self._lo, self._width = bounds[:, 0], bounds[:, 1] - bounds[:, 0]
-        self._intervals = list(zip(self._lo.tolist(), self._width.tolist(), strict=True))
         self.A, self.B = A, B
         self.nrules = r
         self.common_B = bool(np.allclose(B, B[:1], rtol=1e-12, atol=0.0))
@@ -657,7 +656,8 @@ class TSSystem(control.NonlinearIOSystem):
             return np.ones((z.shape[0], 1))
         if z.shape[0] == 1:                 # one point: Kronecker products in plain floats
             w = [1.0]
-            for zi, (lo, width) in zip(z[0].tolist(), self._intervals, strict=True):
+            for zi, lo, width in zip(z[0].tolist(), self._lo.tolist(), self._width.tolist(),
+                                     strict=True):
                 wh = min(max((zi - lo) / width, 0.0), 1.0)
                 w = [a * b for a in w for b in (1.0 - wh, wh)]
             return np.array([w])
