@@ -48,7 +48,7 @@ from .lmi import Affine, LMIProblem, bmat
 from .search import bisect
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'LevelCost', 'InputBound',
-           'RegionContains', 'HInfinity', 'BoundedDisturbance', 'PoleRegion',
+           'OutputBound', 'RegionContains', 'HInfinity', 'BoundedDisturbance', 'PoleRegion',
            'SynthesisVariables']
 
 
@@ -558,21 +558,9 @@ class InputBound(Criterion):
         return InputBound(self.mu, self.x0, level)
 
     def constraints(self, ts, v):
-        c = self.level
-        out = [(f"[[level, x0'], [x0, X]] >= 0 (x0 #{j})",
-                bmat([[c * np.ones((1, 1)), x[None, :]], [x[:, None], v.X]]))
-               for j, x in enumerate(self.x0)]
-        m = ts.B.shape[2]
-        sel = np.eye(m)
+        out = _starts_inside(self.x0, self.level, v.X)
         for k, Y in enumerate(v.Y):
-            if self.per_channel:
-                out += [(f"[[X, Y{k}[{j}]'], [Y{k}[{j}], mu{j}^2/level]] >= 0",
-                         bmat([[v.X, (sel[j:j + 1] @ Y).T],
-                               [sel[j:j + 1] @ Y, self.mu[j] ** 2 / c * np.ones((1, 1))]]))
-                        for j in range(m)]
-            else:
-                out.append((f"[[X, Y{k}'], [Y{k}, mu^2/level I]] >= 0",
-                            bmat([[v.X, Y.T], [Y, self.mu[0] ** 2 / c * np.eye(m)]])))
+            out += _peak_lmis(v.X, Y, self.mu, self.level, f"Y{k}")
         return out
 
     def __repr__(self) -> str:
@@ -580,6 +568,124 @@ class InputBound(Criterion):
             "[" + ", ".join(f"{v:g}" for v in self.mu) + "]"
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
         return f"InputBound(mu={mu}, x0: {pts}, level={_level_text(self.level)})"
+
+
+class OutputBound(Criterion):
+    """Peak bound ``|z(t)| <= mu`` on an output ``z = C x + D u`` along trajectories from x0.
+
+    The constraint on the output of Tanaka & Wang (Sec. 3.3), with a feed-through and a
+    polytope of output maps.  Under the PDC law ``u = -sum_k w_k F_k x`` the output is
+    ``z = sum_k w_k (C - D F_k) x``; on the level set ``V = x'Px <= level`` every
+    ``|c'x| <= sqrt(level c'Xc)``, so ``[[level, x0'], [x0, X]] >= 0`` and, for every
+    rule k and output row j, ``[[X, Z_kj'], [Z_kj, mu_j^2 / level]] >= 0`` with ``Z_k = C X
+    - D Y_k`` bound ``|z_j| <= mu_j`` while ``V`` stays below ``level``.  A map ``C(s)``
+    that varies within a polytope (e.g. an output that depends on a scheduling signal) is
+    given by its vertices: ``z = sum_v lambda_v C_v x + D u`` is a convex combination of
+    the vertex outputs, so the LMIs at every vertex and rule bound it.  ``C = 0, D = I`` is
+    :class:`InputBound`.
+
+    Parameters
+    ----------
+    C : array_like, shape (q, n) or (N, q, n)
+        The output map, or the N vertices of its polytope.
+    D : array_like, shape (q, m), optional
+        Feed-through of the input (default zero).
+    mu : float or array_like, shape (q,)
+        A bound on the Euclidean norm of ``z`` (scalar), or one bound per output row.
+    x0 : array_like, shape (n,) or (N, n)
+        Initial state(s) the bound is guaranteed for.
+    level : float
+        The Lyapunov level the bound covers (default 1).
+
+    Examples
+    --------
+    The thrust of a mass under a force ``u`` against a known drag ``x``, within 4:
+
+    >>> OutputBound([[-0.5, 0.0]], [[1.0]], 4.0, x0=[1.0, 0.0])
+    OutputBound(C: 1 vertex 1 x 2, D: yes, mu=[4], x0: 1 point, level=1)
+
+    """
+
+    eliminable = False
+
+    def __init__(self, C, D=None, mu=1.0, x0=None, level: float = 1.0) -> None:
+        C = np.asarray(C, dtype=float)
+        C = C[None] if C.ndim == 2 else C
+        if C.ndim != 3 or 0 in C.shape or not np.all(np.isfinite(C)):
+            raise ValueError(f"OutputBound: C must be a finite matrix (q, n) or a stack of "
+                             f"vertices (N, q, n), got shape {np.shape(C)}")
+        q = C.shape[1]
+        mu = np.atleast_1d(np.asarray(mu, dtype=float))
+        if mu.ndim != 1 or mu.size not in (1, q) or not np.all(np.isfinite(mu)) \
+                or np.any(mu <= 0):
+            raise ValueError(f"OutputBound: mu must be a positive number or {q} positive "
+                             f"numbers (one per row of C), got {mu}")
+        if D is not None:
+            D = np.atleast_2d(np.asarray(D, dtype=float))
+            if D.ndim != 2 or D.shape[0] != q or not np.all(np.isfinite(D)):
+                raise ValueError(f"OutputBound: D must be a finite matrix with {q} rows (as "
+                                 f"C), got shape {D.shape}")
+        if x0 is None:
+            raise ValueError("OutputBound: give x0, the initial state(s) the bound covers")
+        level = _level(level, "OutputBound")
+        if isinstance(level, str):
+            raise ValueError("OutputBound: level must be a number")
+        self.C, self.D, self.mu, self.level = C, D, mu, level
+        self.x0 = _points(x0, "OutputBound: x0")
+
+    def check(self, ts) -> None:
+        n, m = ts.A.shape[1], ts.B.shape[2]
+        if self.C.shape[2] != n:
+            raise ValueError(f"OutputBound: C must have {n} columns (one per state), got "
+                             f"shape {self.C.shape[1:]}")
+        if self.D is not None and self.D.shape[1] != m:
+            raise ValueError(f"OutputBound: D must have {m} columns (one per input), got "
+                             f"shape {self.D.shape}")
+        if self.x0.shape[1] != n:
+            raise ValueError(f"OutputBound: x0 must have {n} entries per point, got shape "
+                             f"{self.x0.shape}")
+
+    def transformed(self, L):
+        return OutputBound(self.C @ L, self.D, self.mu, np.linalg.solve(L, self.x0.T).T,
+                           self.level)
+
+    def constraints(self, ts, v):
+        out = _starts_inside(self.x0, self.level, v.X)
+        for i, C in enumerate(self.C):
+            for k, Y in enumerate(v.Y):
+                if self.D is None:      # the rows do not depend on the gains
+                    out += _peak_lmis(v.X, C @ v.X, self.mu, self.level, f"C{i} X")
+                    break
+                out += _peak_lmis(v.X, C @ v.X - self.D @ Y, self.mu, self.level,
+                                  f"C{i} X - D Y{k}")
+        return out
+
+    def bound(self, ctrl) -> np.ndarray:
+        """The peak of every output row the design `ctrl` certifies on its level set: the
+        largest ``sqrt(level c'P^-1 c)`` over its gains and the vertices of ``C`` (numpy).
+
+        Examples
+        --------
+        >>> import tsfuzzy
+        >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[0.0]]]), np.array([[1.0]]), [])
+        >>> crit = OutputBound([[1.0]], [[1.0]], 2.0, x0=[1.0])
+        >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5), crit)
+        >>> bool(np.all(crit.bound(ctrl) <= 2.0 + 1e-9))
+        True
+        """
+        Pinv = np.linalg.inv(ctrl.P)
+        D = np.zeros((self.C.shape[1], ctrl.gains.shape[1])) if self.D is None else self.D
+        rows = [C - D @ F for C in self.C for F in ctrl.gains]
+        return np.sqrt(self.level * np.max([np.einsum('ij,jk,ik->i', Z, Pinv, Z)
+                                            for Z in rows], axis=0))
+
+    def __repr__(self) -> str:
+        N, q, n = self.C.shape
+        mu = ", ".join(f"{v:g}" for v in self.mu)
+        pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
+        return (f"OutputBound(C: {N} vert{'ex' if N == 1 else 'ices'} {q} x {n}, D: "
+                f"{'no' if self.D is None else 'yes'}, mu=[{mu}], x0: {pts}, "
+                f"level={_level_text(self.level)})")
 
 
 class RegionContains(Criterion):
@@ -1001,6 +1107,27 @@ class PoleRegion(Criterion):
 #
 # Private helpers
 #
+
+def _starts_inside(x0: np.ndarray, level: float, X) -> list:
+    """``[[level, x0'], [x0, X]] >= 0`` for every point: ``x0'Px <= level``."""
+    return [(f"[[level, x0'], [x0, X]] >= 0 (x0 #{j})",
+             bmat([[level * np.ones((1, 1)), x[None, :]], [x[:, None], X]]))
+            for j, x in enumerate(x0)]
+
+
+def _peak_lmis(X, Z, mu: np.ndarray, level: float, what: str) -> list:
+    """``|z| <= mu`` on ``x'X^-1x <= level`` for ``z = Z X^-1 x`` (``Z`` q x n): one LMI
+    ``[[X, Z_j'], [Z_j, mu_j^2/level]] >= 0`` per row, or one for the norm (scalar mu)."""
+    q = Z.shape[0]
+    if mu.size == 1 and q > 1:
+        return [(f"[[X, ({what})'], [{what}, mu^2/level I]] >= 0",
+                 bmat([[X, Z.T], [Z, mu[0] ** 2 / level * np.eye(q)]]))]
+    sel = np.eye(q)
+    return [(f"[[X, ({what})[{j}]'], [({what})[{j}], mu{j}^2/level]] >= 0",
+             bmat([[X, (sel[j:j + 1] @ Z).T],
+                   [sel[j:j + 1] @ Z, mu[j] ** 2 / level * np.ones((1, 1))]]))
+            for j in range(q)]
+
 
 def _times_identity(s, n: int):
     """``s I_n`` for a 1 x 1 expression or a number."""

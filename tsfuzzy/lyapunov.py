@@ -376,7 +376,8 @@ class FuzzyLyapunov(LyapunovFamily):
     #: Criteria whose conditions keep their meaning with ``X(w)``: the pair
     #: blocks carry the bound of ``-X'``, and constraints affine in ``X`` that
     #: hold at every ``X_k`` hold at ``X(w)``.
-    SUPPORTED = ('Stability', 'DecayRate', 'GuaranteedCost', 'InputBound', 'RegionContains')
+    SUPPORTED = ('Stability', 'DecayRate', 'GuaranteedCost', 'InputBound', 'OutputBound',
+                 'RegionContains')
 
     def check_design(self, ts, criteria, relaxation, formulation):
         """Refuse the single relaxation, the eliminated formulation and criteria whose
