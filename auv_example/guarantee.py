@@ -25,10 +25,14 @@ dynamic reference nothing jumps and ``d = 0``: the proof is ``V(e0) <= c``
 and the thrust bound.
 
 The level ``c`` is the smaller of the certified region's (the box) and the
-input bound's; on it every ``|Fu_bar|, |Fr_bar| <= mu`` and the extents
-``|e_i| <= sqrt(c (P^-1)_ii)`` bound the coupling terms of Eq. (10), so the
-commanded thrusts are bounded too (:attr:`MissionGuarantee.thrust_bound`);
-the a-priori verdict asks them to be within the actuator limits.
+input bound's.  On it the commanded thrusts of Eq. (10) are bounded
+(:attr:`MissionGuarantee.thrust_bound`): the feed-forward's peak, the products of
+errors ``ve re``, ``ve ue`` (``c max|eig(P^-1/2 S P^-1/2)|``), and the part linear in
+the error, bounded either apart (``|Fu_bar|, |Fr_bar| <= mu`` plus the linear coupling,
+``sqrt(c a'P^-1 a)`` at the envelope's vertices) or together (the feedback and the
+linear coupling as one output of every gain, :func:`~auv_example.tracking.thrust_map`,
+``OutputBound.bound``), whichever is smaller; the a-priori verdict asks them to be
+within the actuator limits.
 
 """
 
@@ -42,6 +46,7 @@ import tsfuzzy
 
 from .actuators import feedforward_peaks
 from .reference import Reference, junction_jumps, reference_residual
+from .tracking import thrust_map
 from .vehicle import AUVParameters
 
 __all__ = ['MissionGuarantee', 'mission_guarantee', 'RESIDUAL_STEPS']
@@ -123,10 +128,15 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
     env = ref.envelope()
     ff = feedforward_peaks(ref).max(axis=0)
     p = params
-    coupling = [_bilinear_bound(ctrl.P, level, 4, 5, 'r_d', env),
-                _bilinear_bound(ctrl.P, level, 4, 3, 'u_d', env)]
-    thrust = np.array([p.m11 * mu[0] + ff[0] + p.m22 * coupling[0],
-                       p.m33 * mu[1] + ff[1] + abs(p.m11 - p.m22) * coupling[1]])
+    products = np.array([p.m22 * _product_bound(ctrl.P, level, 4, 5),
+                         abs(p.m11 - p.m22) * _product_bound(ctrl.P, level, 4, 3)])
+    linear = [_linear_bound(ctrl.P, level, 4, 5, 'r_d', env),
+              _linear_bound(ctrl.P, level, 4, 3, 'u_d', env)]
+    apart = np.array([p.m11 * mu[0] + p.m22 * linear[0],
+                      p.m33 * mu[1] + abs(p.m11 - p.m22) * linear[1]])
+    C, D = thrust_map(p, env)
+    together = tsfuzzy.OutputBound(C, D, 1.0, e0, level).bound(ctrl)
+    thrust = ff + products + np.minimum(apart, together)
     limits = np.array([p.Fu_max, p.Fr_max])
     worst = int(np.argmax(bounds))
     if bounds[worst] > level:
@@ -146,28 +156,30 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
     return MissionGuarantee(level, bounds, thrust, holds, reason)
 
 
-def _bilinear_bound(P: np.ndarray, level: float, i: int, j: int, sched: str,
-                    env: dict) -> float:
-    """Largest ``|x_i (x_j + d) + v_d x_j|`` over ``x'Px <= level`` and the envelope of
-    the scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10) (``i`` the
-    sway error, ``j`` the yaw-rate or surge error).
-
-    The quadratic part ``x_i x_j`` is at most ``level * max|eig(P^-1/2 S P^-1/2)|``
-    (``S`` its symmetric matrix), the linear part ``a'x`` at most
-    ``sqrt(level a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``).
-    """
+def _product_bound(P: np.ndarray, level: float, i: int, j: int) -> float:
+    """Largest ``|x_i x_j|`` over ``x'Px <= level``: ``level * max|eig(P^-1/2 S P^-1/2)|``
+    (``S`` the symmetric matrix of ``x_i x_j``)."""
     n = P.shape[0]
     w, V = np.linalg.eigh(P)
     half = V @ np.diag(w ** -0.5) @ V.T
     S = np.zeros((n, n))
     S[i, j] = S[j, i] = 0.5
-    quad = level * float(np.max(np.abs(np.linalg.eigvalsh(half @ S @ half))))
-    Pinv = half @ half
-    lin = 0.0
+    return level * float(np.max(np.abs(np.linalg.eigvalsh(half @ S @ half))))
+
+
+def _linear_bound(P: np.ndarray, level: float, i: int, j: int, sched: str,
+                  env: dict) -> float:
+    """Largest ``|d x_i + v_d x_j|`` over ``x'Px <= level`` and the envelope of the
+    scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10) linear in the
+    error (``i`` the sway error, ``j`` the yaw-rate or surge error); ``sqrt(level
+    a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``)."""
+    n = P.shape[0]
+    Pinv = np.linalg.inv(P)
+    out = 0.0
     for d in env[sched]:
         for vd in env['v_d']:
             a = np.zeros(n)
             a[i] += d
             a[j] += vd
-            lin = max(lin, float(np.sqrt(level * a @ Pinv @ a)))
-    return quad + lin
+            out = max(out, float(np.sqrt(level * a @ Pinv @ a)))
+    return out

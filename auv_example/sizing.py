@@ -45,7 +45,7 @@ no certified design, the previous one is kept and the verdict says the
 guarantee was lost.  Before it flies, every design is handed to
 :func:`prove_mission`, which keeps it if it proves the whole mission a
 priori, or looks on the same box for one that does (a lower decay rate,
-the region holding ``e0`` and the jumps, a thrust split that bounds the
+the region holding ``e0`` and the jumps, the thrust of Eq. (10) bounded with the
 coupling terms).
 
 Dimensions given in the mission file's ``[error_box]`` are kept as given.
@@ -71,6 +71,7 @@ from .tracking import (
     cost_weights,
     design_controller,
     error_tssystem,
+    thrust_map,
 )
 from .vehicle import AUVParameters
 
@@ -442,16 +443,18 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     ``Delta_j`` within what the decay frees on the segment before it
     (``|Delta_j|_P <= (1 - exp(-alpha T_{j-1})) sqrt(c)`` keeps ``sqrt(V) <=
     sqrt(c)`` by induction), and the commanded thrust on that level set within
-    the limits: the feedback's share of the headroom (``mu``) plus the
-    coupling terms of Eq. (10), which grow with the sway error, not part of
-    the validity box.  So each share of :data:`PROOF_SHARES` of the headroom
-    given to the feedback leaves the rest to the coupling and bounds ``|ve|``
-    on the level set by what that rest allows (the other extents by the
-    box).  At a fixed decay rate all of it is LMIs (``RegionContains`` of
-    ``e0`` and the jumps over their budgets in the box with ``ve``,
-    ``InputBound`` on the same level set), homogeneous without the cost, so
-    one solve decides a decay rate; the largest between ``PROOF_MIN_SHARE
-    * alpha`` and `alpha` is found by bisection in log scale.  The cost is
+    the limits.  The thrust of Eq. (10) beyond the feed-forward is the feedback plus
+    coupling terms that grow with the sway error, not part of the validity box: the
+    part linear in the error is one output of every gain and reference vertex
+    (:func:`~auv_example.tracking.thrust_map`, bounded by :class:`tsfuzzy.OutputBound`,
+    so the feedback may offset the coupling), the products ``ve re``, ``ve ue`` are
+    given a share of :data:`PROOF_SHARES` of the headroom, which bounds ``|ve|`` on the
+    level set (the other extents by the box), and the linear part the rest.  At a fixed
+    decay rate all of it is LMIs (``RegionContains`` of ``e0`` and the jumps over their
+    budgets in the box with ``ve``, ``OutputBound`` on the same level set),
+    homogeneous without the cost, so one solve decides a decay rate; the largest
+    between ``PROOF_MIN_SHARE * alpha`` and `alpha` is found by bisection in log
+    scale.  The cost is
     then minimised at that rate with the level left to the solver
     (:class:`tsfuzzy.LevelCost`, one solve), and the result kept
     only if the whole proof holds (:func:`~auv_example.guarantee.mission_guarantee`,
@@ -491,7 +494,7 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
         found = _proof_design(sized, ref, params, e0, alpha, share, jumps[moving],
                               np.diff(ref.breakpoints)[:-1][moving], design_kw)
         if isinstance(found, str):
-            reasons.append(f"feedback share {share:g}: {found}")
+            reasons.append(f"products share {share:g}: {found}")
             continue
         design, rate, note = found
         proof = mission_guarantee(design.controller, ref, e0, params, design.level, design.mu)
@@ -500,8 +503,9 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
                                  sized.attempts, proof=(
                                      f"proven a priori at decay rate {rate:.3g} (asked "
                                      f"{alpha:.3g}), {share:g} of the headroom to the "
-                                     f"feedback: {what} inside the certified region{note}"))
-        reasons.append(f"feedback share {share:g}, decay rate {rate:.3g}: {proof.reason}")
+                                     f"products of errors: {what} inside the certified "
+                                     f"region{note}"))
+        reasons.append(f"products share {share:g}, decay rate {rate:.3g}: {proof.reason}")
     sized.proof = f"not proven a priori ({first.reason}); " + "; ".join(reasons)
     return sized
 
@@ -531,7 +535,7 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     Examples
     --------
     >>> PROOF_SHARES
-    (0.5, 0.25)
+    (0.25, 0.1)
     """
     e0 = np.asarray(e0, dtype=float)
     for share in PROOF_SHARES:
@@ -543,32 +547,30 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
         return MissionDesign(sized.ts, design, sized.error_box, sized.headroom, design.mu,
                              sized.attempts, proof=(
                                  f"e0 inside the certified region at decay rate {rate:.3g}, "
-                                 f"{share:g} of the headroom to the feedback{note}: the start "
+                                 f"{share:g} of the headroom to the products of errors{note}: "
+                                 "the start "
                                  "is proven, the junction jumps are not"))
     return None
 
 
-#: Shares of the actuator headroom given to the feedback by :func:`prove_mission`, in turn
-#: (the rest bounds the coupling terms of Eq. (10), hence the sway error).
-PROOF_SHARES = (0.5, 0.25)
+#: Shares of the actuator headroom left by :func:`prove_mission` to the products of errors
+#: in Eq. (10), ``ve re`` and ``ve ue``, in turn (they bound the sway error; the rest bounds
+#: the feedback and the coupling linear in the error together).
+PROOF_SHARES = (0.25, 0.1)
 
 
 def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design_kw):
     """One share of :func:`prove_mission`: ``(design, decay rate, note)`` or the reason."""
     ts, box = sized.ts, sized.error_box
     p = params
-    mu = share * sized.headroom / np.array([p.m11, p.m33])
-    rest = (1.0 - share) * sized.headroom
-    env = ref.envelope()
-    top = {k: max(abs(v) for v in env[k]) for k in env}
-    b_re, b_ue = box['re'][1], box['ue'][1]
-    # |coupling| <= |ve| (b + |sched|) + |v_d| b (Eq. 10, the box's extents)
-    ve = min((rest[0] / p.m22 - top['v_d'] * b_re) / (b_re + top['r_d']),
-             (rest[1] / max(abs(p.m11 - p.m22), 1e-12) - top['v_d'] * b_ue)
-             / (b_ue + top['u_d']))
-    if ve <= 0:
-        return "the coupling terms alone exceed the headroom left"
+    room = sized.headroom
+    if np.any(room <= 0):
+        return "the feed-forward alone leaves no thrust to the feedback"
+    # the products ve re, ve ue of Eq. (10) within `share` of the headroom bound |ve|
+    ve = share * min(room[0] / (p.m22 * box['re'][1]),
+                     room[1] / max(abs(p.m11 - p.m22) * box['ue'][1], 1e-300))
     region_box = {**tsfuzzy.validity_box(ts), 've': (-ve, ve)}
+    C, D = thrust_map(p, ref.envelope())
     pole = design_kw.get('pole_radius')
     extra = () if not pole else (tsfuzzy.PoleRegion(radius=pole),)
     relaxation = design_kw.get('relaxation', 'auto')
@@ -576,41 +578,42 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     def points(a: float) -> np.ndarray:
         return np.vstack([e0, jumps / (1.0 - np.exp(-a * durations))[:, None]])
 
-    def witness(a: float):
+    def proof(a: float) -> tuple:
         pts = points(a)
+        return (tsfuzzy.RegionContains(pts, 1.0, region_box),
+                tsfuzzy.OutputBound(C, D, (1.0 - share) * room, pts, 1.0), *extra)
+
+    def witness(a: float):
         try:
-            return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), tsfuzzy.RegionContains(pts, 1.0,
-                                                                                region_box),
-                               tsfuzzy.InputBound(mu, pts, 1.0), *extra,
-                               relaxation=relaxation, hints=False)
+            return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), *proof(a), relaxation=relaxation,
+                               hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
             return None
 
     lo = PROOF_MIN_SHARE * alpha
     found = {lo: witness(lo)}
     if found[lo] is None:
-        return (f"no design holds them with |ve| <= {ve:.3g} m/s even at decay rate "
-                f"{lo:.3g}")
+        return (f"no design holds them with |ve| <= {ve:.3g} m/s and the thrust within "
+                f"the limits even at decay rate {lo:.3g}")
 
     def feasible(t: float) -> bool:
         found[float(np.exp(t))] = witness(float(np.exp(t)))
         return found[float(np.exp(t))] is not None
 
     if not feasible(np.log(alpha)):
-        tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(1.3))
+        tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(PROOF_RATE_TOL))
     rate = max(a for a, c in found.items() if c is not None)
     Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
-    pts, decay = points(rate), tsfuzzy.DecayRate(rate)
+    slower = rate / COST_RATE_MARGIN     # inside the feasible set, not on its edge
+    decay = tsfuzzy.DecayRate(slower)
     try:
-        costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0),
-                             tsfuzzy.RegionContains(pts, 1.0, region_box),
-                             tsfuzzy.InputBound(mu, pts, 1.0), *extra,
+        costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0), *proof(slower),
                              relaxation=relaxation, hints=False)
     except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
         costed = err
     gentle = found[rate].spectral_radius * GAIN_GROWTH
     if not isinstance(costed, BaseException) and costed.spectral_radius <= gentle:
-        ctrl, note = costed, ""
+        ctrl, note, rate = costed, "", slower
         free = cost_lower_bound(ts, decay, Q, R, e0, extra, relaxation)
     else:
         ctrl, free = found[rate], None
@@ -618,9 +621,20 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
             f"{type(costed).__name__}" if isinstance(costed, BaseException) else
             f"a closed-loop spectral radius of {costed.spectral_radius:.3g} against "
             f"{found[rate].spectral_radius:.3g}") + "; no cost bound)")
+    # the virtual inputs' peak on the level set (reported as the design's input bound)
+    mu = tsfuzzy.OutputBound(np.zeros((2, e0.size)), np.eye(2), 1.0, e0, 1.0).bound(ctrl)
     return TrackingDesign(ctrl, free, 1.0, mu, [(1.0, f"proof at decay rate {rate:.3g}")]), \
         rate, note
 
+
+#: Tolerance (a factor) of the bisection of :func:`prove_mission` on the decay rate.
+PROOF_RATE_TOL = 2.0
+
+#: The cost of the proof design is minimised at the largest proven decay rate over this
+#: factor: at the edge of the feasible set the cost's solve is slow and ends inaccurate
+#: (measured on the default route on clothoids: 16-27 s and a cost bound of 8e3 at the
+#: edge 0.0031, 2.8 s and 2.5e3 at 0.0019).
+COST_RATE_MARGIN = 1.5
 
 #: Largest growth of the closed loop's spectral radius a cost bound may buy in the proof
 #: design (measured: 961 against 26 on a 2 m/s clothoid mission, a stiff loop that took

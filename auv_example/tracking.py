@@ -26,7 +26,7 @@ __all__ = ['ERROR_STATES', 'SCHEDULING', 'TRUE_PARAMETERS', 'error_model', 'robu
            'model_mismatch',
            'paper_premises', 'error_tssystem',
            'PAPER_ERROR_BOX', 'PAPER_ENVELOPE', 'tracking_error', 'feedforward',
-           'input_bounds', 'design_controller', 'TrackingDesign',
+           'input_bounds', 'design_controller', 'TrackingDesign', 'thrust_map',
            'cost_weights', 'cost_lower_bound', 'INPUT_LEVEL_SLACK']
 
 #: Error states e = (xe, ye, psie, ue, ve, re) and scheduling symbols (u_d, v_d, r_d).
@@ -302,6 +302,48 @@ def input_bounds(params: AUVParameters, fraction: float = 0.5) -> np.ndarray:
         raise ValueError(f"fraction must be in (0, 1], got {fraction}")
     return np.array([fraction * params.Fu_max / params.m11,
                      fraction * params.Fr_max / params.m33])
+
+
+def thrust_map(params: AUVParameters,
+               envelope: Mapping[str, tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """The thrusts of Eq. (10) beyond the feed-forward, as an output ``z = C(d) e + D uc``
+    of the error, at the vertices of the reference envelope.
+
+    ``Fu - Fu_d = m11 Fu_bar - m22 (r_d ve + v_d re) - m22 ve re`` and ``Fr - Fr_d = m33
+    Fr_bar - (m11 - m22) (u_d ve + v_d ue) - (m11 - m22) ve ue``: the part linear in the
+    error is ``C(d) e + D uc`` with ``D = diag(m11, m33)`` and ``C`` linear in the
+    reference velocities ``d = (u_d, v_d, r_d)``, so over the envelope's box it lies in the
+    polytope of its eight vertices (:class:`tsfuzzy.OutputBound`); the products of errors
+    ``ve re``, ``ve ue`` are left out.
+
+    Parameters
+    ----------
+    params : AUVParameters
+    envelope : dict
+        Bounds of ``u_d``, ``v_d``, ``r_d``.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        ``C`` of shape (8, 2, 6) and ``D`` of shape (2, 2).
+
+    Examples
+    --------
+    >>> env = {'u_d': (5.0, 5.0), 'v_d': (0.0, 0.0), 'r_d': (0.0, 0.0)}
+    >>> C, D = thrust_map(AUVParameters(), env)
+    >>> C.shape, float(C[0, 1, 4]), D.diagonal().tolist()
+    ((8, 2, 6), 250.0, [215.0, 80.0])
+    """
+    p = params
+    vertices = []
+    for u_d in envelope['u_d']:
+        for v_d in envelope['v_d']:
+            for r_d in envelope['r_d']:
+                C = np.zeros((2, 6))
+                C[0, 4], C[0, 5] = -p.m22 * r_d, -p.m22 * v_d
+                C[1, 4], C[1, 3] = -(p.m11 - p.m22) * u_d, -(p.m11 - p.m22) * v_d
+                vertices.append(C)
+    return np.array(vertices), np.diag([p.m11, p.m33])
 
 
 def cost_weights(Q=None, R=None) -> tuple[np.ndarray, np.ndarray]:

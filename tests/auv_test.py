@@ -953,3 +953,56 @@ def test_a_regrown_box_refused_at_the_slowest_rate_skips_the_rates_between(
         assert (design, alpha) == (f"design at {kept}", kept)
         assert [a for a, _ in refusals] == [a for a in rates if a > kept and a in tried]
     assert tried == calls
+
+
+def test_the_guarantee_bounds_the_thrust_of_eq10_on_its_level_set():
+    """mission_guarantee's thrust bound against Eq. (10) itself (tracking.feedforward): the
+    commanded |Fu|, |Fr| maximised over the certified level set and the reference envelope
+    (Nelder-Mead from the worst directions of the gains, the feed-forward at its peaks) stay
+    within the bound, and reach most of what it adds to the feed-forward (the bound of the
+    feedback and the linear coupling together, OutputBound over thrust_map, is nearly
+    tight)."""
+    from scipy.optimize import minimize
+
+    import tsfuzzy
+    from auv_example.actuators import feedforward_peaks, headroom
+    from auv_example.guarantee import mission_guarantee
+    from auv_example.sizing import mission_box
+    from auv_example.tracking import error_tssystem, feedforward, thrust_map
+    ref = reference(plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0)
+    p = AUVParameters()
+    e0 = np.array([-1.0, 1.0, 0.05, -0.3, 0.0, 0.0])
+    env = ref.envelope()
+    ts = error_tssystem(p, mission_box(ref, e0), env)
+    C, D = thrust_map(p, env)
+    room = headroom(ref, p)
+    region = {**tsfuzzy.validity_box(ts), 've': (-0.5, 0.5)}
+    ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.01), tsfuzzy.RegionContains(e0, 1.0, region),
+                       tsfuzzy.OutputBound(C, D, 0.7 * room, e0, 1.0), hints=False)
+    mu = tsfuzzy.OutputBound(np.zeros((2, 6)), np.eye(2), 1.0, e0).bound(ctrl)
+    g = mission_guarantee(ctrl, ref, e0, p, 1.0, mu)
+    ff = feedforward_peaks(ref).max(axis=0)
+    w, V = np.linalg.eigh(ctrl.P)
+    L = V @ np.diag(w ** -0.5)                  # e = L u / |u| sqrt(level): V(e) = level
+    lo, hi = (np.array([env[k][i] for k in ('u_d', 'v_d', 'r_d')]) for i in (0, 1))
+
+    def thrust(z, ch):
+        e = L @ z[:6] / np.linalg.norm(z[:6]) * np.sqrt(g.level)
+        s = lo + (hi - lo) * 0.5 * (1 + np.tanh(z[6:]))
+        refs = dict(u_d=s[0], v_d=s[1], r_d=s[2], Fu_d=ff[0], Fr_d=ff[1])
+        return abs(feedforward(e, refs, ctrl.control(e, s), p)[ch])
+    rng = np.random.default_rng(5)
+    Pinv = np.linalg.inv(ctrl.P)
+    for ch in (0, 1):
+        rows = [(Cv - D @ F)[ch] for Cv in C for F in ctrl.gains]
+        worst = sorted(rows, key=lambda c: -c @ Pinv @ c)[:4]
+        peak = 0.0
+        for c in worst:
+            for sign in (1.0, -1.0):
+                z0 = np.concatenate([sign * np.linalg.solve(L, Pinv @ c), rng.normal(size=3)])
+                r = minimize(lambda z, ch=ch: -thrust(z, ch), z0, method='Nelder-Mead',
+                             options=dict(maxiter=1500, xatol=1e-6, fatol=1e-6))
+                peak = max(peak, -r.fun)
+        assert peak <= g.thrust_bound[ch] * (1 + 1e-9), (ch, peak, g.thrust_bound)
+        assert peak - ff[ch] >= 0.7 * (g.thrust_bound[ch] - ff[ch]), (ch, peak, g.thrust_bound)
+    assert np.all(g.thrust_bound - ff <= 0.7 * room + p.m22 * 0.5 * region['re'][1] + 1e-6)

@@ -332,9 +332,8 @@ class GuaranteedCost(Criterion):
         n, m = ts.A.shape[1], ts.B.shape[2]
         _check_shape(self.Q, (n, n), "GuaranteedCost: Q")
         _check_shape(self.R, (m, m), "GuaranteedCost: R")
-        if self.x0 is not None and self.x0.shape[1] != n:
-            raise ValueError(f"GuaranteedCost: x0 must have {n} entries per point, got "
-                             f"shape {self.x0.shape}")
+        if self.x0 is not None:
+            _check_points(self.x0, n, "GuaranteedCost: x0")
 
     def setup(self, lmi, ts, v):
         n = ts.A.shape[1]
@@ -453,9 +452,7 @@ class LevelCost(Criterion):
         n, m = ts.A.shape[1], ts.B.shape[2]
         _check_shape(self.Q, (n, n), "LevelCost: Q")
         _check_shape(self.R, (m, m), "LevelCost: R")
-        if self.x0.shape[1] != n:
-            raise ValueError(f"LevelCost: x0 must have {n} entries per point, got shape "
-                             f"{self.x0.shape}")
+        _check_points(self.x0, n, "LevelCost: x0")
 
     def setup(self, lmi, ts, v):
         v.extra[(id(self), 'gamma')] = lmi.scalar()
@@ -546,9 +543,7 @@ class InputBound(Criterion):
         if self.per_channel and self.mu.size != m:
             raise ValueError(f"InputBound: mu has {self.mu.size} entries but the system has "
                              f"{m} inputs")
-        if self.x0.shape[1] != n:
-            raise ValueError(f"InputBound: x0 must have {n} entries per point, got shape "
-                             f"{self.x0.shape}")
+        _check_points(self.x0, n, "InputBound: x0")
 
     def transformed(self, L):
         return InputBound(self.mu, np.linalg.solve(L, self.x0.T).T, self.level)
@@ -641,9 +636,7 @@ class OutputBound(Criterion):
         if self.D is not None and self.D.shape[1] != m:
             raise ValueError(f"OutputBound: D must have {m} columns (one per input), got "
                              f"shape {self.D.shape}")
-        if self.x0.shape[1] != n:
-            raise ValueError(f"OutputBound: x0 must have {n} entries per point, got shape "
-                             f"{self.x0.shape}")
+        _check_points(self.x0, n, "OutputBound: x0")
 
     def transformed(self, L):
         return OutputBound(self.C @ L, self.D, self.mu, np.linalg.solve(L, self.x0.T).T,
@@ -651,14 +644,27 @@ class OutputBound(Criterion):
 
     def constraints(self, ts, v):
         out = _starts_inside(self.x0, self.level, v.X)
-        for i, C in enumerate(self.C):
+        for C, D, mu, name in self._maps():
+            if D is None:               # the rows do not depend on the gains
+                out += _peak_lmis(v.X, C @ v.X, mu, self.level, f"{name} X")
+                continue
             for k, Y in enumerate(v.Y):
-                if self.D is None:      # the rows do not depend on the gains
-                    out += _peak_lmis(v.X, C @ v.X, self.mu, self.level, f"C{i} X")
-                    break
-                out += _peak_lmis(v.X, C @ v.X - self.D @ Y, self.mu, self.level,
-                                  f"C{i} X - D Y{k}")
+                out += _peak_lmis(v.X, C @ v.X - D @ Y, mu, self.level,
+                                  f"{name} X - D Y{k}")
         return out
+
+    def _maps(self) -> list:
+        """``(C, D, mu, name)`` of the distinct maps to bound: per output row its distinct
+        rows over the vertices (a row that depends on fewer of a polytope's parameters
+        repeats across vertices, and is one LMI per rule), or whole vertices for a bound on
+        the norm."""
+        q = self.C.shape[1]
+        if self.mu.size == 1 and q > 1:
+            return [(C, self.D, self.mu, f"C{i}")
+                    for i, C in enumerate(np.unique(self.C, axis=0))]
+        return [(row[None], None if self.D is None else self.D[j:j + 1], self.mu[j:j + 1]
+                 if self.mu.size == q else self.mu, f"C{i}[{j}]")
+                for j in range(q) for i, row in enumerate(np.unique(self.C[:, j], axis=0))]
 
     def bound(self, ctrl) -> np.ndarray:
         """The peak of every output row the design `ctrl` certifies on its level set: the
@@ -730,9 +736,7 @@ class RegionContains(Criterion):
 
     def check(self, ts) -> None:
         n = ts.A.shape[1]
-        if self.x0.shape[1] != n:
-            raise ValueError(f"RegionContains: x0 must have {n} entries per point, got "
-                             f"shape {self.x0.shape}")
+        _check_points(self.x0, n, "RegionContains: x0")
         if self.box is None and ts.domain is None:
             raise ValueError("RegionContains: the model has no domain; give box=")
         for _, name, lo, hi in ts.state_bounds(self._box(ts)):
@@ -1117,15 +1121,18 @@ def _starts_inside(x0: np.ndarray, level: float, X) -> list:
 
 def _peak_lmis(X, Z, mu: np.ndarray, level: float, what: str) -> list:
     """``|z| <= mu`` on ``x'X^-1x <= level`` for ``z = Z X^-1 x`` (``Z`` q x n): one LMI
-    ``[[X, Z_j'], [Z_j, mu_j^2/level]] >= 0`` per row, or one for the norm (scalar mu)."""
+    ``[[X, Z_j'/mu_j], [Z_j/mu_j, 1/level]] >= 0`` per row, or one for the norm (scalar
+    mu); each row divided by its bound, so that outputs in units far from the states'
+    (newtons against metres) leave the blocks balanced."""
     q = Z.shape[0]
     if mu.size == 1 and q > 1:
-        return [(f"[[X, ({what})'], [{what}, mu^2/level I]] >= 0",
-                 bmat([[X, Z.T], [Z, mu[0] ** 2 / level * np.eye(q)]]))]
+        Zs = np.eye(q) / mu[0] @ Z
+        return [(f"[[X, ({what})'/mu], [{what}/mu, I/level]] >= 0",
+                 bmat([[X, Zs.T], [Zs, np.eye(q) / level]]))]
     sel = np.eye(q)
-    return [(f"[[X, ({what})[{j}]'], [({what})[{j}], mu{j}^2/level]] >= 0",
-             bmat([[X, (sel[j:j + 1] @ Z).T],
-                   [sel[j:j + 1] @ Z, mu[j] ** 2 / level * np.ones((1, 1))]]))
+    return [(f"[[X, ({what})[{j}]'/mu{j}], [({what})[{j}]/mu{j}, 1/level]] >= 0",
+             bmat([[X, (sel[j:j + 1] / mu[j] @ Z).T],
+                   [sel[j:j + 1] / mu[j] @ Z, np.ones((1, 1)) / level]]))
             for j in range(q)]
 
 
@@ -1186,6 +1193,11 @@ def _check_per_rule(M: np.ndarray, ts, what: str, rows: int | None = None,
                          f"{M.shape[1:]}")
     if cols is not None and M.shape[2] != cols:
         raise ValueError(f"{what} must have {cols} columns, got shape {M.shape[1:]}")
+
+
+def _check_points(x0: np.ndarray, n: int, what: str) -> None:
+    if x0.shape[1] != n:
+        raise ValueError(f"{what} must have {n} entries per point, got shape {x0.shape}")
 
 
 def _check_shape(M: np.ndarray, shape, what: str) -> None:
