@@ -583,7 +583,24 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
         return (tsfuzzy.RegionContains(pts, 1.0, region_box),
                 tsfuzzy.OutputBound(C, D, (1.0 - share) * room, pts, 1.0), *extra)
 
+    bounds = ts.state_bounds(region_box)
+
+    def outside(a: float) -> str:
+        """A point outside the region's box itself (then no level set holds it; numpy)."""
+        pts = points(a)
+        for i, name, b_lo, b_hi in bounds:
+            if np.any((pts[:, i] <= b_lo) | (pts[:, i] >= b_hi)):
+                return (f"|{name}| up to {np.abs(pts[:, i]).max():.3g} against "
+                        f"{min(-b_lo, b_hi):.3g}")
+        return ""
+
+    if outside(alpha):       # the points shrink as the decay rate grows: none fits
+        return (f"a point lies outside the region itself (|ve| <= {ve:.3g} m/s and the box) "
+                f"at every decay rate up to {alpha:.3g}: {outside(alpha)}")
+
     def witness(a: float):
+        if outside(a):
+            return None
         try:
             return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), *proof(a), relaxation=relaxation,
                                hints=False)

@@ -1006,3 +1006,29 @@ def test_the_guarantee_bounds_the_thrust_of_eq10_on_its_level_set():
         assert peak <= g.thrust_bound[ch] * (1 + 1e-9), (ch, peak, g.thrust_bound)
         assert peak - ff[ch] >= 0.7 * (g.thrust_bound[ch] - ff[ch]), (ch, peak, g.thrust_bound)
     assert np.all(g.thrust_bound - ff <= 0.7 * room + p.m22 * 0.5 * region['re'][1] + 1e-6)
+
+
+def test_jumps_that_no_region_can_hold_are_refused_without_a_solve(monkeypatch):
+    """prove_mission on a Dubins mission whose junction jumps, over the room the decay frees
+    at the largest decay rate, leave the region's own box: refused in numpy (pdc made to
+    fail if called), naming the state, and the figure it names agrees with the jumps and
+    segment durations computed here."""
+    import tsfuzzy
+    from auv_example.reference import junction_jumps
+    from auv_example.sizing import PROOF_SHARES, prove_mission, size_design
+
+    par = AUVParameters()
+    ref = reference(plan(np.array([[0.0, 0, 0], [150.0, 60, 45], [300.0, -40, -30]]),
+                         [30.0, 30.0]), 5.0, par)
+    e0 = np.array([-1.0, 1.0, 0.05, -0.3, 0.0, 0.0])
+    sized = size_design(ref, par, e0, alpha=0.05, hints=False)
+    monkeypatch.setattr(tsfuzzy, 'pdc', lambda *a, **k: pytest.fail("pdc called"))
+    out = prove_mission(sized, ref, par, e0, 0.05)
+    assert out is sized and out.proof.startswith('not proven a priori')
+    jumps = junction_jumps(ref)
+    moving = np.linalg.norm(jumps, axis=1) > 1e-9
+    room = 1.0 - np.exp(-0.05 * np.diff(ref.breakpoints)[:-1][moving])
+    psie = np.abs(jumps[moving, 2] / room).max()
+    assert psie > sized.error_box['psie'][1]
+    assert out.proof.count("outside the region itself") == len(PROOF_SHARES)
+    assert f"|psie| up to {psie:.3g} against {sized.error_box['psie'][1]:.3g}" in out.proof
