@@ -76,7 +76,7 @@ from .tracking import (
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
-           'size_design', 'prove_mission', 'contain_start', 'robust_design',
+           'size_design', 'prove_mission', 'proof_points', 'contain_start', 'robust_design',
            'ROBUST_ALPHA_SHARES',
            'design_refusal', 'MissionDesign',
            'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
@@ -438,12 +438,15 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
                   alpha: float, **design_kw) -> MissionDesign:
     """The sized design, or one on the same box that proves the whole mission a priori.
 
-    The proof (:func:`auv_example.guarantee.mission_guarantee`) needs ``e0``
-    inside the certified level set ``{V <= c}``, every junction jump
-    ``Delta_j`` within what the decay frees on the segment before it
-    (``|Delta_j|_P <= (1 - exp(-alpha T_{j-1})) sqrt(c)`` keeps ``sqrt(V) <=
-    sqrt(c)`` by induction), and the commanded thrust on that level set within
-    the limits.  The thrust of Eq. (10) beyond the feed-forward is the feedback plus
+    The proof (:func:`auv_example.guarantee.mission_guarantee`) needs ``sqrt(V)``
+    within ``sqrt(c)`` at the start and after every junction jump ``Delta_j``, through
+    ``rho_j = rho_{j-1} exp(-alpha T_{j-1}) + |Delta_j|_P``, and the commanded thrust
+    on the level set ``{V <= c}`` within the limits.  With budgets ``|e0|_P <= s w_0``,
+    ``|Delta_j|_P <= s w_j`` (``w`` the sizes relative to the region's box, ``s`` the
+    largest that keeps the recursion within 1: a jump after a long segment gets what
+    the decay has freed since the previous one, not only its own segment's), the
+    points ``e0 / (s w_0)`` and ``Delta_j / (s w_j)`` in ``{V <= 1}`` prove it.
+    The thrust of Eq. (10) beyond the feed-forward is the feedback plus
     coupling terms that grow with the sway error, not part of the validity box: the
     part linear in the error is one output of every gain and reference vertex
     (:func:`~auv_example.tracking.thrust_map`, bounded by :class:`tsfuzzy.OutputBound`,
@@ -452,10 +455,12 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     level set (the other extents by the box), and the linear part the rest.  At a fixed
     decay rate all of it is LMIs (``RegionContains`` of ``e0`` and the jumps over their
     budgets in the box with ``ve``, ``OutputBound`` on the same level set),
-    homogeneous without the cost, so one solve decides a decay rate; the largest
-    between ``PROOF_MIN_SHARE * alpha`` and `alpha` is found by bisection in log
-    scale.  The cost is
-    then minimised at that rate with the level left to the solver
+    homogeneous without the cost, so one solve decides a decay rate; the rates from
+    `alpha` down to ``PROOF_MIN_SHARE * alpha`` by factors :data:`PROOF_RATE_TOL` are
+    tried in turn (with jumps a slower decay eases the decay condition but enlarges the
+    points, so feasibility is not monotone in the rate), the first feasible kept.  The
+    cost is then minimised at
+    ``1 / COST_RATE_MARGIN`` of that rate with the level left to the solver
     (:class:`tsfuzzy.LevelCost`, one solve), and the result kept
     only if the whole proof holds (:func:`~auv_example.guarantee.mission_guarantee`,
     the reference's residual included).  On a continuous-curvature path with the dynamic
@@ -491,8 +496,8 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     what = "e0" + (f" and {int(moving.sum())} junction jumps" if moving.any() else "")
     reasons = []
     for share in PROOF_SHARES:
-        found = _proof_design(sized, ref, params, e0, alpha, share, jumps[moving],
-                              np.diff(ref.breakpoints)[:-1][moving], design_kw)
+        found = _proof_design(sized, ref, params, e0, alpha, share, jumps,
+                              np.diff(ref.breakpoints)[:-1], design_kw)
         if isinstance(found, str):
             reasons.append(f"products share {share:g}: {found}")
             continue
@@ -575,15 +580,18 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     extra = () if not pole else (tsfuzzy.PoleRegion(radius=pole),)
     relaxation = design_kw.get('relaxation', 'auto')
 
+    bounds = ts.state_bounds(region_box)
+    scale = np.zeros(e0.size)          # 1 / half-width of the region's bounded states
+    for i, _, b_lo, b_hi in bounds:
+        scale[i] = 1.0 / min(-b_lo, b_hi)
+
     def points(a: float) -> np.ndarray:
-        return np.vstack([e0, jumps / (1.0 - np.exp(-a * durations))[:, None]])
+        return proof_points(e0, jumps, durations, scale, a)
 
     def proof(a: float) -> tuple:
         pts = points(a)
         return (tsfuzzy.RegionContains(pts, 1.0, region_box),
                 tsfuzzy.OutputBound(C, D, (1.0 - share) * room, pts, 1.0), *extra)
-
-    bounds = ts.state_bounds(region_box)
 
     def outside(a: float) -> str:
         """A point outside the region's box itself (then no level set holds it; numpy)."""
@@ -607,19 +615,19 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
             return None
 
-    lo = PROOF_MIN_SHARE * alpha
-    found = {lo: witness(lo)}
-    if found[lo] is None:
+    # from alpha down by factors PROOF_RATE_TOL: with jumps a slower decay eases the decay
+    # condition but enlarges the points, so the rate is scanned, not bisected
+    rates = alpha / PROOF_RATE_TOL ** np.arange(
+        int(np.floor(np.log(1.0 / PROOF_MIN_SHARE) / np.log(PROOF_RATE_TOL) + 1e-9)) + 1)
+    plain = None
+    for rate in rates:
+        plain = witness(float(rate))
+        if plain is not None:
+            break
+    if plain is None:
         return (f"no design holds them with |ve| <= {ve:.3g} m/s and the thrust within "
-                f"the limits even at decay rate {lo:.3g}")
-
-    def feasible(t: float) -> bool:
-        found[float(np.exp(t))] = witness(float(np.exp(t)))
-        return found[float(np.exp(t))] is not None
-
-    if not feasible(np.log(alpha)):
-        tsfuzzy.bisect(feasible, np.log(lo), np.log(alpha), np.log(PROOF_RATE_TOL))
-    rate = max(a for a, c in found.items() if c is not None)
+                f"the limits at decay rates {alpha:.3g} down to {rates[-1]:.3g}")
+    rate = float(rate)
     Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
     slower = rate / COST_RATE_MARGIN     # inside the feasible set, not on its edge
     decay = tsfuzzy.DecayRate(slower)
@@ -628,24 +636,81 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
                              relaxation=relaxation, hints=False)
     except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
         costed = err
-    gentle = found[rate].spectral_radius * GAIN_GROWTH
+    gentle = plain.spectral_radius * GAIN_GROWTH
     if not isinstance(costed, BaseException) and costed.spectral_radius <= gentle:
         ctrl, note, rate = costed, "", slower
         free = cost_lower_bound(ts, decay, Q, R, e0, extra, relaxation)
     else:
-        ctrl, free = found[rate], None
+        ctrl, free = plain, None
         note = (" (the cost could not be added: " + (
             f"{type(costed).__name__}" if isinstance(costed, BaseException) else
             f"a closed-loop spectral radius of {costed.spectral_radius:.3g} against "
-            f"{found[rate].spectral_radius:.3g}") + "; no cost bound)")
+            f"{plain.spectral_radius:.3g}") + "; no cost bound)")
     # the virtual inputs' peak on the level set (reported as the design's input bound)
     mu = tsfuzzy.OutputBound(np.zeros((2, e0.size)), np.eye(2), 1.0, e0, 1.0).bound(ctrl)
     return TrackingDesign(ctrl, free, 1.0, mu, [(1.0, f"proof at decay rate {rate:.3g}")]), \
         rate, note
 
 
-#: Tolerance (a factor) of the bisection of :func:`prove_mission` on the decay rate.
-PROOF_RATE_TOL = 2.0
+def proof_points(e0, jumps, durations, scale, rate: float) -> np.ndarray:
+    """The points a level set ``{V <= 1}`` must hold to prove a mission with junction jumps.
+
+    Along the mission ``sqrt(V)`` obeys ``rho_0 = |e0|_P`` and ``rho_j = rho_{j-1}
+    exp(-rate T_{j-1}) + |Delta_j|_P`` (the decay between junctions, then the jump).
+    With budgets ``|e0|_P <= s w_0`` and ``|Delta_j|_P <= s w_j``, ``w`` the sizes
+    ``max_i scale_i |x_i|`` (relative to a box), every ``rho_j <= s r_j`` where ``r`` is
+    the recursion run on the sizes; ``s = 1 / max r`` keeps it within 1.  So the points
+    ``e0 / (s w_0)`` and ``Delta_j / (s w_j)`` inside ``{V <= 1}`` prove ``V <= 1`` all
+    along; their largest relative size, ``1 / s``, is the smallest any budgets give (a
+    jump after a long segment gets what the decay freed since the previous jump).
+
+    Parameters
+    ----------
+    e0 : array_like, shape (n,)
+        Initial error.
+    jumps : array_like, shape (J, n)
+        The jump at every junction, in order (zero rows allowed).
+    durations : array_like, shape (J,)
+        The duration of the segment before each junction.
+    scale : array_like, shape (n,)
+        ``1 / half-width`` of the box per state (0 for an unbounded state).
+    rate : float
+        The decay rate of ``sqrt(V)``.
+
+    Returns
+    -------
+    ndarray, shape (1 + number of nonzero jumps, n)
+
+    Examples
+    --------
+    No jumps: e0 itself; one jump after a long segment: both at the same relative size.
+
+    >>> e0 = np.array([0.5, 0.0]); scale = np.array([1.0, 1.0])
+    >>> proof_points(e0, np.zeros((0, 2)), np.zeros(0), scale, 0.1).tolist()
+    [[0.5, 0.0]]
+    >>> proof_points(e0, np.array([[0.0, 0.5]]), np.array([100.0]), scale, 0.1).round(3)
+    array([[0.5, 0. ],
+           [0. , 0.5]])
+    """
+    e0 = np.asarray(e0, dtype=float)
+    jumps = np.asarray(jumps, dtype=float).reshape(-1, e0.size)
+    size = np.max(np.abs(jumps) * scale, axis=1) if len(jumps) else np.empty(0)
+    moving = np.linalg.norm(jumps, axis=1) > 1e-9
+    size[moving] = np.maximum(size[moving], 1e-9)   # a jump in unbounded states only
+    w0 = float(np.max(np.abs(e0) * scale))
+    r = peak = w0
+    for w, T in zip(size, np.asarray(durations, dtype=float), strict=True):
+        r = r * np.exp(-rate * T) + w
+        peak = max(peak, r)
+    if peak <= 0:
+        return e0[None]
+    s = 1.0 / peak
+    return np.vstack([e0 / (s * w0) if w0 > 0 else e0,
+                      jumps[moving] / (s * size[moving])[:, None]])
+
+
+#: Factor between the decay rates :func:`prove_mission` tries, from the design's down.
+PROOF_RATE_TOL = 4.0
 
 #: The cost of the proof design is minimised at the largest proven decay rate over this
 #: factor: at the edge of the feasible set the cost's solve is slow and ends inaccurate

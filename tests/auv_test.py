@@ -1009,13 +1009,13 @@ def test_the_guarantee_bounds_the_thrust_of_eq10_on_its_level_set():
 
 
 def test_jumps_that_no_region_can_hold_are_refused_without_a_solve(monkeypatch):
-    """prove_mission on a Dubins mission whose junction jumps, over the room the decay frees
-    at the largest decay rate, leave the region's own box: refused in numpy (pdc made to
-    fail if called), naming the state, and the figure it names agrees with the jumps and
-    segment durations computed here."""
+    """prove_mission on a Dubins mission whose junction jumps, over their budgets at the
+    largest decay rate, leave the region's own box: refused in numpy (pdc made to fail if
+    called), naming the state and the figure, which agrees with proof_points on the region
+    (the validity box and the sway bound of each share) computed here."""
     import tsfuzzy
     from auv_example.reference import junction_jumps
-    from auv_example.sizing import PROOF_SHARES, prove_mission, size_design
+    from auv_example.sizing import PROOF_SHARES, proof_points, prove_mission, size_design
 
     par = AUVParameters()
     ref = reference(plan(np.array([[0.0, 0, 0], [150.0, 60, 45], [300.0, -40, -30]]),
@@ -1025,10 +1025,49 @@ def test_jumps_that_no_region_can_hold_are_refused_without_a_solve(monkeypatch):
     monkeypatch.setattr(tsfuzzy, 'pdc', lambda *a, **k: pytest.fail("pdc called"))
     out = prove_mission(sized, ref, par, e0, 0.05)
     assert out is sized and out.proof.startswith('not proven a priori')
-    jumps = junction_jumps(ref)
-    moving = np.linalg.norm(jumps, axis=1) > 1e-9
-    room = 1.0 - np.exp(-0.05 * np.diff(ref.breakpoints)[:-1][moving])
-    psie = np.abs(jumps[moving, 2] / room).max()
-    assert psie > sized.error_box['psie'][1]
     assert out.proof.count("outside the region itself") == len(PROOF_SHARES)
-    assert f"|psie| up to {psie:.3g} against {sized.error_box['psie'][1]:.3g}" in out.proof
+    box, room = sized.error_box, sized.headroom
+    for share in PROOF_SHARES:
+        ve = share * min(room[0] / (par.m22 * box['re'][1]),
+                         room[1] / (abs(par.m11 - par.m22) * box['ue'][1]))
+        half = np.array([np.inf, np.inf, box['psie'][1], box['ue'][1], ve, box['re'][1]])
+        pts = proof_points(e0, junction_jumps(ref), np.diff(ref.breakpoints)[:-1],
+                           1.0 / half, 0.05)
+        over = np.abs(pts) > half
+        assert over.any()
+        i = int(np.flatnonzero(over.any(axis=0))[0])
+        name = ('xe', 'ye', 'psie', 'ue', 've', 're')[i]
+        assert f"|{name}| up to {np.abs(pts[:, i]).max():.3g} against {half[i]:.3g}" in \
+            out.proof
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 10 ** 6), count=st.integers(0, 6), rate=st.floats(1e-3, 0.5))
+def test_proof_points_carry_any_level_set_that_holds_them_through_the_mission(seed, count,
+                                                                              rate):
+    """sizing.proof_points: for any P whose level set V <= 1 holds the points (a random
+    SPD matrix scaled to the largest of them), the recursion of mission_guarantee,
+    rho_j = rho_{j-1} exp(-rate T_{j-1}) + |Delta_j|_P from |e0|_P, stays within 1 all
+    along; and every point has the same size relative to the box (the smallest largest
+    size any budgets give)."""
+    from auv_example.sizing import proof_points
+
+    rng = np.random.default_rng(seed)
+    n = 4
+    e0 = rng.normal(size=n) * rng.uniform(0, 1)
+    jumps = rng.normal(size=(count, n)) * (rng.uniform(size=(count, 1)) > 0.3)
+    durations = rng.exponential(20.0, size=count)
+    scale = np.array([0.0, 1.0, 2.0, 0.5])
+    pts = proof_points(e0, jumps, durations, scale, rate)
+    M = rng.normal(size=(n, n))
+    P = M @ M.T + 0.1 * np.eye(n)
+    P /= max(np.max(np.einsum('ni,ij,nj->n', pts, P, pts)), 1e-300)
+    norm = lambda x: float(np.sqrt(x @ P @ x))  # noqa: E731
+    rho = peak = norm(e0)
+    for d, T in zip(jumps, durations, strict=True):
+        rho = rho * np.exp(-rate * T) + norm(d)
+        peak = max(peak, rho)
+    assert peak <= 1 + 1e-9
+    rel = np.max(np.abs(pts) * scale, axis=1)
+    if np.max(np.abs(e0) * scale) > 0 and len(pts) > 1:
+        assert np.allclose(rel, rel[0], rtol=1e-9)
