@@ -625,13 +625,16 @@ def test_precheck_refuses_what_the_actuators_cannot_fly_and_says_what_fits():
 def test_saturation_is_applied_and_loses_the_guarantee(tmp_path, capsys, monkeypatch):
     """A design given more thrust than the actuators have (the headroom overstated
     threefold): the plant gets the clipped thrust, the verdict is 'guarantee lost' and
-    the exit code 3.  The run is flown at the paper's constant speed only."""
-    from auv_example import actuators
+    the exit code 3.  The run is flown at the paper's constant speed only, and without the
+    last round's start-contained design (whose thrust bound on its level set, from the
+    same overstated headroom, keeps this mission unsaturated: 335 of 500 N)."""
+    from auv_example import actuators, mission
     from auv_example.mission import main, saturate
     from auv_example.vehicle import AUVParameters
 
     real = actuators.headroom
     monkeypatch.setattr(actuators, 'headroom', lambda ref, params: 3.0 * real(ref, params))
+    monkeypatch.setattr(mission, 'contain_start', lambda *a, **k: None)
 
     np.testing.assert_allclose(saturate(np.array([[2500.0, -10.0], [-900.0, 100.0]]),
                                         AUVParameters()), [[2000.0, -10.0], [-500.0, 100.0]])
@@ -815,9 +818,9 @@ def test_junction_jumps_are_the_jumps_of_the_tracking_error(seed):
 def test_a_priori_verdict_is_borne_out_by_the_simulation():
     """A mission the design proves before simulation (e0 contained, input fraction leaving
     room for the coupling terms) stays, when simulated, in the box, below the proven
-    thrust bound and on the proven Lyapunov decay; a mission with junctions that is only
-    certified a posteriori has its simulated V below the proven bound at every segment
-    start."""
+    thrust bound and on the proven Lyapunov decay; a mission with junctions (now proven a
+    priori too, by the jump budgets of sizing.proof_points) has its simulated V below the
+    proven bound at every segment start, whichever its verdict."""
     import copy
 
     from auv_example.config import load_config
@@ -844,20 +847,33 @@ def test_a_priori_verdict_is_borne_out_by_the_simulation():
     s = summary(r)
     starts = [int(np.searchsorted(r.timepts, tb)) for tb in r.reference.breakpoints[:-1]]
     assert len(starts) >= 3
-    assert s['verdict'] == 'certified a posteriori' and s['validity']['error_box_respected']
+    assert s['verdict'] in ('certified a priori', 'certified a posteriori')
+    assert s['validity']['error_box_respected']
     sim = r.controller.lyapunov(r.errors[:, starts].T)
     assert np.all(sim <= np.array(s['validity']['a_priori_segment_bounds']) * (1 + 1e-6))
+    if s['verdict'] == 'certified a priori':
+        V = r.controller.lyapunov(r.errors.T)
+        assert np.all(V <= s['validity']['a_priori_level'] * (1 + 1e-6))
 
 
 @pytest.mark.slow
-def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_region():
+def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_region(
+        monkeypatch):
     """At 0.5 m/s from a 4 m offset the sized design's transient leaves its box (re is
     sized to the slow reference's turn rate) and every grown one; the design whose
     certified region holds e0 on the first box is flown last, and the simulation bears
     its proof out: V(e0) within the level, V decaying at the certified rate until the
-    first junction, the error in the box all along."""
+    first junction, the error in the box all along.  The whole-mission proof is left out
+    (prove_mission returns the sized design): with the jump budgets of
+    sizing.proof_points this mission is proven a priori on its first box."""
     import copy
 
+    from auv_example import mission
+
+    def unproven(sized, *args, **kw):
+        sized.proof = "not sought (test)"
+        return sized
+    monkeypatch.setattr(mission, 'prove_mission', unproven)
     cfg = copy.deepcopy(load_config())
     cfg['mission'].update(waypoints=[[0, 0, 0], [300, 120, 45]], radii=[30.0], v_ref=0.5,
                           dt=0.5)
