@@ -553,8 +553,7 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
                              sized.attempts, proof=(
                                  f"e0 inside the certified region at decay rate {rate:.3g}, "
                                  f"{share:g} of the headroom to the products of errors{note}: "
-                                 "the start "
-                                 "is proven, the junction jumps are not"))
+                                 "the start is proven, the junction jumps are not"))
     return None
 
 
@@ -602,9 +601,10 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
                         f"{min(-b_lo, b_hi):.3g}")
         return ""
 
-    if outside(alpha):       # the points shrink as the decay rate grows: none fits
+    far = outside(alpha)     # the points shrink as the decay rate grows: none fits
+    if far:
         return (f"a point lies outside the region itself (|ve| <= {ve:.3g} m/s and the box) "
-                f"at every decay rate up to {alpha:.3g}: {outside(alpha)}")
+                f"at every decay rate up to {alpha:.3g}: {far}")
 
     def witness(a: float):
         if outside(a):

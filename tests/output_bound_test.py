@@ -131,6 +131,8 @@ def test_fuzzy_lyapunov_designs_keep_the_output_bound():
     worst = np.max(np.abs(z), axis=0) / crit.mu
     assert len(inside) > 1000 and np.all(worst <= 1 + 1e-6), worst
     assert np.max(worst) > 0.3
+    certified = crit.bound(ctrl) / crit.mu          # over X_k and Y_m of the fuzzy design
+    assert np.all(worst <= certified * (1 + 1e-9)) and np.all(certified <= 1 + 1e-6)
 
 
 @pytest.mark.parametrize("args,match", [

@@ -667,8 +667,14 @@ class OutputBound(Criterion):
                 for j in range(q) for i, row in enumerate(np.unique(self.C[:, j], axis=0))]
 
     def bound(self, ctrl) -> np.ndarray:
-        """The peak of every output row the design `ctrl` certifies on its level set: the
-        largest ``sqrt(level c'P^-1 c)`` over its gains and the vertices of ``C`` (numpy).
+        """The peak of every output row the design `ctrl` certifies on its level set (numpy).
+
+        With the Lyapunov matrices ``X_k`` of the design (one, ``P^-1``, for a quadratic
+        design) and its law's variables ``Y_m``, ``z = Z X^-1 x`` with ``Z = C X - D Y``,
+        and ``|z_j| <= sqrt(level Z_j X^-1 Z_j')`` on the level set.  ``(X, Z) -> Z X^-1
+        Z'`` is jointly convex and ``(X(w), Z(w))`` a convex combination of the ``(X_k,
+        C_v X_k - D Y_m)``, so the largest value over those bounds every blend: for a PDC
+        design the largest ``sqrt(level c'P^-1 c)``, ``c' = C_v - D F_m``.
 
         Examples
         --------
@@ -679,11 +685,17 @@ class OutputBound(Criterion):
         >>> bool(np.all(crit.bound(ctrl) <= 2.0 + 1e-9))
         True
         """
-        Pinv = np.linalg.inv(ctrl.P)
+        X = np.asarray(ctrl.X, dtype=float)
+        Y = ctrl.law.variables_at(ctrl.gains, X)
         D = np.zeros((self.C.shape[1], ctrl.gains.shape[1])) if self.D is None else self.D
-        rows = [C - D @ F for C in self.C for F in ctrl.gains]
-        return np.sqrt(self.level * np.max([np.einsum('ij,jk,ik->i', Z, Pinv, Z)
-                                            for Z in rows], axis=0))
+        peak = np.zeros(self.C.shape[1])
+        for Xk in (X if X.ndim == 3 else X[None]):
+            Xinv = np.linalg.inv(Xk)
+            for C in self.C:
+                for Ym in Y:
+                    Z = C @ Xk - D @ Ym
+                    peak = np.maximum(peak, np.einsum('ij,jk,ik->i', Z, Xinv, Z))
+        return np.sqrt(self.level * peak)
 
     def __repr__(self) -> str:
         N, q, n = self.C.shape
