@@ -245,14 +245,14 @@ def test_default_designs_take_one_solve_and_match_clarabel(seed):
 
 
 def test_a_failed_ipm_solve_ends_with_clarabels_answer():
-    """An IPM stopped after three iterations (iteration limit): the design is decided
-    through phase I and Clarabel's retries, and the eta is Clarabel's, not the phase-I
-    point's (which is far from optimal)."""
+    """An IPM stopped after three iterations (iteration limit): Clarabel solves the same
+    problem next (no phase I is needed when it succeeds), and the eta is Clarabel's."""
     ts, crit = _eight_rule_design(203, 1)
     ref = pdc(ts, *crit, solver='clarabel', hints=False)
     ctrl = pdc(ts, *crit, solver='ipm', solver_settings={'max_iter': 3}, hints=False)
     stages = [(s['stage'], s['backend']) for s in ctrl.solver_stats['stages']]
-    assert stages[0] == ('optimise', 'ipm') and ('phase I', 'clarabel') in stages
+    assert stages[0] == ('optimise', 'ipm') and stages[1] == ('optimise', 'clarabel')
+    assert ('phase I', 'clarabel') not in stages
     assert ctrl.certificate.passed
     assert abs(ctrl.eta - ref.eta) <= 1e-3 * ref.eta
 

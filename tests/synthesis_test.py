@@ -206,6 +206,23 @@ def test_bad_arguments():
             tsfuzzy.LevelCost(np.eye(2), np.eye(1), [1.0, 0.0]))
 
 
+def test_level_cost_without_a_criterion_that_fixes_the_level_is_refused():
+    """LevelCost's gamma bounds the cost on V <= 1 of another criterion; beside only
+    scale-invariant ones (X, Y, gamma) -> s (X, Y, gamma) keeps every LMI, so the
+    minimum is not attained and the bound reported would be arbitrary: a ValueError that
+    names the criteria and the alternatives.  With a RegionContains at level 1 it is
+    well posed and certified."""
+    ts = tanaka_wang(-5.0, 2.0)
+    cost = tsfuzzy.LevelCost(np.eye(2), np.eye(1), [0.5, 0.0])
+    for others in ((), (DecayRate(0.3),), (tsfuzzy.Stability(), tsfuzzy.PoleRegion(10.0))):
+        with pytest.raises(ValueError, match="LevelCost.*invariant under scaling.*"
+                                             "GuaranteedCost"):
+            pdc(ts, cost, *others)
+    ctrl = pdc(ts, DecayRate(0.3), cost, tsfuzzy.RegionContains([0.5, 0.0], 1.0,
+                                                                {'x0': (-1, 1)}))
+    assert ctrl.certificate.passed and np.isfinite(ctrl.eta)
+
+
 def test_certify_rejects_wrong_gains():
     ts = tanaka_wang(-5.0, 2.0)
     ctrl = pdc(ts, DecayRate(0.3))

@@ -329,13 +329,16 @@ class Run:
         """The certified point of the design, or raise InfeasibleError / CertificateError."""
         d = self.design
         scaled = _normalised(d.prob)
-        point, res, main = self.optimise(scaled)
-        if point is not None:
-            return point, 'certified'
-        if res.status in PROVEN_INFEASIBLE:
-            cert = verify_infeasibility(main, res.z, main.b if d.homogeneous else scaled.b)
-            if cert is not None and cert.valid:
-                raise self.infeasible(cert, d)
+        # a failed IPM solve: Clarabel, the robust one, on the same problem next (one
+        # solve, where phase I and the retry from its point take two)
+        for solver in (None, 'clarabel') if self.solver == 'ipm' else (None,):
+            point, res, main = self.optimise(scaled, solver)
+            if point is not None:
+                return point, 'certified'
+            if res.status in PROVEN_INFEASIBLE:
+                cert = verify_infeasibility(main, res.z, main.b if d.homogeneous else scaled.b)
+                if cert is not None and cert.valid:
+                    raise self.infeasible(cert, d)
         start, cert, used = self.phase_one(d)
         if start is None and not (cert is not None and cert.valid):
             start, cert, used = self.without_cost(d, cert, used)
@@ -356,10 +359,7 @@ class Run:
             family = {key: val for key, val in extra.items() if key[0] is None}
             start = d.point(d.pack_gains(X, gains, family), start.margin)
         rescaled = d.scaled_at(start.x_user)
-        retry = 'clarabel' if self.solver == 'ipm' else None   # Clarabel, the robust one
-        point, _, _ = self.optimise(rescaled, retry)
-        if point is None and retry is not None:     # the IPM's own coordinates, by Clarabel
-            point, _, _ = self.optimise(scaled, retry)
+        point, _, _ = self.optimise(rescaled, 'clarabel' if self.solver == 'ipm' else None)
         if point is not None:
             return point, 'certified'
         if self.accept(start):

@@ -147,10 +147,11 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     certificate) a second solve (back-off) maximises the smallest margin of
     all LMIs with the objective capped at ``(1 + backoff)`` times the optimum
     (``path`` ``'back-off'``, or ``'blend'`` when only the blend with the
-    phase-I point certifies).  If the first solve fails, a phase-I
+    phase-I point certifies).  A failed IPM solve is followed by Clarabel on the
+    same problem.  If that fails too (or the first solve of another solver), a phase-I
     problem (maximise the margin alone) decides between a feasible point
-    (then the design is retried from it, by Clarabel after a failed IPM
-    solve, in the coordinates of that point and then in the first ones) and
+    (then the design is retried from it, by Clarabel after a failed IPM solve,
+    in the coordinates of that point) and
     infeasibility, proven by its dual; for a cost problem the
     feasibility problem without the cost is tried too (a cost criterion only
     adds constraints: its proof of infeasibility holds for the design; its point is
@@ -501,4 +502,12 @@ def _check_criteria(ts, criteria) -> tuple:
     if len(costs) > 1:
         raise ValueError(f"pdc accepts at most one cost criterion (one objective), got "
                          f"{', '.join(map(repr, costs))}")
+    others = [c for c in criteria if not isinstance(c, LevelCost)]
+    if costs and isinstance(costs[0], LevelCost) and all(c.homogeneous for c in others):
+        raise ValueError(
+            f"{costs[0]!r} bounds the cost on the level set V <= 1 that another criterion "
+            f"fixes, but the others ({', '.join(map(repr, others)) or 'none'}) are invariant "
+            "under scaling P: gamma and P^-1 would shrink together and the bound reported "
+            "would be arbitrary. Add InputBound, OutputBound or RegionContains (at level 1), "
+            "or use GuaranteedCost(Q, R, x0) for the cost from x0 alone")
     return tuple(criteria)
