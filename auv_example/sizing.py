@@ -76,19 +76,20 @@ from .tracking import (
 from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
-           'size_design', 'prove_mission', 'proof_points', 'contain_start', 'robust_design',
+           'size_design', 'prove_mission', 'proof_points', 'product_caps', 'contain_start',
+           'robust_design',
            'ROBUST_ALPHA_SHARES',
            'design_refusal', 'MissionDesign',
            'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
+
+#: Index of the sway error ``ve`` in ``e = (xe, ye, psie, ue, ve, re)``.
+SWAY = 4
 
 #: Scales of the candidate box tried in turn by :func:`size_design`.
 SHRINK = (1.0, 0.7, 0.5, 0.35, 0.25)
 
 #: Smallest decay rate :func:`prove_mission` tries, as a share of the design's.
 PROOF_MIN_SHARE = 1.0 / 16.0
-
-#: Index of ``psie``, ``ue``, ``re`` in the error ``e = (xe, ye, psie, ue, ve, re)``.
-
 
 #: The paper's decay rate, used where the vehicle allows it.
 PAPER_ALPHA = 0.05
@@ -442,24 +443,31 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     within ``sqrt(c)`` at the start and after every junction jump ``Delta_j``, through
     ``rho_j = rho_{j-1} exp(-alpha T_{j-1}) + |Delta_j|_P``, and the commanded thrust
     on the level set ``{V <= c}`` within the limits.  With budgets ``|e0|_P <= s w_0``,
-    ``|Delta_j|_P <= s w_j`` (``w`` the sizes relative to the region's box, ``s`` the
-    largest that keeps the recursion within 1: a jump after a long segment gets what
-    the decay has freed since the previous one, not only its own segment's), the
-    points ``e0 / (s w_0)`` and ``Delta_j / (s w_j)`` in ``{V <= 1}`` prove it.
-    The thrust of Eq. (10) beyond the feed-forward is the feedback plus
+    ``|Delta_j|_P <= s w_j`` (``w`` the sizes relative to the extents of
+    :func:`product_caps`, ``s`` the largest that keeps the recursion within 1: a jump
+    after a long segment gets what the decay has freed since the previous one, not only
+    its own segment's), the points ``e0 / (s w_0)`` and ``Delta_j / (s w_j)`` in ``{V <=
+    1}`` prove it.  The thrust of Eq. (10) beyond the feed-forward is the feedback plus
     coupling terms that grow with the sway error, not part of the validity box: the
     part linear in the error is one output of every gain and reference vertex
     (:func:`~auv_example.tracking.thrust_map`, bounded by :class:`tsfuzzy.OutputBound`,
     so the feedback may offset the coupling), the products ``ve re``, ``ve ue`` are
-    given a share of :data:`PROOF_SHARES` of the headroom, which bounds ``|ve|`` on the
-    level set (the other extents by the box), and the linear part the rest.  At a fixed
-    decay rate all of it is LMIs (``RegionContains`` of ``e0`` and the jumps over their
-    budgets in the box with ``ve``, ``OutputBound`` on the same level set),
-    homogeneous without the cost, so one solve decides a decay rate; the rates from
-    `alpha` down to ``PROOF_MIN_SHARE * alpha`` by factors :data:`PROOF_RATE_TOL` are
-    tried in turn (with jumps a slower decay eases the decay condition but enlarges the
-    points, so feasibility is not monotone in the rate), the first feasible kept.  The
-    cost is then minimised at
+    given a share of :data:`PROOF_SHARES` of the headroom, bounded on the level set
+    itself (two ``OutputBound`` rows each, :func:`product_caps`), and the linear part
+    the rest.  At a fixed decay rate all of it is LMIs (``RegionContains`` of the
+    points in the validity box, the two ``OutputBound`` on the same level set),
+    homogeneous without the cost, so one solve decides a decay rate.  Before it, the
+    points alone in a level set decaying at that rate (``RegionContains``, a phase-I
+    solve in a fraction of the time) are checked: a proof of infeasibility there skips
+    the rate.  The rates from `alpha` down to ``PROOF_MIN_SHARE * alpha`` by factors
+    :data:`PROOF_RATE_TOL` are tried in turn (with jumps a slower decay eases the decay
+    condition but enlarges the points, so feasibility is not monotone in the rate), the
+    first feasible kept; without jumps (a continuous-curvature path, or
+    :func:`contain_start`) the points do not depend on the rate, feasibility is
+    monotone, and the edge is bisected :data:`PROOF_REFINE` times.  If the jumps leave
+    the validity box over any budgets at `alpha` (their sizes relative to it, which
+    bound ``|Delta_j|_P`` from below), the proof is refused in numpy.  The cost is then
+    minimised at
     ``1 / COST_RATE_MARGIN`` of that rate with the level left to the solver
     (:class:`tsfuzzy.LevelCost`, one solve), and the result kept
     only if the whole proof holds (:func:`~auv_example.guarantee.mission_guarantee`,
@@ -524,7 +532,11 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     so inside the box and within the input bound; after a junction the mission
     rests on its simulation.  For a mission whose simulated error left every box
     that has a design (the transient from ``e0`` is what leaves it), this is the
-    design that keeps the transient inside by construction.
+    design that keeps the transient inside by construction.  It is the fallback of a
+    mission that has no proof: the cost is not minimised (that solve took 14-17 s on
+    CyberShip II at 0.5 m/s, near the edge of the feasible set, and its gains were
+    then 600 times faster than the design's without it), and the decay rate is the
+    largest feasible within a factor of ``PROOF_RATE_TOL ** (1 / 2 ** PROOF_REFINE)``.
 
     Parameters
     ----------
@@ -545,7 +557,7 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
     e0 = np.asarray(e0, dtype=float)
     for share in PROOF_SHARES:
         found = _proof_design(sized, ref, params, e0, alpha, share, np.empty((0, e0.size)),
-                              np.empty(0), design_kw)
+                              np.empty(0), design_kw, cost=False)
         if isinstance(found, str):
             continue
         design, rate, note = found
@@ -563,56 +575,79 @@ def contain_start(sized: MissionDesign, ref: Reference, params: AUVParameters, e
 PROOF_SHARES = (0.25, 0.1)
 
 
-def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design_kw):
+def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design_kw,
+                  cost: bool = True):
     """One share of :func:`prove_mission`: ``(design, decay rate, note)`` or the reason."""
-    ts, box = sized.ts, sized.error_box
-    p = params
+    ts, p = sized.ts, params
     room = sized.headroom
     if np.any(room <= 0):
         return "the feed-forward alone leaves no thrust to the feedback"
-    # the products ve re, ve ue of Eq. (10) within `share` of the headroom bound |ve|
-    ve = share * min(room[0] / (p.m22 * box['re'][1]),
-                     room[1] / max(abs(p.m11 - p.m22) * box['ue'][1], 1e-300))
-    region_box = {**tsfuzzy.validity_box(ts), 've': (-ve, ve)}
+    validity = tsfuzzy.validity_box(ts)
     C, D = thrust_map(p, ref.envelope())
     pole = design_kw.get('pole_radius')
     extra = () if not pole else (tsfuzzy.PoleRegion(radius=pole),)
     relaxation = design_kw.get('relaxation', 'auto')
 
-    bounds = ts.state_bounds(region_box)
-    scale = np.zeros(e0.size)          # 1 / half-width of the region's bounded states
-    for i, _, b_lo, b_hi in bounds:
-        scale[i] = 1.0 / min(-b_lo, b_hi)
+    valid = _inverse_halves(ts, validity, e0.size)
+    # the products ve re (Fu) and ve ue (Fr) of Eq. (10) within `share` of the headroom
+    beta = share * room / np.array([p.m22, max(abs(p.m11 - p.m22), 1e-300)])
 
-    def points(a: float) -> np.ndarray:
-        return proof_points(e0, jumps, durations, scale, a)
+    def region(a: float) -> tuple[dict, np.ndarray]:
+        """The sizes the budgets are measured in at decay rate `a` (:func:`product_caps`)
+        and the points."""
+        caps = product_caps(p, room, share, validity, e0, jumps, durations, a)
+        return caps, proof_points(e0, jumps, durations, _inverse_halves(ts, caps, e0.size), a)
 
     def proof(a: float) -> tuple:
-        pts = points(a)
-        return (tsfuzzy.RegionContains(pts, 1.0, region_box),
+        caps, pts = region(a)
+        rows = []     # |(a'x)(b'x)| <= ((sqrt(t) a +- b / sqrt(t))'x)^2 / 4, t = b's / a's
+        for other in ('re', 'ue'):
+            t = caps[other][1] / caps['ve'][1]
+            for sign in (1.0, -1.0):
+                row = np.zeros(e0.size)
+                row[SWAY] = np.sqrt(t)
+                row[ERROR_INDEX[other]] = sign / np.sqrt(t)
+                rows.append(row)
+        return (tsfuzzy.RegionContains(pts, 1.0, validity),
+                tsfuzzy.OutputBound(np.array(rows), None, 2.0 * np.sqrt(np.repeat(beta, 2)),
+                                    pts, 1.0),
                 tsfuzzy.OutputBound(C, D, (1.0 - share) * room, pts, 1.0), *extra)
 
-    def outside(a: float) -> str:
-        """A point outside the region's box itself (then no level set holds it; numpy)."""
-        pts = points(a)
-        for i, name, b_lo, b_hi in bounds:
+    def outside(pts: np.ndarray) -> str:
+        """A point outside the validity box (then no level set holds it; numpy)."""
+        for i, name, b_lo, b_hi in ts.state_bounds(validity):
             if np.any((pts[:, i] <= b_lo) | (pts[:, i] >= b_hi)):
-                return (f"|{name}| up to {np.abs(pts[:, i]).max():.3g} against "
-                        f"{min(-b_lo, b_hi):.3g}")
+                return f"|{name}| up to {np.abs(pts[:, i]).max():.3g} against " \
+                       f"{min(-b_lo, b_hi):.3g}"
         return ""
 
-    far = outside(alpha)     # the points shrink as the decay rate grows: none fits
+    # whatever the budgets, |Delta_j|_P is at least Delta_j's size relative to the validity
+    # box (the level set lies inside it), and the points shrink as the decay rate grows
+    far = outside(proof_points(e0, jumps, durations, valid, alpha))
     if far:
-        return (f"a point lies outside the region itself (|ve| <= {ve:.3g} m/s and the box) "
-                f"at every decay rate up to {alpha:.3g}: {far}")
+        return ("e0 and the junction jumps, over any budgets, leave the validity box at "
+                f"every decay rate up to {alpha:.3g}: {far}")
+
+    tried = []
 
     def witness(a: float):
-        if outside(a):
+        pts = region(a)[1]
+        if outside(pts):
+            tried.append(f"{a:.3g} a point outside the box")
+            return None
+        # the points in a level set of V decaying at `a`, alone: a fraction of the solve's
+        # time, and a proof (phase I) that the whole proof fails at this rate
+        held = tsfuzzy.RegionContains(pts, 1.0, validity)
+        if tsfuzzy.is_feasible(ts, tsfuzzy.DecayRate(a), held, *extra,
+                               relaxation=relaxation) is False:
+            tried.append(f"{a:.3g} no decaying level set holds them (proven)")
             return None
         try:
             return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), *proof(a), relaxation=relaxation,
                                hints=False)
-        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            tried.append(f"{a:.3g} " + ("proven infeasible" if isinstance(
+                err, tsfuzzy.InfeasibleError) else "undecided"))
             return None
 
     # from alpha down by factors PROOF_RATE_TOL: with jumps a slower decay eases the decay
@@ -625,15 +660,29 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
         if plain is not None:
             break
     if plain is None:
-        return (f"no design holds them with |ve| <= {ve:.3g} m/s and the thrust within "
-                f"the limits at decay rates {alpha:.3g} down to {rates[-1]:.3g}")
+        return ("no design holds them in the validity box with the products of errors "
+                "within their share and the thrust within the limits (decay rates: "
+                f"{', '.join(tried)})")
     rate = float(rate)
+    if rate < alpha and not np.any(np.linalg.norm(jumps, axis=1) > 1e-9):
+        # e0 alone: the points do not depend on the rate, so feasibility is monotone in it
+        # and the edge between the scan's last two rates is bisected (in log scale)
+        top = rate * PROOF_RATE_TOL
+        for _ in range(PROOF_REFINE):
+            mid = float(np.sqrt(rate * top))
+            found = witness(mid)
+            if found is None:
+                top = mid
+            else:
+                rate, plain = mid, found
     Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
     slower = rate / COST_RATE_MARGIN     # inside the feasible set, not on its edge
     decay = tsfuzzy.DecayRate(slower)
+    costed = ValueError("left out")
     try:
-        costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0), *proof(slower),
-                             relaxation=relaxation, hints=False)
+        if cost:
+            costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0), *proof(slower),
+                                 relaxation=relaxation, hints=False)
     except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
         costed = err
     gentle = plain.spectral_radius * GAIN_GROWTH
@@ -650,6 +699,77 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     mu = tsfuzzy.OutputBound(np.zeros((2, e0.size)), np.eye(2), 1.0, e0, 1.0).bound(ctrl)
     return TrackingDesign(ctrl, free, 1.0, mu, [(1.0, f"proof at decay rate {rate:.3g}")]), \
         rate, note
+
+
+def product_caps(params: AUVParameters, room, share: float, box: dict, e0, jumps,
+                 durations, rate: float) -> dict:
+    """The sizes the proof's budgets are measured in: `box` with the ``ve``, ``ue``,
+    ``re`` extents the products of errors in Eq. (10) can share.
+
+    On a level set of ``V`` whose extents are ``A`` in ``ve`` and ``B`` in ``re``, the
+    peak of ``ve re`` is ``(|X_vr| + A B) / 2`` (``X = P^-1``); the proof bounds it by
+    ``((sqrt(t) ve +- re / sqrt(t))^2) / 4`` with ``t = B / A`` (two
+    :class:`tsfuzzy.OutputBound` rows, exact where ``X_vr = 0``).  So an extent ``v`` of
+    ``ve`` leaves ``re`` about ``2 share room_Fu / (m22 v)`` and ``ue`` about ``2 share
+    room_Fr / (|m11 - m22| v)`` (each at most the box's).  A large jump of the sway error
+    asks for a large ``v``, a large ``ue`` of ``e0`` for a small one: ``v`` is the point of
+    a log grid from the largest that leaves the box's ``re`` and ``ue`` up to a thousand
+    times it where the largest relative size of :func:`proof_points` (``1 / s``) is
+    smallest.  The extents set the budgets and the ratios ``t``; they are not constraints.
+
+    Parameters
+    ----------
+    params : AUVParameters
+    room : array_like, shape (2,)
+        Actuator headroom (N, N m).
+    share : float
+        Share of the headroom given to the products.
+    box : dict
+        The validity box (``re``, ``ue``, ``psie`` bounds, symmetric).
+    e0, jumps, durations, rate
+        As for :func:`proof_points`; the states are ``(xe, ye, psie, ue, ve, re)``.
+
+    Returns
+    -------
+    dict
+        `box` with the extents of ``re`` and ``ue`` narrowed and of ``ve`` added.
+
+    Examples
+    --------
+    A jump of the sway error alone: ``ve`` gets the room, ``re`` and ``ue`` give it.
+
+    >>> box = {'re': (-0.5, 0.5), 'ue': (-1.5, 1.5), 'psie': (-0.785, 0.785)}
+    >>> jump = np.array([[0.0, 0.0, 0.0, 0.0, 2.0, 0.0]])
+    >>> caps = product_caps(AUVParameters(), [1630.0, 248.0], 0.25, box,
+    ...                     np.zeros(6), jump, [60.0], 0.05)
+    >>> bool(caps['ve'][1] > 2.0), bool(caps['ue'][1] < 1.5), caps['psie'] == box['psie']
+    (True, True, True)
+    """
+    p = params
+    e0 = np.asarray(e0, dtype=float)
+    grow = 2.0 * share * room[0] / p.m22
+    bend = 2.0 * share * room[1] / max(abs(p.m11 - p.m22), 1e-300)
+    re, ue = box['re'][1], box['ue'][1]
+    best = None
+    for v in min(grow / re, bend / ue) * np.geomspace(1.0, 1e3, 241):
+        half = np.array([np.inf, np.inf, box['psie'][1], min(ue, bend / v), v,
+                         min(re, grow / v)])
+        scale = 1.0 / half
+        pts = proof_points(e0, jumps, durations, scale, rate)
+        size = float(np.max(np.abs(pts) * scale))
+        if best is None or size < best[0]:
+            best = (size, half)
+    half = best[1]
+    return {**box, 'ue': (-half[3], half[3]), 've': (-half[4], half[4]),
+            're': (-half[5], half[5])}
+
+
+def _inverse_halves(ts: tsfuzzy.TSSystem, box: dict, n: int) -> np.ndarray:
+    """``1 / half-width`` per state of `box` (0 for a state it leaves unbounded)."""
+    scale = np.zeros(n)
+    for i, _, lo, hi in ts.state_bounds(box):
+        scale[i] = 1.0 / min(-lo, hi)
+    return scale
 
 
 def proof_points(e0, jumps, durations, scale, rate: float) -> np.ndarray:
@@ -711,6 +831,11 @@ def proof_points(e0, jumps, durations, scale, rate: float) -> np.ndarray:
 
 #: Factor between the decay rates :func:`prove_mission` tries, from the design's down.
 PROOF_RATE_TOL = 4.0
+
+#: Bisections of the decay rate between the scan's last infeasible and first feasible
+#: rate when only ``e0`` is held (:func:`contain_start`, continuous-curvature paths):
+#: then feasibility is monotone in the rate.
+PROOF_REFINE = 2
 
 #: The cost of the proof design is minimised at the largest proven decay rate over this
 #: factor: at the edge of the feasible set the cost's solve is slow and ends inaccurate

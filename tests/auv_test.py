@@ -1025,13 +1025,14 @@ def test_the_guarantee_bounds_the_thrust_of_eq10_on_its_level_set():
 
 
 def test_jumps_that_no_region_can_hold_are_refused_without_a_solve(monkeypatch):
-    """prove_mission on a Dubins mission whose junction jumps, over their budgets at the
-    largest decay rate, leave the region's own box: refused in numpy (pdc made to fail if
-    called), naming the state and the figure, which agrees with proof_points on the region
-    (the validity box and the sway bound of each share) computed here."""
+    """prove_mission on a Dubins mission whose junction jumps, over any budgets at the
+    largest decay rate, leave the validity box: refused in numpy (pdc made to fail if
+    called), naming the state and the figure.  Checked here from the recursion itself:
+    |Delta_j|_P of any level set inside the box is at least Delta_j's size relative to
+    the box, and the recursion run on those sizes exceeds 1 (no budgets help)."""
     import tsfuzzy
     from auv_example.reference import junction_jumps
-    from auv_example.sizing import PROOF_SHARES, proof_points, prove_mission, size_design
+    from auv_example.sizing import PROOF_SHARES, prove_mission, size_design
 
     par = AUVParameters()
     ref = reference(plan(np.array([[0.0, 0, 0], [150.0, 60, 45], [300.0, -40, -30]]),
@@ -1041,20 +1042,77 @@ def test_jumps_that_no_region_can_hold_are_refused_without_a_solve(monkeypatch):
     monkeypatch.setattr(tsfuzzy, 'pdc', lambda *a, **k: pytest.fail("pdc called"))
     out = prove_mission(sized, ref, par, e0, 0.05)
     assert out is sized and out.proof.startswith('not proven a priori')
-    assert out.proof.count("outside the region itself") == len(PROOF_SHARES)
-    box, room = sized.error_box, sized.headroom
-    for share in PROOF_SHARES:
-        ve = share * min(room[0] / (par.m22 * box['re'][1]),
-                         room[1] / (abs(par.m11 - par.m22) * box['ue'][1]))
-        half = np.array([np.inf, np.inf, box['psie'][1], box['ue'][1], ve, box['re'][1]])
-        pts = proof_points(e0, junction_jumps(ref), np.diff(ref.breakpoints)[:-1],
-                           1.0 / half, 0.05)
-        over = np.abs(pts) > half
-        assert over.any()
-        i = int(np.flatnonzero(over.any(axis=0))[0])
-        name = ('xe', 'ye', 'psie', 'ue', 've', 're')[i]
-        assert f"|{name}| up to {np.abs(pts[:, i]).max():.3g} against {half[i]:.3g}" in \
-            out.proof
+    assert out.proof.count("leave the validity box") == len(PROOF_SHARES)
+    box = sized.error_box
+    half = np.array([np.inf, np.inf, box['psie'][1], box['ue'][1], np.inf, box['re'][1]])
+    jumps, durations = junction_jumps(ref), np.diff(ref.breakpoints)[:-1]
+    rho = peak = float(np.max(np.abs(e0) / half))
+    for d, T in zip(jumps, durations, strict=True):
+        rho = rho * np.exp(-0.05 * T) + float(np.max(np.abs(d) / half))
+        peak = max(peak, rho)
+    assert peak > 1
+    assert "against" in out.proof and "at every decay rate up to 0.05" in out.proof
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 10 ** 6), t=st.floats(0.05, 20.0))
+def test_product_rows_bound_the_product_on_every_level_set(seed, t):
+    """The proof's bound of a product of errors: on x'Px <= 1, |x_v x_r| <= (peak of
+    (sqrt(t) x_v +- x_r / sqrt(t)))^2 / 4 for any t > 0 and any P, with equality at t =
+    B / A when X_vr = 0 (A, B the extents); checked against the exact peak
+    (|X_vr| + sqrt(X_vv X_rr)) / 2 and against samples of the boundary."""
+    rng = np.random.default_rng(seed)
+    M = rng.normal(size=(6, 6))
+    X = M @ M.T + 0.05 * np.eye(6)          # X = P^-1
+    v, r = 4, 5
+    rows = np.zeros((2, 6))
+    rows[:, v] = np.sqrt(t)
+    rows[:, r] = [1 / np.sqrt(t), -1 / np.sqrt(t)]
+    bound = np.max(np.einsum('ij,jk,ik->i', rows, X, rows)) / 4
+    exact = (abs(X[v, r]) + np.sqrt(X[v, v] * X[r, r])) / 2
+    L = np.linalg.cholesky(X)
+    z = rng.normal(size=(6, 4000))
+    x = L @ (z / np.linalg.norm(z, axis=0))       # on x'X^-1 x = 1
+    sampled = np.max(np.abs(x[v] * x[r]))
+    assert sampled <= exact * (1 + 1e-9) and exact <= bound * (1 + 1e-9)
+    X[v, r] = X[r, v] = 0.0
+    X[v, v] += 1e-9                                # keep it positive definite
+    tight = np.sqrt(X[r, r] / X[v, v])
+    rows[:, v], rows[:, r] = np.sqrt(tight), [1 / np.sqrt(tight), -1 / np.sqrt(tight)]
+    assert np.isclose(np.max(np.einsum('ij,jk,ik->i', rows, X, rows)) / 4,
+                      np.sqrt(X[v, v] * X[r, r]) / 2, rtol=1e-9)
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 10 ** 6), share=st.floats(0.05, 0.5))
+def test_product_caps_keep_the_products_and_make_the_points_smallest(seed, share):
+    """sizing.product_caps: the extents it returns hold ve re and ve ue at twice the share
+    (the peak of an uncorrelated product is half the product of the extents), keep psie,
+    and give proof points no larger (relative size) than the box's own extents or any
+    sway extent drawn at random."""
+    from auv_example.sizing import product_caps, proof_points
+
+    rng = np.random.default_rng(seed)
+    par = AUVParameters()
+    room = rng.uniform(50, 2000, size=2)
+    box = {'re': (-0.5, 0.5), 'ue': (-1.5, 1.5), 'psie': (-0.785, 0.785)}
+    e0 = np.array([-3.0, 3.0, 0.1, rng.uniform(-1, 1), 0.0, 0.0])
+    jumps = rng.normal(size=(3, 6)) * [0, 0, 0.2, 0.05, 1.0, 0.1]
+    durations = rng.uniform(2.0, 60.0, size=3)
+    caps = product_caps(par, room, share, box, e0, jumps, durations, 0.05)
+    grow, bend = 2 * share * room / [par.m22, abs(par.m11 - par.m22)]
+    assert caps['ve'][1] * caps['re'][1] <= grow * (1 + 1e-9)
+    assert caps['ve'][1] * caps['ue'][1] <= bend * (1 + 1e-9)
+    assert caps['psie'] == box['psie'] and caps['re'][1] <= 0.5 and caps['ue'][1] <= 1.5
+
+    def size(ve: float) -> float:
+        half = np.array([np.inf, np.inf, 0.785, min(1.5, bend / ve), ve, min(0.5, grow / ve)])
+        pts = proof_points(e0, jumps, durations, 1 / half, 0.05)
+        return float(np.max(np.abs(pts) / half))
+    got = size(caps['ve'][1])
+    assert got <= size(min(grow / 0.5, bend / 1.5)) * (1 + 1e-9)
+    for ve in rng.uniform(0.01, 50.0, size=20):
+        assert got <= size(ve) * 1.03      # the grid's step, 1000 ** (1 / 240)
 
 
 @settings(max_examples=60, deadline=None)
