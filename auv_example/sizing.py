@@ -678,17 +678,19 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     Q, R = cost_weights(design_kw.get('Q'), design_kw.get('R'))
     slower = rate / COST_RATE_MARGIN     # inside the feasible set, not on its edge
     decay = tsfuzzy.DecayRate(slower)
-    costed = ValueError("left out")
-    try:
-        if cost:
+    costed = None
+    if cost:
+        try:
             costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0), *proof(slower),
                                  relaxation=relaxation, hints=False)
-    except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
-        costed = err
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            costed = err
     gentle = plain.spectral_radius * GAIN_GROWTH
-    if not isinstance(costed, BaseException) and costed.spectral_radius <= gentle:
+    if isinstance(costed, tsfuzzy.PDCController) and costed.spectral_radius <= gentle:
         ctrl, note, rate = costed, "", slower
         free = cost_lower_bound(ts, decay, Q, R, e0, extra, relaxation)
+    elif costed is None:
+        ctrl, free, note = plain, None, " (no cost bound: not minimised in this fallback)"
     else:
         ctrl, free = plain, None
         note = (" (the cost could not be added: " + (

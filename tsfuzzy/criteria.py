@@ -408,7 +408,9 @@ class LevelCost(Criterion):
     pdc decides the design without it and lifts that point, with the smallest ``gamma``
     the certificate accepts at its gains (found by bisection in log scale,
     :meth:`gain_values`): the cost bound is then certified but not minimised
-    (``solver_stats['path']`` says which).
+    (``solver_stats['path']`` says which).  Beside criteria that are all invariant under
+    scaling ``(X, Y)`` (Stability, DecayRate, PoleRegion) nothing fixes the level set, the
+    infimum of ``gamma`` is not attained, and pdc refuses it (use GuaranteedCost there).
 
     Parameters
     ----------
