@@ -72,6 +72,12 @@ class MissionGuarantee:
         Every segment bound within ``c`` and the thrust bound within the limits.
     reason : str
         Why it holds or fails, in words.
+    final_position_bound : float
+        Bound on the position error ``sqrt(xe^2 + ye^2)`` [m] at the end of the mission:
+        ``rho`` at the end of the last segment times the largest position extent of the
+        level set ``{V <= 1}``, ``sqrt(max eig of P^-1's position block)``.  A bound only
+        where `holds` (then V never leaves the certified region); it says whether the
+        certified decay is fast enough for the mission's length.
     """
 
     level: float
@@ -79,6 +85,7 @@ class MissionGuarantee:
     thrust_bound: np.ndarray
     holds: bool
     reason: str
+    final_position_bound: float = float('nan')
 
 
 def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
@@ -125,13 +132,15 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
                 peak = max(peak, rho)
         peaks.append(peak)
     bounds = np.square(peaks)
+    Pinv = np.linalg.inv(ctrl.P)
+    final = float(rho * np.sqrt(np.linalg.eigvalsh(Pinv[:2, :2]).max()))
     env = ref.envelope()
     ff = feedforward_peaks(ref).max(axis=0)
     p = params
     products = np.array([p.m22 * _product_bound(ctrl.P, level, 4, 5),
                          abs(p.m11 - p.m22) * _product_bound(ctrl.P, level, 4, 3)])
-    linear = [_linear_bound(ctrl.P, level, 4, 5, 'r_d', env),
-              _linear_bound(ctrl.P, level, 4, 3, 'u_d', env)]
+    linear = [_linear_bound(Pinv, level, 4, 5, 'r_d', env),
+              _linear_bound(Pinv, level, 4, 3, 'u_d', env)]
     apart = np.array([p.m11 * mu[0] + p.m22 * linear[0],
                       p.m33 * mu[1] + abs(p.m11 - p.m22) * linear[1]])
     C, D = thrust_map(p, env)
@@ -151,9 +160,10 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
         holds = False
     else:
         reason = (f"V stays below the certified level {level:.4g} from e0 and after every "
-                  f"junction (largest bound {bounds[worst]:.4g}), the thrust within the limits")
+                  f"junction (largest bound {bounds[worst]:.4g}), the thrust within the "
+                  f"limits; the position error ends within {final:.3g} m")
         holds = True
-    return MissionGuarantee(level, bounds, thrust, holds, reason)
+    return MissionGuarantee(level, bounds, thrust, holds, reason, final)
 
 
 def _product_bound(P: np.ndarray, level: float, i: int, j: int) -> float:
@@ -167,14 +177,14 @@ def _product_bound(P: np.ndarray, level: float, i: int, j: int) -> float:
     return level * float(np.max(np.abs(np.linalg.eigvalsh(half @ S @ half))))
 
 
-def _linear_bound(P: np.ndarray, level: float, i: int, j: int, sched: str,
+def _linear_bound(Pinv: np.ndarray, level: float, i: int, j: int, sched: str,
                   env: dict) -> float:
-    """Largest ``|d x_i + v_d x_j|`` over ``x'Px <= level`` and the envelope of the
-    scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10) linear in the
+    """Largest ``|d x_i + v_d x_j|`` over ``x'Px <= level`` (``Pinv = P^-1``) and the
+    envelope of the scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10)
+    linear in the
     error (``i`` the sway error, ``j`` the yaw-rate or surge error); ``sqrt(level
     a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``)."""
-    n = P.shape[0]
-    Pinv = np.linalg.inv(P)
+    n = Pinv.shape[0]
     out = 0.0
     for d in env[sched]:
         for vd in env['v_d']:

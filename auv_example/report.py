@@ -92,6 +92,7 @@ def summary(result) -> dict:
                      'a_priori_level': proof.level,
                      'a_priori_segment_bounds': proof.segment_bounds.tolist(),
                      'a_priori_thrust_bound': proof.thrust_bound.tolist(),
+                     'a_priori_final_position_bound_m': proof.final_position_bound,
                      'error_box': {k: list(v) for k, v in box.items()},
                      'envelope': r.reference.envelope()},
         'cost': {'J': float(r.cost[-1]), 'eta': ctrl.eta,
@@ -177,6 +178,9 @@ SUMMARY_KEYS = {
                                         "junction's jump, with the reference's residual)",
     'validity.a_priori_thrust_bound': "bound on the commanded |Fu| [N], |Fr| [N m] while "
                                       "V <= c",
+    'validity.a_priori_final_position_bound_m': "bound on the position error at the end of "
+                                                "the mission [m] from the certified decay "
+                                                "(a bound only where a_priori_holds)",
     'validity.error_box.re': "yaw-rate error bounds of the box [rad/s]",
     'validity.error_box.ue': "surge error bounds of the box [m/s]",
     'validity.error_box.psie': "heading error bounds of the box [rad] (the mission file "

@@ -840,6 +840,9 @@ def test_a_priori_verdict_is_borne_out_by_the_simulation():
     decay = V[0] * np.exp(-2 * r.controller.alpha * r.timepts)
     assert np.all(V <= decay * (1 + 1e-4) + 1e-9)
     assert np.all(np.abs(r.commanded).max(axis=1) <= np.array(val['a_priori_thrust_bound']))
+    final = np.hypot(*r.errors[:2, -1])
+    assert final <= val['a_priori_final_position_bound_m'] * (1 + 1e-6)
+    assert f"{val['a_priori_final_position_bound_m']:.3g} m" in s['verdict_reason']
 
     cfg['mission'].update(waypoints=[[0, 0, 0], [400, 150, 0]], radii=[100.0])
     cfg['design'].update(contain_e0=False, input_fraction=0.9)

@@ -192,4 +192,5 @@ def test_a_continuous_curvature_mission_is_proven_before_it_flies():
     limits = np.array([r.params.Fu_max, r.params.Fr_max])
     peak = np.abs(r.commanded).max(axis=1)
     assert np.all(peak <= np.array(val['a_priori_thrust_bound'])) and np.all(peak <= limits)
+    assert np.hypot(*r.errors[:2, -1]) <= val['a_priori_final_position_bound_m'] * (1 + 1e-6)
     assert len(s['sizing']['regrowth']) == 1          # proven: the box never had to grow
