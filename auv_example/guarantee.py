@@ -181,9 +181,8 @@ def _linear_bound(Pinv: np.ndarray, level: float, i: int, j: int, sched: str,
                   env: dict) -> float:
     """Largest ``|d x_i + v_d x_j|`` over ``x'Px <= level`` (``Pinv = P^-1``) and the
     envelope of the scheduling ``d`` (`sched`) and ``v_d``: the coupling terms of Eq. (10)
-    linear in the
-    error (``i`` the sway error, ``j`` the yaw-rate or surge error); ``sqrt(level
-    a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``)."""
+    linear in the error (``i`` the sway error, ``j`` the yaw-rate or surge error);
+    ``sqrt(level a'P^-1 a)``, largest at a vertex of the envelope (convex in ``a``)."""
     n = Pinv.shape[0]
     out = 0.0
     for d in env[sched]:

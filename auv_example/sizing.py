@@ -500,7 +500,7 @@ def prove_mission(sized: MissionDesign, ref: Reference, params: AUVParameters, e
         sized.proof = "the design proves the mission as it is"
         return sized
     jumps = junction_jumps(ref)
-    moving = np.linalg.norm(jumps, axis=1) > 1e-9
+    moving = _moving(jumps)
     what = "e0" + (f" and {int(moving.sum())} junction jumps" if moving.any() else "")
     reasons = []
     for share in PROOF_SHARES:
@@ -589,8 +589,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     relaxation = design_kw.get('relaxation', 'auto')
 
     valid = _inverse_halves(ts, validity, e0.size)
-    # the products ve re (Fu) and ve ue (Fr) of Eq. (10) within `share` of the headroom
-    beta = share * room / np.array([p.m22, max(abs(p.m11 - p.m22), 1e-300)])
+    beta = _product_room(p, room, share)       # |ve re|, |ve ue| within the share
 
     def region(a: float) -> tuple[dict, np.ndarray]:
         """The sizes the budgets are measured in at decay rate `a` (:func:`product_caps`)
@@ -598,8 +597,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
         caps = product_caps(p, room, share, validity, e0, jumps, durations, a)
         return caps, proof_points(e0, jumps, durations, _inverse_halves(ts, caps, e0.size), a)
 
-    def proof(a: float) -> tuple:
-        caps, pts = region(a)
+    def proof(caps: dict, pts: np.ndarray) -> tuple:
         rows = []     # |(a'x)(b'x)| <= ((sqrt(t) a +- b / sqrt(t))'x)^2 / 4, t = b's / a's
         for other in ('re', 'ue'):
             t = caps[other][1] / caps['ve'][1]
@@ -631,7 +629,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     tried = []
 
     def witness(a: float):
-        pts = region(a)[1]
+        caps, pts = region(a)
         if outside(pts):
             tried.append(f"{a:.3g} a point outside the box")
             return None
@@ -643,8 +641,8 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
             tried.append(f"{a:.3g} no decaying level set holds them (proven)")
             return None
         try:
-            return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), *proof(a), relaxation=relaxation,
-                               hints=False)
+            return tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), *proof(caps, pts),
+                               relaxation=relaxation, hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             tried.append(f"{a:.3g} " + ("proven infeasible" if isinstance(
                 err, tsfuzzy.InfeasibleError) else "undecided"))
@@ -664,7 +662,7 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
                 "within their share and the thrust within the limits (decay rates: "
                 f"{', '.join(tried)})")
     rate = float(rate)
-    if rate < alpha and not np.any(np.linalg.norm(jumps, axis=1) > 1e-9):
+    if rate < alpha and not _moving(jumps).any():
         # e0 alone: the points do not depend on the rate, so feasibility is monotone in it
         # and the edge between the scan's last two rates is bisected (in log scale)
         top = rate * PROOF_RATE_TOL
@@ -681,8 +679,8 @@ def _proof_design(sized, ref, params, e0, alpha, share, jumps, durations, design
     costed = None
     if cost:
         try:
-            costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0), *proof(slower),
-                                 relaxation=relaxation, hints=False)
+            costed = tsfuzzy.pdc(ts, decay, tsfuzzy.LevelCost(Q, R, e0),
+                                 *proof(*region(slower)), relaxation=relaxation, hints=False)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             costed = err
     gentle = plain.spectral_radius * GAIN_GROWTH
@@ -747,10 +745,7 @@ def product_caps(params: AUVParameters, room, share: float, box: dict, e0, jumps
     >>> bool(caps['ve'][1] > 2.0), bool(caps['ue'][1] < 1.5), caps['psie'] == box['psie']
     (True, True, True)
     """
-    p = params
-    e0 = np.asarray(e0, dtype=float)
-    grow = 2.0 * share * room[0] / p.m22
-    bend = 2.0 * share * room[1] / max(abs(p.m11 - p.m22), 1e-300)
+    grow, bend = 2.0 * _product_room(params, room, share)
     re, ue = box['re'][1], box['ue'][1]
     best = None
     for v in min(grow / re, bend / ue) * np.geomspace(1.0, 1e3, 241):
@@ -764,6 +759,18 @@ def product_caps(params: AUVParameters, room, share: float, box: dict, e0, jumps
     half = best[1]
     return {**box, 'ue': (-half[3], half[3]), 've': (-half[4], half[4]),
             're': (-half[5], half[5])}
+
+
+def _moving(jumps: np.ndarray) -> np.ndarray:
+    """Which junction jumps move the error at all (rows of `jumps` not zero)."""
+    return np.linalg.norm(jumps, axis=1) > 1e-9
+
+
+def _product_room(params: AUVParameters, room, share: float) -> np.ndarray:
+    """``beta``: the bounds on ``|ve re|`` and ``|ve ue|`` that keep ``m22 |ve re|`` and
+    ``|m11 - m22| |ve ue|`` in Eq. (10) within `share` of the headroom `room`."""
+    return share * np.asarray(room, dtype=float) / np.array(
+        [params.m22, max(abs(params.m11 - params.m22), 1e-300)])
 
 
 def _inverse_halves(ts: tsfuzzy.TSSystem, box: dict, n: int) -> np.ndarray:
@@ -817,7 +824,7 @@ def proof_points(e0, jumps, durations, scale, rate: float) -> np.ndarray:
     e0 = np.asarray(e0, dtype=float)
     jumps = np.asarray(jumps, dtype=float).reshape(-1, e0.size)
     size = np.max(np.abs(jumps) * scale, axis=1) if len(jumps) else np.empty(0)
-    moving = np.linalg.norm(jumps, axis=1) > 1e-9
+    moving = _moving(jumps)
     size[moving] = np.maximum(size[moving], 1e-9)   # a jump in unbounded states only
     w0 = float(np.max(np.abs(e0) * scale))
     r = peak = w0
