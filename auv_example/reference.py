@@ -165,7 +165,7 @@ class Reference:
         """
         segs = self.path.segments
         starts = self._starts
-        if np.ndim(t) == 0 and self._s_of_t is None:
+        if np.ndim(t) == 0:
             return self._at_point(float(t), segment)
         t = np.asarray(t, dtype=float)
         s = self.arclength(t)
@@ -190,33 +190,36 @@ class Reference:
                     r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'], kappa=kappa, s=s)
 
     def _at_point(self, t: float, segment: int | None) -> dict[str, float]:
-        """Scalar fast path of :meth:`at` (constant speed): plain floats."""
+        """Scalar fast path of :meth:`at`: plain floats, the same values."""
         segs = self.path.segments
-        s = self.v_ref * min(max(t, 0.0), self.duration)
+        s = self.v_ref * min(max(t, 0.0), self.duration) if self._s_of_t is None else \
+            float(self._s_of_t(min(max(t, 0.0), self.duration)))
         j = segment if segment is not None else \
             min(max(bisect.bisect_right(self.breakpoints, t) - 1, 0), len(segs) - 1)
         seg = segs[j]
-        if self.sway == 'dynamic':
-            ds = s - self._starts[j]
+        ds = s - self._starts[j]
+        if seg.rate == 0.0:           # an arc or a line: the pose in closed form
+            x0, y0, th0 = seg.start
+            k = seg.kappa
+            th = th0 + k * ds
+            if k == 0.0:
+                x, y = x0 + ds * math.cos(th0), y0 + ds * math.sin(th0)
+            else:
+                x = x0 + (math.sin(th) - math.sin(th0)) / k
+                y = y0 - (math.cos(th) - math.cos(th0)) / k
+        else:
             x, y, th = (float(v) for v in seg.pose(ds))
-            t = min(max(t, self.breakpoints[j]), self.breakpoints[j + 1])
             k = float(seg.curvature(ds))
+        if self.sway == 'dynamic':
+            t = min(max(t, self.breakpoints[j]), self.breakpoints[j + 1])
             ref = dynamic_reference(k, seg.rate, float(self._beta[j](t)), self.v_ref,
                                     self.params)
-            ref = {key: float(v) for key, v in ref.items()}
-            return dict(x_d=x, y_d=y, theta_d=th, psi_d=th - ref['offset'], u_d=ref['u_d'],
-                        v_d=ref['v_d'], r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'],
-                        kappa=k, s=s)
-        x0, y0, th0 = seg.start
-        ds = s - self._starts[j]
-        k = seg.kappa
-        th = th0 + k * ds
-        if k == 0.0:
-            x, y = x0 + ds * math.cos(th0), y0 + ds * math.sin(th0)
+        elif self._s_of_t is None and seg.rate == 0.0:
+            ref = self._steady[j]
         else:
-            x = x0 + (math.sin(th) - math.sin(th0)) / k
-            y = y0 - (math.cos(th) - math.cos(th0)) / k
-        ref = self._steady[j]
+            v, vdot = self.speed(t)
+            ref = steady_reference(k, v, self.params, vdot, self.eq7)
+        ref = {key: float(v) for key, v in ref.items()}
         return dict(x_d=x, y_d=y, theta_d=th, psi_d=th - ref['offset'], u_d=ref['u_d'],
                     v_d=ref['v_d'], r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'],
                     kappa=k, s=s)
@@ -313,6 +316,10 @@ def junction_slowdown(path, v_ref: float, factor: float, ramp: float) -> Callabl
                  if a.kappa != b.kappa]
 
     def v_of_s(s):
+        if np.ndim(s) == 0:          # one point (the simulation's): plain floats
+            dip = max((math.cos(0.5 * math.pi * min(abs(s - sj) / ramp, 1.0)) ** 2
+                       for sj in junctions), default=0.0)
+            return v_ref * (1.0 - (1.0 - factor) * dip)
         dip = np.zeros(np.shape(s))
         for sj in junctions:
             x = np.minimum(np.abs(s - sj) / ramp, 1.0)
@@ -327,7 +334,8 @@ def junction_slowdown(path, v_ref: float, factor: float, ramp: float) -> Callabl
                                               * (slowness[1:] + slowness[:-1]))])
 
     def speed(t):
-        return v_of_s(np.interp(t, t_grid, s_grid))
+        s = np.interp(t, t_grid, s_grid)
+        return v_of_s(float(s) if np.ndim(s) == 0 else s)
 
     return speed
 

@@ -575,18 +575,42 @@ error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
     assert set(walk('', on_disk)) == set(SUMMARY_KEYS)
 
 
-def test_reference_scalar_and_vector_paths_agree():
-    p = plan([(0, 0, 0), (300, 100, 1.0), (500, -100, -1.0)], [60, 40])
-    ref = reference(p, 4.0)
-    t = np.linspace(0, ref.duration, 97)
+@settings(max_examples=25, deadline=None)
+@given(gx=st.floats(150, 400), gy=st.floats(-150, 150), gth=st.floats(-1.5, 1.5),
+       r1=st.floats(20, 80), r2=st.floats(20, 80), v=st.floats(0.5, 6.0),
+       kind=st.sampled_from(['dubins', 'dubins slowed', 'clothoids steady',
+                             'clothoids dynamic', 'clothoids slowed']),
+       factor=st.floats(0.3, 0.9))
+def test_reference_scalar_and_vector_paths_agree(gx, gy, gth, r1, r2, v, kind, factor):
+    """The simulation's scalar fast path of Reference.at against the vectorised one, on
+    every kind of reference: constant or slowed speed, arcs and lines or clothoids, steady
+    or dynamic sway (the scalar path once took a clothoid's start curvature for the whole
+    clothoid), at times inside the segments, at the junctions from both sides, and past
+    the ends."""
+    from auv_example.dubins import cc_plan
+    from auv_example.reference import junction_slowdown
+    wp = np.array([[0.0, 0.0, 0.0], [gx, gy, gth], [gx + 250.0, gy - 120.0, -gth]])
+    path = (plan if kind.startswith('dubins') else cc_plan)(wp, [r1, r2])
+    speed = junction_slowdown(path, v, factor, 4.0 * v) if kind.endswith('slowed') else v
+    ref = reference(path, speed, AUVParameters(), eq7=kind.endswith('slowed'),
+                    sway='dynamic' if kind.endswith('dynamic') else 'steady')
+    t = np.concatenate([np.linspace(-1.0, ref.duration + 1.0, 61), ref.breakpoints])
+    keys = ('x_d', 'y_d', 'psi_d', 'theta_d', 'u_d', 'v_d', 'r_d', 'Fu_d', 'Fr_d', 'kappa', 's')
+
+    def agree(one, vec, i):
+        for k in keys:
+            assert isinstance(one[k], float)
+            assert one[k] == pytest.approx(float(vec[k][i]), rel=1e-9, abs=1e-9), k
     vec = ref.at(t)
-    for i in (0, 13, 50, 96):
-        one = ref.at(float(t[i]))
-        for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d', 'Fu_d', 'Fr_d'):
-            assert float(one[k]) == pytest.approx(float(vec[k][i]), abs=1e-9)
-    for j, tb in enumerate(ref.breakpoints[1:-1], start=1):   # junctions: new segment
-        assert ref.at(float(tb))['kappa'] == p.segments[j].kappa
-        assert float(ref.at(np.array([tb]))['kappa'][0]) == p.segments[j].kappa
+    for i, ti in enumerate(t):
+        agree(ref.at(float(ti)), vec, i)
+    for j in range(len(ref.breakpoints) - 1):                 # both sides of a junction
+        ends = ref.breakpoints[j:j + 2]
+        side = ref.at(ends, segment=j)
+        for i, tb in enumerate(ends):
+            agree(ref.at(float(tb), segment=j), side, i)
+    for j, tb in enumerate(ref.breakpoints[1:-1], start=1):   # a junction's own time: new segment
+        assert ref.at(float(tb))['kappa'] == pytest.approx(float(path.segments[j].curvature(0.0)))
 
 
 def test_shipped_mission_file_documents_the_defaults():
