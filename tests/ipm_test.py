@@ -278,3 +278,39 @@ def test_infeasible_lyapunov_lmis_are_left_early_as_diverging(seed):
         assert res.stats['iterations'] < 40
     elif stable:
         assert res.status.startswith('optimal')
+
+
+@settings(max_examples=30, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), sizes=st.lists(st.integers(1, 7), min_size=1,
+                                                        max_size=8))
+def test_stacked_svec_and_smat_are_the_per_matrix_maps_and_groups_cover_every_row(seed, sizes):
+    """svec/smat of a stack equal the maps of each matrix (the inner product trace(A B) kept),
+    and ConicProblem.rows_by_size lists every row of every block once, each block's rows in
+    order, grouped by size (the batched eigendecompositions of the IPM and of the
+    infeasibility check rest on both)."""
+    from tsfuzzy.conic import smat
+    rng = np.random.default_rng(seed)
+    p = sizes[0]
+    G = rng.normal(size=(5, p, p))
+    M = G + G.transpose(0, 2, 1)
+    stacked = svec(M)
+    assert stacked.shape == (5, p * (p + 1) // 2)
+    for k in range(5):
+        assert np.array_equal(stacked[k], svec(M[k]))
+        assert np.array_equal(smat(stacked, p)[k], smat(svec(M[k]), p))
+        assert float(svec(M[k]) @ svec(M[(k + 1) % 5])) == pytest.approx(
+            float(np.trace(M[k] @ M[(k + 1) % 5])), rel=1e-12, abs=1e-12)
+    assert np.allclose(smat(stacked, p), M, rtol=0, atol=1e-12)
+    rows = sum(q * (q + 1) // 2 for q in sizes)
+    prob = ConicProblem(sps.csc_matrix(np.ones((rows, 1))), np.zeros(rows), np.zeros(1),
+                        tuple(sizes), (False,) * len(sizes),
+                        tuple(f"S{i}" for i in range(len(sizes))), np.ones(1), np.ones(rows))
+    groups = prob.rows_by_size()
+    assert [q for q, _ in groups] == sorted(set(sizes))
+    assert sorted(np.concatenate([r.ravel() for _, r in groups]).tolist()) == list(range(rows))
+    for q, r in groups:
+        blocks = [i for i, size in enumerate(sizes) if size == q]
+        assert r.shape == (len(blocks), q * (q + 1) // 2)
+        for i, row in zip(blocks, r, strict=True):
+            block = prob.block_rows(i)
+            assert row.tolist() == list(range(block.start, block.stop))

@@ -125,6 +125,24 @@ class ConicProblem:
         """Rows of block ``i``."""
         return slice(int(self.offsets[i]), int(self.offsets[i + 1]))
 
+    def rows_by_size(self) -> list:
+        """``(p, rows)`` for every block size ``p``, smallest first: the rows of its blocks
+        in order, shape (blocks, p (p + 1) / 2), so that a size can be handled as one stack.
+
+        Examples
+        --------
+        >>> import scipy.sparse as sps
+        >>> prob = ConicProblem(sps.csc_matrix(np.ones((4, 1))), np.zeros(4), np.zeros(1),
+        ...                     (2, 1), (False, False), ('S', 't'), np.ones(1), np.ones(4))
+        >>> [(p, rows.tolist()) for p, rows in prob.rows_by_size()]
+        [(1, [[3]]), (2, [[0, 1, 2]])]
+        """
+        by_size: dict[int, list[int]] = {}
+        for i, p in enumerate(self.sizes):
+            by_size.setdefault(int(p), []).append(i)
+        return [(p, self.offsets[blocks].astype(int)[:, None] + np.arange(p * (p + 1) // 2))
+                for p, blocks in sorted(by_size.items())]
+
     def diagonal_rows(self, blocks) -> np.ndarray:
         """Row indices of the diagonal entries of the given blocks."""
         out = [self.offsets[i] + _diag_positions(self.sizes[i]) for i in blocks]
@@ -326,29 +344,31 @@ def _row_indices(prob: ConicProblem):
 
 
 def smat(v: np.ndarray, p: int) -> np.ndarray:
-    """The symmetric p x p matrix of a scaled upper-triangular ``svec`` vector.
+    """The symmetric p x p matrix of a scaled upper-triangular ``svec`` vector (of every
+    such vector along the last axis of a stack, in one gather).
 
     Parameters
     ----------
-    v : ndarray, shape (p (p + 1) / 2,)
+    v : ndarray, shape (..., p (p + 1) / 2)
     p : int
 
     Returns
     -------
-    ndarray, shape (p, p)
+    ndarray, shape (..., p, p)
 
     Examples
     --------
     >>> M = np.array([[1.0, 2.0], [2.0, 3.0]])
     >>> bool(np.allclose(smat(svec(M), 2), M))
     True
+    >>> smat(np.stack([svec(M), svec(2 * M)]), 2).shape
+    (2, 2, 2)
     """
     i, j = svec_indices(p)
-    M = np.zeros((p, p))
-    scale = np.where(i == j, 1.0, 1.0 / np.sqrt(2.0))
-    M[i, j] = scale * v
-    M[j, i] = scale * v
-    return M
+    where = np.empty((p, p), dtype=int)
+    where[i, j] = where[j, i] = np.arange(i.size)        # svec position of every entry
+    scale = np.where(np.eye(p, dtype=bool), 1.0, 1.0 / np.sqrt(2.0))
+    return np.take(np.asarray(v, dtype=float), where, axis=-1) * scale
 
 
 def symmetric_part(M: np.ndarray) -> np.ndarray:
@@ -374,15 +394,15 @@ def symmetric_part(M: np.ndarray) -> np.ndarray:
 def svec(M: np.ndarray) -> np.ndarray:
     """The scaled upper triangle of a symmetric matrix, column by column (Clarabel's
     ``svec``: off-diagonal entries times sqrt(2), so that ``svec(A) @ svec(B) =
-    trace(A B)``).
+    trace(A B)``), of every matrix along the last two axes of a stack.
 
     Parameters
     ----------
-    M : ndarray, shape (p, p)
+    M : ndarray, shape (..., p, p)
 
     Returns
     -------
-    ndarray, shape (p (p + 1) / 2,)
+    ndarray, shape (..., p (p + 1) / 2)
 
     Examples
     --------
@@ -390,5 +410,5 @@ def svec(M: np.ndarray) -> np.ndarray:
     >>> float(svec(A) @ svec(B)) == float(np.trace(A @ B))
     True
     """
-    i, j = svec_indices(M.shape[0])
-    return np.where(i == j, 1.0, np.sqrt(2.0)) * M[i, j]
+    i, j = svec_indices(M.shape[-1])
+    return np.where(i == j, 1.0, np.sqrt(2.0)) * M[..., i, j]

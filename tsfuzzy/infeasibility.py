@@ -129,15 +129,16 @@ def verify_infeasibility(prob: ConicProblem, z: np.ndarray | None,
     A = prob.A
     z = np.asarray(z, dtype=float) / np.linalg.norm(z)
     project = _nullspace_projector(A)
+    groups = prob.rows_by_size()
     for _ in range(_ALTERNATIONS):          # alternate onto A'z = 0 and the dual cone
-        z = _project_dual_cone(prob, project(z))
+        z = _project_dual_cone(groups, project(z))
     norm = np.linalg.norm(z)
     if norm == 0:
         return None
     z = z / norm
     residual = float(np.linalg.norm(A.T @ z))
     gap = float(b @ z)
-    min_eig = min(_block_min_eig(prob, z, i) for i in range(len(prob.sizes)))
+    min_eig = _min_eig(groups, z)
     radius = np.inf if residual == 0 else -gap / residual
     valid = bool(gap < -_GAP_TOL and min_eig >= -_EIG_TOL and radius >= MIN_RADIUS)
     return InfeasibilityCertificate(gap, residual, float(min_eig), float(radius), valid,
@@ -165,22 +166,20 @@ def _nullspace_projector(A: sps.csc_matrix):
     return project
 
 
-def _project_dual_cone(prob: ConicProblem, z: np.ndarray) -> np.ndarray:
+def _project_dual_cone(groups: list, z: np.ndarray) -> np.ndarray:
     """Clip the negative eigenvalues of every block (the cones are self-dual)."""
     z = z.copy()
-    for i, p in enumerate(prob.sizes):
-        rows = prob.block_rows(i)
+    for p, rows in groups:
         if p == 1:
             z[rows] = np.maximum(z[rows], 0.0)
             continue
         w, V = np.linalg.eigh(smat(z[rows], p))
-        z[rows] = svec((V * np.maximum(w, 0.0)) @ V.T)
+        z[rows] = svec((V * np.maximum(w, 0.0)[:, None, :]) @ V.transpose(0, 2, 1))
     return z
 
 
-def _block_min_eig(prob: ConicProblem, z: np.ndarray, i: int) -> float:
-    rows = prob.block_rows(i)
-    p = prob.sizes[i]
-    if p == 1:
-        return float(z[rows][0])
-    return float(np.linalg.eigvalsh(smat(z[rows], p))[0])
+def _min_eig(groups: list, z: np.ndarray) -> float:
+    """The smallest eigenvalue over every block of ``z``."""
+    return min(float(np.min(z[rows])) if p == 1 else
+               float(np.min(np.linalg.eigvalsh(smat(z[rows], p))[:, 0]))
+               for p, rows in groups)

@@ -59,8 +59,8 @@ from .conic import (
     SOLVER_ERROR,
     ConicProblem,
     ConicResult,
+    smat,
     svec,
-    svec_indices,
     symmetric_part,
 )
 
@@ -159,14 +159,9 @@ class _Structure:
     def of(cls, prob: ConicProblem) -> _Structure:
         A = prob.A.tocsr()
         nvar = prob.A.shape[1]
-        by_size: dict[int, list[int]] = {}
-        for i, p in enumerate(prob.sizes):
-            by_size.setdefault(p, []).append(i)
         groups, rows = [], []
-        for p, blocks in sorted(by_size.items()):
-            nb, s = len(blocks), p * (p + 1) // 2
-            row_idx = (prob.offsets[blocks].astype(int)[:, None]
-                       + np.arange(s)[None, :]).ravel()
+        for p, block_rows in prob.rows_by_size():
+            (nb, s), row_idx = block_rows.shape, block_rows.ravel()
             sub = A[row_idx].tocoo()                     # S = C - sum x_v A_v
             blk, pos = sub.row // s, sub.row % s
             keys, which = np.unique(blk.astype(np.int64) * nvar + sub.col, return_inverse=True)
@@ -178,8 +173,8 @@ class _Structure:
             idx[kb, slot] = kcol
             V = np.zeros((nb, nv, s))
             np.add.at(V, (blk, slot[which], pos), sub.data)
-            As = _smat_stack(V, p)
-            Cs = _smat_stack(prob.b[row_idx].reshape(nb, s), p)
+            As = smat(V, p)
+            Cs = smat(prob.b[row_idx].reshape(nb, s), p)
             rows.append(row_idx)
             nb, nv = idx.shape
             rows_g = np.broadcast_to((np.arange(nb)[:, None, None] * p * p
@@ -194,15 +189,6 @@ class _Structure:
         inverse = np.empty_like(order)
         inverse[order] = np.arange(order.size)
         return cls(groups, nvar, inverse)
-
-
-def _smat_stack(V: np.ndarray, p: int) -> np.ndarray:
-    """``smat`` of every ``svec`` vector along the last axis (one gather)."""
-    i, j = svec_indices(p)
-    where = np.empty((p, p), dtype=int)
-    where[i, j] = where[j, i] = np.arange(i.size)        # svec position of every entry
-    scale = np.where(np.eye(p, dtype=bool), 1.0, 1.0 / np.sqrt(2.0))
-    return np.take(V, where, axis=-1) * scale
 
 
 @dataclass
