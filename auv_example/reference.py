@@ -314,30 +314,49 @@ def junction_slowdown(path, v_ref: float, factor: float, ramp: float) -> Callabl
     starts = np.cumsum([g.length for g in segs])
     junctions = [s for s, a, b in zip(starts[:-1], segs[:-1], segs[1:], strict=True)
                  if a.kappa != b.kappa]
+    return _JunctionSpeed(v_ref, factor, ramp, junctions, float(starts[-1]))
 
-    def v_of_s(s):
+
+class _JunctionSpeed:
+    """The speed of :func:`junction_slowdown` as an object (it pickles, so a reference
+    slowed down at its junctions goes to a campaign's worker processes)."""
+
+    def __init__(self, v_ref: float, factor: float, ramp: float, junctions: list,
+                 length: float) -> None:
+        self.v_ref, self.factor, self.ramp, self.junctions = v_ref, factor, ramp, junctions
+        # time along the path by the trapezoidal rule on a grid much finer than the ramps
+        n = int(min(2e6, max(20001, 400 * length / ramp)))
+        self.s_grid = np.linspace(0.0, length, n)
+        slowness = 1.0 / self.v_of_s(self.s_grid)
+        self.t_grid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(self.s_grid)
+                                                       * (slowness[1:] + slowness[:-1]))])
+
+    def v_of_s(self, s):
+        """The speed at arc lengths `s`."""
+        ramp, dips = self.ramp, 1.0 - self.factor
         if np.ndim(s) == 0:          # one point (the simulation's): plain floats
             dip = max((math.cos(0.5 * math.pi * min(abs(s - sj) / ramp, 1.0)) ** 2
-                       for sj in junctions), default=0.0)
-            return v_ref * (1.0 - (1.0 - factor) * dip)
+                       for sj in self.junctions), default=0.0)
+            return self.v_ref * (1.0 - dips * dip)
         dip = np.zeros(np.shape(s))
-        for sj in junctions:
+        for sj in self.junctions:
             x = np.minimum(np.abs(s - sj) / ramp, 1.0)
             dip = np.maximum(dip, np.cos(0.5 * np.pi * x) ** 2)
-        return v_ref * (1.0 - (1.0 - factor) * dip)
+        return self.v_ref * (1.0 - dips * dip)
 
-    # time along the path by the trapezoidal rule on a grid much finer than the ramps
-    n = int(min(2e6, max(20001, 400 * starts[-1] / ramp)))
-    s_grid = np.linspace(0.0, starts[-1], n)
-    slowness = 1.0 / v_of_s(s_grid)
-    t_grid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s_grid)
-                                              * (slowness[1:] + slowness[:-1]))])
+    def __call__(self, t):
+        s = np.interp(t, self.t_grid, self.s_grid)
+        return self.v_of_s(float(s) if np.ndim(s) == 0 else s)
 
-    def speed(t):
-        s = np.interp(t, t_grid, s_grid)
-        return v_of_s(float(s) if np.ndim(s) == 0 else s)
 
-    return speed
+class _Interpolant:
+    """``t -> np.interp(t, x, y)`` as an object (it pickles)."""
+
+    def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
+        self.x, self.y = x, y
+
+    def __call__(self, t):
+        return np.interp(t, self.x, self.y)
 
 
 def reference(path, v_ref: float | Callable, params: AUVParameters | None = None,
@@ -404,8 +423,7 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
         s_grid = sol.sol(grid)[0]
         breakpoints = np.interp(starts, s_grid, grid)
 
-        def s_of_t(t, grid=grid, s_grid=s_grid):
-            return np.interp(t, grid, s_grid)
+        s_of_t = _Interpolant(grid, s_grid)
     else:
         v = float(v_ref)
         if not np.isfinite(v) or v <= 0:

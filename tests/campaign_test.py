@@ -137,3 +137,28 @@ def test_command_errors_exit_2(argv, match, tmp_path, capsys, monkeypatch, short
     assert main(argv + ['--out', str(tmp_path / 'o')]) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("error:") and match in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.slow
+def test_a_mission_flown_slowed_at_its_junctions_runs_on_worker_processes():
+    """A mission whose kept flight slows down at the junctions (its reference's speed and
+    arc length are functions of time) goes to the campaign's worker processes: the design
+    pickles (it once failed there: a local function of junction_slowdown), and the runs on
+    two processes equal the same runs in one."""
+    import pickle
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(SHORT, junction_speed=0.7)
+    design = prepare(cfg, log=lambda *a: None)
+    assert callable(design.reference.v_ref)               # the slowed reference
+    again = pickle.loads(pickle.dumps(design.reference))
+    t = np.linspace(0.0, design.reference.duration, 41)
+    for key, values in design.reference.at(t).items():
+        assert np.array_equal(values, again.at(t)[key]), key
+    two = run_campaign(cfg, runs=2, seed=3, workers=2, design=design, progress=False,
+                       log=lambda *a: None)
+    one = run_campaign(cfg, runs=2, seed=3, workers=1, design=design, progress=False,
+                       log=lambda *a: None)
+    for a, b in zip(one['runs'], two['runs'], strict=True):
+        assert a['sample'] == b['sample'] and a['verdict'] == b['verdict']
+        assert a['final_position_error_m'] == pytest.approx(b['final_position_error_m'],
+                                                            rel=1e-9, abs=1e-12)
