@@ -67,7 +67,9 @@ def flyable(ref: Reference, plant: AUVParameters) -> tuple[bool, np.ndarray]:
     damping (Eqs. 3-7, its own sway), and its feed-forward peaks are compared with
     ``Fu_max`` and ``Fr_max``: the mission command's physical pre-check for that vehicle.
     A vehicle that fails it needs more thrust than it has just to follow the path with
-    zero error, so every controller saturates it somewhere.
+    zero error, so every controller saturates it somewhere.  On a continuous-curvature
+    path (``sway = "dynamic"``) a vehicle with ``m22 <= m11`` has no dynamic reference (its
+    drift angle along the path is unstable): its steady one (Eqs. 5-7) is used.
 
     Returns
     -------
@@ -83,7 +85,13 @@ def flyable(ref: Reference, plant: AUVParameters) -> tuple[bool, np.ndarray]:
     (True, [370.0, 251.9])
     >>> flyable(ref, AUVParameters(m11=172.0, m22=318.0))[0]      # sway 1.2x, surge 0.8x
     False
+    >>> from auv_example.dubins import cc_plan
+    >>> smooth = reference(cc_plan(np.array([[0.0, 0, 0], [200.0, 100, 0]]), [50.0]), 5.0,
+    ...                    sway='dynamic')
+    >>> flyable(smooth, AUVParameters(m11=258.0, m22=252.0))[0]   # m22 < m11: steady sway
+    True
     """
-    own = reference(ref.path, ref.v_ref, plant, eq7=ref.eq7, sway=ref.sway)
+    sway = 'steady' if ref.sway == 'dynamic' and plant.m22 <= plant.m11 else ref.sway
+    own = reference(ref.path, ref.v_ref, plant, eq7=ref.eq7, sway=sway)
     peaks = feedforward_peaks(own).max(axis=0)
     return bool(np.all(peaks <= [plant.Fu_max, plant.Fr_max])), peaks

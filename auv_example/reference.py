@@ -585,9 +585,12 @@ def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
         if t1 <= t0:
             out.append(_Hermite(np.array([t0, t0 + 1.0]), np.full(2, beta), np.zeros(2)))
             continue
-        sol = solve_ivp(lambda t, b, f=slope: [f(t, b[0])], (t0, t1), [beta],
-                        method='DOP853', dense_output=True, rtol=1e-11, atol=1e-13,
-                        max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
+        # where the drift angle is at rest, DOP853's two error estimates are both 0 and its
+        # norm 0/0: the step is then retried shorter, quietly
+        with np.errstate(invalid='ignore'):
+            sol = solve_ivp(lambda t, b, f=slope: [f(t, b[0])], (t0, t1), [beta],
+                            method='DOP853', dense_output=True, rtol=1e-11, atol=1e-13,
+                            max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
         grid = np.linspace(t0, t1, max(3, int(np.ceil(20 * (t1 - t0) * p.d22 / gap)) + 1))
         values = sol.sol(grid)[0]
         out.append(_Hermite(grid, values, slope(grid, values)))
