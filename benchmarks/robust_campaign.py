@@ -12,12 +12,14 @@ design that exists then fly ``--runs`` campaign missions on the same seed; the s
 
 ``--scale LO HI`` replaces the ``[campaign]`` ranges of the masses and the damping (the robust
 design covers them and the campaign draws from them), ``--current MAX`` the largest current,
-``--path`` the mission's path (``dubins`` or ``continuous_curvature``).  Each summary line
+``--path`` the mission's path (``dubins`` or ``continuous_curvature``), ``--junction-speed``
+the mission's ``junction_speed`` (a share of v_ref, or ``auto``), ``--designs`` which designs
+fly (default all three).  Each summary line
 also gives the share of sampled vehicles that can fly the mission within their thrust limits
 at all (``share_flyable``, ``auv_example.actuators.flyable``).
 
 Usage: ``python benchmarks/robust_campaign.py [--runs N] [--seed S] [--alpha A] [--scale LO HI]
-[--current MAX] [--path PATH]``
+[--current MAX] [--path PATH] [--junction-speed F] [--designs nominal corners e0]``
 """
 
 import argparse
@@ -38,6 +40,10 @@ from auv_example.config import PATHS, campaign_corners, load_config  # noqa: E40
 from auv_example.mission import run_mission  # noqa: E402
 from auv_example.sizing import robust_design  # noqa: E402
 
+#: The designs that can fly: the nominal one, and the robust ones with the input bound from
+#: e0 and the campaign's corners or from e0 alone.
+DESIGNS = ('nominal', 'corners', 'e0')
+
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -47,10 +53,15 @@ def main():
     parser.add_argument('--scale', type=float, nargs=2, default=None, metavar=('LO', 'HI'))
     parser.add_argument('--current', type=float, default=None, metavar='MAX')
     parser.add_argument('--path', default='dubins', choices=PATHS)
+    parser.add_argument('--junction-speed', default=None, metavar='F')
+    parser.add_argument('--designs', nargs='+', default=list(DESIGNS), choices=DESIGNS)
     args = parser.parse_args()
     warnings.simplefilter('ignore')
     cfg = load_config()
     cfg['mission']['path'] = args.path
+    if args.junction_speed is not None:
+        cfg['mission']['junction_speed'] = args.junction_speed if args.junction_speed == 'auto' \
+            else float(args.junction_speed)
     if args.scale is not None:
         cfg['campaign'].update(mass_scale=list(args.scale), damping_scale=list(args.scale))
     if args.current is not None:
@@ -65,9 +76,12 @@ def main():
     print(json.dumps({'ranges': {k: camp[k] for k in ('mass_scale', 'damping_scale',
                                                        'current_speed')},
                       'box': sized.error_box, 'mu': sized.mu.tolist()}), flush=True)
-    flown = [('nominal', nominal)]
-    for label, starts in (('robust, input bound from e0 and the campaign corners',
-                           campaign_corners(camp)), ('robust, input bound from e0', None)):
+    flown = [('nominal', nominal)] if 'nominal' in args.designs else []
+    for key, label, starts in (
+            ('corners', 'robust, input bound from e0 and the campaign corners',
+             campaign_corners(camp)), ('e0', 'robust, input bound from e0', None)):
+        if key not in args.designs:
+            continue
         t0 = time.perf_counter()
         try:
             robust = robust_design(sized, nominal.params, e0, args.alpha, scales, starts,

@@ -193,16 +193,18 @@ def test_ranges_holding_a_vehicle_that_cannot_fly_are_refused_before_any_synthes
     fr = abs((m22 - m11) * u * k * u + d33 * r)
     assert fr > NOMINAL.Fr_max
     assert float(found.group(3)) == pytest.approx(fr, rel=1e-3)
-    # the shipped robust mission (+-5 %, continuous curvature) passes it
+    # the shipped robust missions (+-5 %; continuous curvature, and Dubins slowed at the
+    # junctions) pass it
     from pathlib import Path
 
     from auv_example.mission import planner
     from auv_example.reference import reference
-    shipped = load_config(Path(__file__).resolve().parents[1] / "auv_example" / "robust.toml")
-    assert shipped['design']['robust'] and shipped['mission']['path'] == 'continuous_curvature'
-    wp = np.array(shipped['mission']['waypoints'], float)
-    wp[:, 2] = np.deg2rad(wp[:, 2])
-    planned, sway = planner(shipped)
-    ref = reference(planned(wp, shipped['mission']['radii']), U, NOMINAL, sway=sway)
-    c = shipped['campaign']
-    robust_precheck(ref, NOMINAL, (tuple(c['mass_scale']), tuple(c['damping_scale'])))
+    for name, path in (("robust.toml", 'continuous_curvature'), ("robust_dubins.toml", 'dubins')):
+        shipped = load_config(Path(__file__).resolve().parents[1] / "auv_example" / name)
+        assert shipped['design']['robust'] and shipped['mission']['path'] == path
+        wp = np.array(shipped['mission']['waypoints'], float)
+        wp[:, 2] = np.deg2rad(wp[:, 2])
+        planned, sway = planner(shipped)
+        ref = reference(planned(wp, shipped['mission']['radii']), U, NOMINAL, sway=sway)
+        c = shipped['campaign']
+        robust_precheck(ref, NOMINAL, (tuple(c['mass_scale']), tuple(c['damping_scale'])))
