@@ -212,14 +212,13 @@ class Reference:
             k = float(seg.curvature(ds))
         if self.sway == 'dynamic':
             t = min(max(t, self.breakpoints[j]), self.breakpoints[j + 1])
-            ref = dynamic_reference(k, seg.rate, float(self._beta[j](t)), self.v_ref,
-                                    self.params)
+            ref = _floats(dynamic_reference(k, seg.rate, float(self._beta[j](t)), self.v_ref,
+                                            self.params))
         elif self._s_of_t is None and seg.rate == 0.0:
-            ref = self._steady[j]
+            ref = self._steady[j]                # floats already (__post_init__)
         else:
             v, vdot = self.speed(t)
-            ref = steady_reference(k, v, self.params, vdot, self.eq7)
-        ref = {key: float(v) for key, v in ref.items()}
+            ref = _floats(steady_reference(k, v, self.params, vdot, self.eq7))
         return dict(x_d=x, y_d=y, theta_d=th, psi_d=th - ref['offset'], u_d=ref['u_d'],
                     v_d=ref['v_d'], r_d=ref['r_d'], Fu_d=ref['Fu_d'], Fr_d=ref['Fr_d'],
                     kappa=k, s=s)
@@ -228,8 +227,8 @@ class Reference:
         segs = self.path.segments
         self._starts = np.concatenate([[0.0], np.cumsum([g.length for g in segs])])
         if self._s_of_t is None:
-            self._steady = [{k: float(v) for k, v in steady_reference(
-                g.kappa, self.v_ref, self.params).items()} for g in segs]
+            self._steady = [_floats(steady_reference(g.kappa, self.v_ref, self.params))
+                            for g in segs]
         if self.sway == 'dynamic':
             self._beta = _drift_angle(segs, float(self.v_ref), self.params, self.breakpoints)
 
@@ -326,10 +325,11 @@ class _JunctionSpeed:
         self.v_ref, self.factor, self.ramp, self.junctions = v_ref, factor, ramp, junctions
         # time along the path by the trapezoidal rule on a grid much finer than the ramps
         n = int(min(2e6, max(20001, 400 * length / ramp)))
-        self.s_grid = np.linspace(0.0, length, n)
-        slowness = 1.0 / self.v_of_s(self.s_grid)
-        self.t_grid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(self.s_grid)
-                                                       * (slowness[1:] + slowness[:-1]))])
+        s_grid = np.linspace(0.0, length, n)
+        slowness = 1.0 / self.v_of_s(s_grid)
+        t_grid = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s_grid)
+                                                  * (slowness[1:] + slowness[:-1]))])
+        self.s_of_t = _Interpolant(t_grid, s_grid)
 
     def v_of_s(self, s):
         """The speed at arc lengths `s`."""
@@ -345,8 +345,13 @@ class _JunctionSpeed:
         return self.v_ref * (1.0 - dips * dip)
 
     def __call__(self, t):
-        s = np.interp(t, self.t_grid, self.s_grid)
+        s = self.s_of_t(t)
         return self.v_of_s(float(s) if np.ndim(s) == 0 else s)
+
+
+def _floats(ref: dict) -> dict[str, float]:
+    """A reference point's values as plain floats."""
+    return {key: float(v) for key, v in ref.items()}
 
 
 class _Interpolant:
