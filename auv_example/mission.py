@@ -30,6 +30,7 @@ LMIs infeasible; see README.md for the feasible boxes.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import time
 import warnings
@@ -62,11 +63,15 @@ from .evaluation import (
 from .reference import Reference, junction_slowdown, reference
 from .report import SUMMARY_KEYS, summary, write_outputs  # noqa: F401  (the old import path)
 from .sizing import (
+    ROBUST_ALPHA_SHARES,
     SHRINK,
+    MissionDesign,
+    box_text,
     contain_start,
     decay_rate,
     design_refusal,
     feedforward_peaks,
+    mission_box,
     prove_mission,
     robust_design,
     size_design,
@@ -373,6 +378,9 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     region holds ``e0`` (:func:`~auv_example.sizing.contain_start`: the transient
     from ``e0`` kept inside by construction) is flown last, and kept if its error
     stays inside (otherwise the last design is kept); every round is recorded.
+    With ``[design] robust = true`` that last round is the robust design instead, on the
+    largest box of the search where it exists (:func:`_robust_round`), flown on the
+    nominal vehicle.
 
     Raises
     ------
@@ -385,6 +393,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     refd = ref.at(timepts)
     sim = ds.simulation
     observed, sized, regrowth, first, flown = {}, None, [], None, ds.alpha
+    certified = []                 # the design of every round flown
 
     def simulate(ctrl, box):
         resp = tsfuzzy.simulate(
@@ -420,23 +429,11 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                 f"{a:.3g} ({name})" for a, name in refusals) + f"; certified at {alpha:.3g}")
         sized = prove_mission(candidate, ref, ds.params, ds.e0, alpha, Q=ds.Q, R=ds.R,
                               relaxation=ds.relaxation, pole_radius=ds.pole_radius)
-        if ds.robust is not None:
-            log("      robust design for every mass and damping of the [campaign] ranges"
-                + (f" and every current up to {ds.current:g} m/s" if ds.current else "") + " ...")
-            sized = robust_design(sized, ds.params, ds.e0, alpha, ds.robust, ds.starts,
-                                  relaxation=ds.relaxation, current=ds.current)
-        box, ctrl = sized.error_box, sized.design.controller
-        log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
-            f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
-            f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
-            f"deg (scales tried: {[a for a, _ in sized.attempts]})")
-        log(f"      {ctrl.certificate}; eta = {_bound(ctrl.eta)} (without input bound "
-            f"{_bound(sized.design.eta_unconstrained)}); spectral radius "
-            f"{ctrl.spectral_radius:.3g}")
-        log(f"      whole mission: {sized.proof}")
+        certified.append(sized)
+        _log_design(sized, log)
         stages.done('synthesis')
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
-        resp, errors, grown = simulate(ctrl, sized.error_box)
+        resp, errors, grown = simulate(sized.design.controller, sized.error_box)
         regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
                          'decay_rate': alpha, 'outcome': _box_outcome(grown)})
         first, flown = sized if first is None else first, alpha
@@ -447,7 +444,14 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         log("      the tracking error left the box (" + ", ".join(
             f"|{k}| up to {v:.3g}" for k, v in grown.items()) + "): the box is grown to "
             "cover it and the design made again")
-    if grown and ds.robust is None:
+    if ds.robust is not None:
+        sized, record = _robust_round(certified, ref, ds, log)
+        _log_design(sized, log)
+        stages.done('synthesis')
+        log("[5/6] simulating the nonlinear vehicle with the robust design ...")
+        resp, errors, grown = simulate(sized.design.controller, sized.error_box)
+        regrowth.append({**record, 'outcome': _box_outcome(grown)})
+    elif grown:
         record, contained = _contain_start(first, ref, ds, simulate, log)
         regrowth.append(record)
         if contained is not None:
@@ -457,6 +461,76 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
                   inside=in_box(errors, sized.error_box),
                   saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
                   converged=converged(errors, ds.e0), regrowth=regrowth)
+
+
+def _log_design(sized, log) -> None:
+    """The lines of :func:`fly`'s log on one design: input bound, box, certificate, proof."""
+    box, ctrl = sized.error_box, sized.design.controller
+    log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
+        f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
+        f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
+        f"deg (scales tried: {[a for a, _ in sized.attempts]})")
+    log(f"      {ctrl.certificate}; eta = {_bound(ctrl.eta)} (without input bound "
+        f"{_bound(sized.design.eta_unconstrained)}); spectral radius "
+        f"{ctrl.spectral_radius:.3g}")
+    log(f"      whole mission: {sized.proof}")
+
+
+def _robust_round(certified: list, ref: Reference, ds: DesignSettings, log) -> tuple:
+    """The last round of :func:`fly` with ``[design] robust = true``: the robust design
+    (:func:`~auv_example.sizing.robust_design`) on the largest box where it exists:
+    ``(design, record)``.
+
+    The boxes of the nominal search are tried from the last round's back to the first, then
+    the first box shrunk by the :data:`~auv_example.sizing.SHRINK` scales below its own,
+    each at the shares :data:`~auv_example.sizing.ROBUST_ALPHA_SHARES` of the mission's
+    decay rate (not of the round's: the robust design has no cost, and a grown box that
+    needed a slower nominal decay may still admit a faster robust one).  The largest box
+    first: a perturbed vehicle tracks worse than the nominal one, and a campaign run is
+    certified only while its error stays in the box (measured on ``robust_dubins.toml``, 100
+    runs: the robust design on the first box, ue +-0.75 m/s, 57 % certified; on the box the
+    nominal flight grew to, ue +-1.8 m/s, 96 %).  Each box is first tried at the slowest
+    share (one solve: a refusal there refuses the faster ones), the faster shares only on
+    the box that passes.
+
+    Raises
+    ------
+    tsfuzzy.InfeasibleError, tsfuzzy.CertificateError
+        The error on the smallest box, if no box admits a robust design.
+    """
+    log("      robust design for every mass and damping of the [campaign] ranges"
+        + (f" and every current up to {ds.current:g} m/s" if ds.current else "")
+        + ", on the largest box where it exists ...")
+    first = certified[0]
+    scale = first.attempts[-1][0]
+    boxes = [*reversed(certified)] + [
+        dataclasses.replace(first, error_box=mission_box(ref, ds.e0, ds.fixed, s),
+                            attempts=[*first.attempts, (s, 'robust design only')])
+        for s in SHRINK if s < scale]
+    *faster, slowest = ROBUST_ALPHA_SHARES
+    refused = []
+
+    def robust_on(nominal, shares) -> MissionDesign:
+        with warnings.catch_warnings():
+            # whether e0 lies in the certified region is reported in summary.json
+            warnings.filterwarnings('ignore', message='.*outside the certified region')
+            return robust_design(nominal, ds.params, ds.e0, ds.alpha, ds.robust, ds.starts,
+                                 relaxation=ds.relaxation, current=ds.current, shares=shares)
+    for i, nominal in enumerate(boxes):
+        try:
+            robust = robust_on(nominal, (slowest,))
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
+            refused.append(f"{box_text(nominal.error_box)} ({type(err).__name__})")
+            log(f"      no robust design on the box {refused[-1]}")
+            if i == len(boxes) - 1:
+                raise
+            continue
+        try:
+            robust = robust_on(nominal, faster)
+        except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError):
+            pass                       # the slowest share's design stands
+        return robust, {'round': 'robust', 'box': _half_widths(robust.error_box),
+                        'boxes_refused': refused}
 
 
 def _contain_start(sized, ref: Reference, ds: DesignSettings, simulate, log) -> tuple:

@@ -149,7 +149,10 @@ SUMMARY_KEYS = {
                        "times, each at the largest of mission.REGROW_DECAY_SHARES of the "
                        "decay rate that is certified there; last, if "
                        "the error left every box, round 'start contained': the design holding "
-                       "e0 in its certified region on the first box, sizing.contain_start)",
+                       "e0 in its certified region on the first box, sizing.contain_start; "
+                       "with design.robust, round 'robust': the robust design on the largest "
+                       "box of the search where it exists, boxes_refused the larger ones "
+                       "without one)",
     'sizing.proof': "how the design relates to the a-priori proof of the whole mission "
                     "(auv_example.sizing.prove_mission): proven as designed, proven at a "
                     "lower decay rate, or why not",

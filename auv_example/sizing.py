@@ -77,7 +77,7 @@ from .vehicle import AUVParameters
 
 __all__ = ['decay_rate', 'mission_box',
            'size_design', 'prove_mission', 'proof_points', 'product_caps', 'contain_start',
-           'robust_design',
+           'robust_design', 'box_text',
            'ROBUST_ALPHA_SHARES',
            'design_refusal', 'MissionDesign',
            'SHRINK', 'PROOF_MIN_SHARE', 'PROOF_SHARES']
@@ -335,27 +335,27 @@ ROBUST_ALPHA_SHARES = (1.0, 0.4, 0.16)
 
 def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
                   scales: tuple, starts=None, relaxation: str = 'auto',
-                  current: float = 0.0) -> MissionDesign:
+                  current: float = 0.0, shares=ROBUST_ALPHA_SHARES) -> MissionDesign:
     """The sized design made again for every vehicle whose masses and damping lie in
     `scales` times the nominal ones (:func:`auv_example.tracking.robust_error_model`).
 
-    Same box, envelope and input bound ``mu``; the gains are scheduled on the five
-    measured premises, the conditions hold at every vertex of the unmeasured ones (a
-    model of 2048 rules), so the certificate holds for every vehicle in the ranges:
-    ``DecayRate`` at the first share of `alpha` in :data:`ROBUST_ALPHA_SHARES` that is
-    feasible, and ``InputBound(mu, [e0, starts], 1)``: the feedback within ``mu`` on a
-    certified level set that holds ``e0`` and the `starts` (e.g. the corners of the
-    campaign's initial errors).  With a `current`, ``BoundedDisturbance`` at that rate
-    replaces ``DecayRate``: the current enters the position errors (``xe, ye``) with at
-    most its speed, and the level set stays invariant under every current up to
-    `current` (so the feedback stays within ``mu`` from those starts, while the error
-    stays in the box), the decay rate holding without it.  No cost: with it every solve
-    of the 2048-rule model takes minutes (measured: a design with the cost's level search
-    ran for more than 35 min), without it about 10 s.  The feed-forward's mismatch (the
-    parts of the error dynamics that do not vanish with the error) is not in the model:
-    its bound over the box makes the design infeasible (measured on the default mission
-    at +-2 %: the yaw part alone reaches 1.1 rad/s^2, 40 % of ``mu``), and the verdict
-    on a perturbed vehicle rests on its simulation.
+    Same box, envelope and input bound ``mu``; the gains are scheduled on the five measured
+    premises, the conditions hold at every vertex of the unmeasured ones (a model of 2048
+    rules), so the certificate holds for every vehicle in the ranges: ``DecayRate`` at the
+    first of the `shares` of `alpha` (default :data:`ROBUST_ALPHA_SHARES`) that is feasible,
+    and ``InputBound(mu, [e0, starts], 1)``: the feedback within ``mu`` on a certified level
+    set that holds ``e0`` and the `starts` (e.g. the corners of the campaign's initial
+    errors).  With a `current`, ``BoundedDisturbance`` at that rate replaces ``DecayRate``:
+    the current enters the position errors (``xe, ye``) with at most its speed, and the
+    level set stays invariant under every current up to `current` (so the feedback stays
+    within ``mu`` from those starts, while the error stays in the box), the decay rate
+    holding without it.  No cost: with it every solve of the 2048-rule model takes minutes
+    (measured: a design with the cost's level search ran for more than 35 min), without it
+    about 10 s.  The feed-forward's mismatch (the parts of the error dynamics that do not
+    vanish with the error) is not in the model: its bound over the box makes the design
+    infeasible (measured on the default mission at +-2 %: the yaw part alone reaches 1.1
+    rad/s^2, 40 % of ``mu``), and the verdict on a perturbed vehicle rests on its
+    simulation.
 
     Parameters
     ----------
@@ -374,6 +374,8 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
         Passed to :func:`tsfuzzy.pdc`.
     current : float
         The largest current speed [m/s] the design covers (0: none).
+    shares : sequence of float
+        Shares of `alpha` tried in turn.
 
     Returns
     -------
@@ -405,7 +407,7 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     def decay(rate: float) -> tsfuzzy.Criterion:
         return tsfuzzy.BoundedDisturbance(drift, current, rate) if current > 0 else \
             tsfuzzy.DecayRate(rate)
-    for share in ROBUST_ALPHA_SHARES:
+    for share in shares:
         try:
             ctrl = tsfuzzy.pdc(ts, decay(share * alpha), bound, relaxation=relaxation,
                                hints=False)
@@ -417,9 +419,9 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
         return MissionDesign(
             ts, design, sized.error_box, sized.headroom, sized.mu, sized.attempts,
             proof=f"robust design (masses x [{mlo:g}, {mhi:g}], damping x [{dlo:g}, {dhi:g}]"
-                  f", decay rate {share * alpha:.3g}, feedback within mu from {len(points)} "
-                  f"initial errors{_under_current(current)}, no cost); nominal design: "
-                  f"{sized.proof}")
+                  f", box {box_text(sized.error_box)}, decay rate {share * alpha:.3g}, "
+                  f"feedback within mu from {len(points)} initial errors"
+                  f"{_under_current(current)}, no cost); nominal design: {sized.proof}")
     message = (f"no robust design for masses x [{mlo:g}, {mhi:g}] and damping x [{dlo:g}, "
                f"{dhi:g}] with the feedback within mu = {np.round(sized.mu, 4).tolist()} from "
                f"{len(points)} initial errors{_under_current(current)} ({'; '.join(tried)}): "
@@ -428,6 +430,18 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     if isinstance(err, tsfuzzy.InfeasibleError):
         raise tsfuzzy.InfeasibleError(message, getattr(err, 'certificate', None)) from err
     raise tsfuzzy.CertificateError(message) from err
+
+
+def box_text(box: dict) -> str:
+    """An error box's half-widths in words.
+
+    Examples
+    --------
+    >>> box_text({'re': (-0.36, 0.36), 'ue': (-1.8, 1.8), 'psie': (-np.pi / 8, np.pi / 8)})
+    'ue +-1.8 m/s, re +-0.36 rad/s, psie +-22.5 deg'
+    """
+    return (f"ue +-{box['ue'][1]:.3g} m/s, re +-{box['re'][1]:.3g} rad/s, "
+            f"psie +-{np.rad2deg(box['psie'][1]):.3g} deg")
 
 
 def _under_current(current: float) -> str:

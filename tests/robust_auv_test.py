@@ -2,6 +2,8 @@
 against the vehicle's own equations (Eq. 1, auv_example.vehicle) and its design against
 sampled parameter values with numpy."""
 
+import itertools
+
 import numpy as np
 import pytest
 import sympy as sp
@@ -124,18 +126,23 @@ def test_robust_auv_design_holds_for_every_vehicle_in_the_ranges(designs):
 
 
 @pytest.mark.slow
-def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges():
-    """[design] robust = true with +-5 % ranges: the flown design is the robust one (2048
-    rules, 32 gains), every corner of the campaign's initial errors lies in its level
-    set, where every gain's feedback stays within mu (numpy: max over x'Px <= 1 of
-    |F_k,i x| = sqrt(F_k,i P^-1 F_k,i')), and Vdot <= -2 alpha V at sampled vehicles of
-    the ranges, errors of the mission's box and references of its envelope."""
+@pytest.mark.parametrize('mission', [None, 'robust.toml'])
+def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges(mission):
+    """[design] robust = true with +-5 % ranges (the default mission, and the shipped
+    continuous-curvature robust mission): the flown design is the robust one (2048 rules,
+    32 gains), on the largest box of the nominal search, or of the first box shrunk, where
+    it exists; every corner of the campaign's initial errors lies in its level set, where
+    every gain's feedback stays within mu (numpy: max over x'Px <= 1 of |F_k,i x| =
+    sqrt(F_k,i P^-1 F_k,i')), and Vdot <= -2 alpha V at sampled vehicles of the ranges,
+    errors of the mission's box and references of its envelope."""
     import copy
+    from pathlib import Path
 
     from auv_example.config import campaign_corners, load_config
     from auv_example.mission import run_mission, summary
 
-    cfg = copy.deepcopy(load_config())
+    cfg = copy.deepcopy(load_config(mission and Path(__file__).resolve().parents[1]
+                                    / "auv_example" / mission))
     cfg['design']['robust'] = True
     cfg['campaign'].update(mass_scale=[0.95, 1.05], damping_scale=[0.95, 1.05])
     r = run_mission(cfg, log=lambda *a: None)
@@ -143,6 +150,12 @@ def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges():
     ctrl = r.controller
     assert s['sizing']['proof'].startswith('robust design (masses x [0.95, 1.05]')
     assert ctrl.ts.nrules == 2048 and ctrl.gains.shape == (32, 2, 6)
+    # made on the largest box where it exists: every larger box of the search was refused
+    *search, last = s['sizing']['regrowth']
+    boxes = [r['box'] for r in search if 'box' in r]
+    assert last['round'] == 'robust' and last['box']['ue'] == r.sizing.error_box['ue'][1]
+    assert last['box'] in boxes or last['box']['ue'] < min(b['ue'] for b in boxes)
+    assert len(last['boxes_refused']) >= sum(b['ue'] > last['box']['ue'] for b in boxes)
     P, mu = ctrl.P, r.sizing.mu
     for x in campaign_corners(cfg['campaign']):
         assert x @ P @ x <= 1 + 1e-6
@@ -208,3 +221,58 @@ def test_ranges_holding_a_vehicle_that_cannot_fly_are_refused_before_any_synthes
         ref = reference(planned(wp, shipped['mission']['radii']), U, NOMINAL, sway=sway)
         c = shipped['campaign']
         robust_precheck(ref, NOMINAL, (tuple(c['mass_scale']), tuple(c['damping_scale'])))
+
+
+def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatch):
+    """_robust_round tries the boxes of the nominal search from the largest (the last
+    round's) back to the first, then the first box shrunk; on each, the slowest share of
+    the mission's decay rate first (one solve per refused box), the faster shares only on
+    the box that passes; it keeps the fastest certified rate there, records the larger
+    boxes refused, and raises the smallest box's error when none admits a design."""
+    from dataclasses import dataclass
+    from types import SimpleNamespace
+
+    from auv_example import mission
+    from auv_example.sizing import ROBUST_ALPHA_SHARES, SHRINK
+
+    @dataclass
+    class Nominal:
+        error_box: dict
+        attempts: list
+
+    def box(w):
+        return {'re': (-0.1, 0.1), 'ue': (-w, w), 'psie': (-0.2, 0.2)}
+    rounds = [Nominal(box(w), [(0.7, 'certified')]) for w in (0.75, 1.8, 2.4)]
+    monkeypatch.setattr(mission, 'mission_box', lambda ref, e0, fixed, s: box(s))
+    ds = SimpleNamespace(params=NOMINAL, e0=np.zeros(6), fixed={}, robust=SCALES, starts=None,
+                         relaxation='auto', current=0.3, alpha=0.05)
+    shrunk = [s for s in SHRINK if s < 0.7]
+    widths = [2.4, 1.8, 0.75, *shrunk]
+
+    def fake(limit, fastest, calls):
+        def robust_design(nominal, params, e0, alpha, scales, starts, relaxation, current,
+                          shares):
+            width = nominal.error_box['ue'][1]
+            calls.append((width, tuple(shares)))
+            for share in shares:
+                if width <= limit and share <= fastest:
+                    return SimpleNamespace(error_box=nominal.error_box, alpha=share * alpha)
+            raise tsfuzzy.InfeasibleError(f"no design on ue +-{width}")
+        return robust_design
+
+    for limit, fastest in itertools.product((3.0, 2.0, 1.0, 0.4, 0.3), ROBUST_ALPHA_SHARES):
+        calls = []
+        monkeypatch.setattr(mission, 'robust_design', fake(limit, fastest, calls))
+        design, record = mission._robust_round(rounds, None, ds, log=lambda *a: None)
+        width = max(w for w in widths if w <= limit)
+        assert design.error_box['ue'][1] == width and record['box']['ue'] == width
+        assert np.isclose(design.alpha, fastest * ds.alpha)
+        refused = widths.index(width)
+        assert len(record['boxes_refused']) == refused and all(
+            'InfeasibleError' in b for b in record['boxes_refused'])
+        assert [c[1] for c in calls[:refused + 1]] == [(ROBUST_ALPHA_SHARES[-1],)] * (
+            refused + 1)
+        assert len(calls) == refused + 2 and calls[-1] == (width, ROBUST_ALPHA_SHARES[:-1])
+    monkeypatch.setattr(mission, 'robust_design', fake(0.1, 1.0, []))
+    with pytest.raises(tsfuzzy.InfeasibleError, match=f"ue \\+-{shrunk[-1]}"):
+        mission._robust_round(rounds, None, ds, log=lambda *a: None)
