@@ -40,7 +40,7 @@ import numpy as np
 
 import tsfuzzy
 
-from .actuators import flyable
+from .actuators import flyable, input_bound
 from .cli import EXIT_CODES, fail, output_dir
 from .closed_loop import closed_loop, initial_state, saturate  # noqa: F401  (old path)
 from .config import (
@@ -493,6 +493,12 @@ def _robust_round(certified: list, ref: Reference, ds: DesignSettings, log) -> t
     share (one solve: a refusal there refuses the faster ones), the faster shares only on
     the box that passes.
 
+    The input bound is the mission's (:func:`~auv_example.actuators.input_bound`), not a
+    proof design's: :func:`~auv_example.sizing.prove_mission` gives part of the headroom to
+    the products of errors, which the robust design does not budget (its verdicts rest on
+    the simulation), and on that smaller ``mu`` the continuous-curvature mission
+    (``robust.toml``) has no robust design on its first box.
+
     Raises
     ------
     tsfuzzy.InfeasibleError, tsfuzzy.CertificateError
@@ -503,8 +509,9 @@ def _robust_round(certified: list, ref: Reference, ds: DesignSettings, log) -> t
         + ", on the largest box where it exists ...")
     first = certified[0]
     scale = first.attempts[-1][0]
-    boxes = [*reversed(certified)] + [
-        dataclasses.replace(first, error_box=mission_box(ref, ds.e0, ds.fixed, s),
+    _, mu = input_bound(ref, ds.params, ds.input_fraction)
+    boxes = [dataclasses.replace(nominal, mu=mu) for nominal in reversed(certified)] + [
+        dataclasses.replace(first, error_box=mission_box(ref, ds.e0, ds.fixed, s), mu=mu,
                             attempts=[*first.attempts, (s, 'robust design only')])
         for s in SHRINK if s < scale]
     *faster, slowest = ROBUST_ALPHA_SHARES

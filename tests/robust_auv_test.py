@@ -227,8 +227,9 @@ def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatc
     """_robust_round tries the boxes of the nominal search from the largest (the last
     round's) back to the first, then the first box shrunk; on each, the slowest share of
     the mission's decay rate first (one solve per refused box), the faster shares only on
-    the box that passes; it keeps the fastest certified rate there, records the larger
-    boxes refused, and raises the smallest box's error when none admits a design."""
+    the box that passes, always with the mission's input bound (not a proof design's
+    share of it); it keeps the fastest certified rate there, records the larger boxes
+    refused, and raises the smallest box's error when none admits a design."""
     from dataclasses import dataclass
     from types import SimpleNamespace
 
@@ -239,13 +240,16 @@ def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatc
     class Nominal:
         error_box: dict
         attempts: list
+        mu: np.ndarray = None         # a proof design's share of the input bound
 
     def box(w):
         return {'re': (-0.1, 0.1), 'ue': (-w, w), 'psie': (-0.2, 0.2)}
-    rounds = [Nominal(box(w), [(0.7, 'certified')]) for w in (0.75, 1.8, 2.4)]
+    mu = np.array([6.8, 2.7])
+    rounds = [Nominal(box(w), [(0.7, 'certified')], mu / 3) for w in (0.75, 1.8, 2.4)]
     monkeypatch.setattr(mission, 'mission_box', lambda ref, e0, fixed, s: box(s))
+    monkeypatch.setattr(mission, 'input_bound', lambda ref, params, fraction: (None, mu))
     ds = SimpleNamespace(params=NOMINAL, e0=np.zeros(6), fixed={}, robust=SCALES, starts=None,
-                         relaxation='auto', current=0.3, alpha=0.05)
+                         relaxation='auto', current=0.3, alpha=0.05, input_fraction=0.9)
     shrunk = [s for s in SHRINK if s < 0.7]
     widths = [2.4, 1.8, 0.75, *shrunk]
 
@@ -253,6 +257,7 @@ def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatc
         def robust_design(nominal, params, e0, alpha, scales, starts, relaxation, current,
                           shares):
             width = nominal.error_box['ue'][1]
+            assert nominal.mu is mu                 # the mission's input bound
             calls.append((width, tuple(shares)))
             for share in shares:
                 if width <= limit and share <= fastest:
