@@ -512,7 +512,8 @@ def _robust_round(certified: list, ref: Reference, ds: DesignSettings, log) -> t
     _, mu = input_bound(ref, ds.params, ds.input_fraction)
     boxes = [dataclasses.replace(nominal, mu=mu) for nominal in reversed(certified)] + [
         dataclasses.replace(first, error_box=mission_box(ref, ds.e0, ds.fixed, s), mu=mu,
-                            attempts=[*first.attempts, (s, 'robust design only')])
+                            attempts=[*first.attempts, (s, 'robust design only')],
+                            proof="none made on this box (the first box shrunk)")
         for s in SHRINK if s < scale]
     *faster, slowest = ROBUST_ALPHA_SHARES
     refused = []

@@ -241,6 +241,7 @@ def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatc
         error_box: dict
         attempts: list
         mu: np.ndarray = None         # a proof design's share of the input bound
+        proof: str = 'proven a priori'
 
     def box(w):
         return {'re': (-0.1, 0.1), 'ue': (-w, w), 'psie': (-0.2, 0.2)}
@@ -258,6 +259,8 @@ def test_the_robust_round_takes_the_largest_box_where_a_design_exists(monkeypatc
                           shares):
             width = nominal.error_box['ue'][1]
             assert nominal.mu is mu                 # the mission's input bound
+            # a shrunk first box has no nominal design: its proof does not claim one
+            assert (nominal.proof == 'proven a priori') == (width in (0.75, 1.8, 2.4))
             calls.append((width, tuple(shares)))
             for share in shares:
                 if width <= limit and share <= fastest:
