@@ -30,6 +30,7 @@ LMIs infeasible; see README.md for the feasible boxes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import itertools
 import time
@@ -312,15 +313,22 @@ class StageTimes:
         self.clock = now
 
 
+@contextlib.contextmanager
+def _region_reported():
+    """Silence the warning that e0 lies outside the certified region: a mission reports it
+    in summary.json (``validity.a_priori_holds``) instead."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings('ignore', message='.*outside the certified region')
+        yield
+
+
 def _size(ref: Reference, ds: DesignSettings, observed: dict, shrink,
           alpha: float | None = None) -> object:
     """The mission-sized design on `ref` (the box floored at the `observed` errors; a
     regrown box, refused, searches no hints: the previous design is kept), at the decay
     rate `alpha` (default ``ds.alpha``).  Each box costs one or two solves
     (:func:`~auv_example.tracking.design_controller`), a refused one included."""
-    with warnings.catch_warnings():
-        # whether e0 lies in the certified region is reported in summary.json
-        warnings.filterwarnings('ignore', message='.*outside the certified region')
+    with _region_reported():
         return size_design(ref, ds.params, ds.e0, ds.fixed, floor=observed, shrink=shrink,
                            input_fraction=ds.input_fraction,
                            alpha=ds.alpha if alpha is None else alpha, Q=ds.Q, R=ds.R,
@@ -392,7 +400,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     x0 = np.concatenate([initial_state(ds.e0, ref.at(0.0)), [0.0]])
     refd = ref.at(timepts)
     sim = ds.simulation
-    observed, sized, regrowth, first, flown = {}, None, [], None, ds.alpha
+    observed, sized, regrowth, flown = {}, None, [], ds.alpha
     certified = []                 # the design of every round flown
 
     def simulate(ctrl, box):
@@ -436,7 +444,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         resp, errors, grown = simulate(sized.design.controller, sized.error_box)
         regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
                          'decay_rate': alpha, 'outcome': _box_outcome(grown)})
-        first, flown = sized if first is None else first, alpha
+        flown = alpha
         if not grown or rounds == REGROW:
             break
         observed = {**observed, **{k: max(observed.get(k, 0.0), v)
@@ -452,7 +460,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         resp, errors, grown = simulate(sized.design.controller, sized.error_box)
         regrowth.append({**record, 'outcome': _box_outcome(grown)})
     elif grown:
-        record, contained = _contain_start(first, ref, ds, simulate, log)
+        record, contained = _contain_start(certified[0], ref, ds, simulate, log)
         regrowth.append(record)
         if contained is not None:
             sized, (resp, errors, grown) = contained
@@ -519,9 +527,7 @@ def _robust_round(certified: list, ref: Reference, ds: DesignSettings, log) -> t
     refused = []
 
     def robust_on(nominal, shares) -> MissionDesign:
-        with warnings.catch_warnings():
-            # whether e0 lies in the certified region is reported in summary.json
-            warnings.filterwarnings('ignore', message='.*outside the certified region')
+        with _region_reported():
             return robust_design(nominal, ds.params, ds.e0, ds.alpha, ds.robust, ds.starts,
                                  relaxation=ds.relaxation, current=ds.current, shares=shares)
     for i, nominal in enumerate(boxes):

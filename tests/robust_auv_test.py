@@ -152,7 +152,7 @@ def test_the_mission_command_makes_the_robust_design_for_the_campaign_ranges(mis
     assert ctrl.ts.nrules == 2048 and ctrl.gains.shape == (32, 2, 6)
     # made on the largest box where it exists: every larger box of the search was refused
     *search, last = s['sizing']['regrowth']
-    boxes = [r['box'] for r in search if 'box' in r]
+    boxes = [rnd['box'] for rnd in search if 'box' in rnd]
     assert last['round'] == 'robust' and last['box']['ue'] == r.sizing.error_box['ue'][1]
     assert last['box'] in boxes or last['box']['ue'] < min(b['ue'] for b in boxes)
     assert len(last['boxes_refused']) >= sum(b['ue'] > last['box']['ue'] for b in boxes)
