@@ -22,6 +22,16 @@ def test_eigenvalue_figure_has_a_rule_colour_bar_and_labelled_axes(designed):
     assert bar.get_ylabel() == "rule k"
     assert ax_p.get_ylabel() == "eigenvalue of P" and "ascending" in ax_p.get_xlabel()
     assert "-alpha" in ax_eig.get_legend().get_texts()[0].get_text()
+    # each point coloured by its rule: rule k's points are numpy's eigenvalues of A_k - B_k F_k
+    ts, ctrl = designed
+    (points,) = ax_eig.collections
+    rules = np.asarray(points.get_array())
+    assert sorted(set(rules.tolist())) == list(range(ts.nrules))
+    xy = points.get_offsets()
+    for k in range(ts.nrules):
+        want = np.linalg.eigvals(ts.A[k] - ts.B[k] @ ctrl.gains[k])
+        np.testing.assert_allclose(np.sort_complex(xy[rules == k, 0] + 1j * xy[rules == k, 1]),
+                                   np.sort_complex(want), atol=1e-9)
 
 
 def test_discrete_eigenvalues_are_drawn_against_the_unit_circle():

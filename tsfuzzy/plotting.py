@@ -213,9 +213,9 @@ def plot_eigenvalues(ctrl) -> Figure:
     cmap = plt.get_cmap('viridis')
     norm = plt.Normalize(0, max(ts.nrules - 1, 1))
     K = ctrl.law.vertex_gains(ctrl.gains, ctrl.X)[ts.gain_rules]   # the gain of each rule
-    for k in range(ts.nrules):
-        ev = np.linalg.eigvals(ts.A[k] - ts.B[k] @ K[k])
-        ax1.scatter(ev.real, ev.imag, s=12, color=cmap(norm(k)))
+    ev = np.linalg.eigvals(ts.A - ts.B @ K)            # (rules, n): one scatter for all
+    ax1.scatter(ev.real.ravel(), ev.imag.ravel(), s=12, cmap=cmap, norm=norm,
+                c=np.repeat(np.arange(ts.nrules), ev.shape[1]))
     if getattr(ts, 'dt', 0):
         th = np.linspace(0, 2 * np.pi, 200)
         rho = np.exp(-ctrl.alpha * ts.dt)
