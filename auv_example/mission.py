@@ -474,8 +474,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
 def _log_design(sized, log) -> None:
     """The lines of :func:`fly`'s log on one design: input bound, box, certificate, proof."""
     box, ctrl = sized.error_box, sized.design.controller
-    log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m -> input "
-        f"bound mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}); box re +-{box['re'][1]:.4g} "
+    # mu: the input bound the headroom gives, or a proof design's peak feedback on its set
+    log(f"      headroom {sized.headroom[0]:.4g} N, {sized.headroom[1]:.4g} N m; feedback "
+        f"within mu = ({sized.mu[0]:.4g}, {sized.mu[1]:.4g}) on the certified level set; "
+        f"box re +-{box['re'][1]:.4g} "
         f"rad/s, ue +-{box['ue'][1]:.4g} m/s, psie +-{np.rad2deg(box['psie'][1]):.3g} "
         f"deg (scales tried: {[a for a, _ in sized.attempts]})")
     log(f"      {ctrl.certificate}; eta = {_bound(ctrl.eta)} (without input bound "
@@ -768,9 +770,9 @@ def main(argv: list[str] | None = None) -> int:
           f"{tr['rms_position_error_m']:.3g} m; error box respected: "
           f"{summ['validity']['error_box_respected']} (max premise use "
           f"{summ['validity']['max_premise_use']:.3f})")
-    print(f"      peak Fu {act['peak_commanded_Fu_N']:.0f} commanded, {act['peak_Fu_N']:.0f} "
-          f"applied / {act['Fu_max_N']:.0f} N; peak Fr {act['peak_commanded_Fr_Nm']:.0f} "
-          f"commanded, {act['peak_Fr_Nm']:.0f} applied / {act['Fr_max_Nm']:.0f} N m; "
+    print(f"      peak Fu {act['peak_commanded_Fu_N']:.4g} commanded, {act['peak_Fu_N']:.4g} "
+          f"applied / {act['Fu_max_N']:.4g} N; peak Fr {act['peak_commanded_Fr_Nm']:.4g} "
+          f"commanded, {act['peak_Fr_Nm']:.4g} applied / {act['Fr_max_Nm']:.4g} N m; "
           f"J = {cost['J']:.4g}, eta = {_bound(cost['eta'])}")
     print(f"done in {time.perf_counter() - t0:.2f} s")
     print(f"verdict: {summ['verdict']} ({summ['verdict_reason']})")

@@ -848,6 +848,11 @@ def test_the_model_ship_mission_file_is_certified(tmp_path, capsys):
     assert summ['validity']['max_premise_use'] <= 1 + 1e-9
     assert summ['actuators']['saturated_Fu_s'] == summ['actuators']['saturated_Fr_s'] == 0
     assert summ['tracking']['final_position_error_m'] < 0.5 * np.hypot(0.2, 0.2)
+    # the printed peaks of a vessel with 2 N thrusters are not rounded to 0
+    act = summ['actuators']
+    line = next(x for x in capsys.readouterr().out.splitlines() if 'peak Fu' in x)
+    assert f"peak Fu {act['peak_commanded_Fu_N']:.4g} commanded" in line
+    assert act['peak_commanded_Fu_N'] < 1 and "peak Fu 0 " not in line
 
 
 @settings(max_examples=20, deadline=None)
