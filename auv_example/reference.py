@@ -367,7 +367,9 @@ class _Hermite:
 
     Examples
     --------
-    >>> f = _Hermite(np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([0.0, 3.0]))
+    ``t^2`` from its values and slopes at 0 and 1 (a cubic reproduces it):
+
+    >>> f = _Hermite(np.array([0.0, 1.0]), np.array([0.0, 1.0]), np.array([0.0, 2.0]))
     >>> float(f(0.5)), f(np.array([-1.0, 0.5, 2.0])).tolist()
     (0.25, [0.0, 0.25, 1.0])
     """
@@ -377,13 +379,13 @@ class _Hermite:
 
     def __call__(self, t):
         x, y, dy = self.x, self.y, self.dy
-        if np.ndim(t) == 0:            # one point (the simulation's): plain floats
+        if isinstance(t, float) or np.ndim(t) == 0:   # the simulation's one point: floats
             t = float(t)
-            if t <= x[0] or t >= x[-1]:
-                return float(y[0] if t <= x[0] else y[-1])
+            if t <= x.item(0) or t >= x.item(-1):
+                return y.item(0) if t <= x.item(0) else y.item(-1)
             i = min(bisect.bisect_right(x, t) - 1, len(x) - 2)
-            x0, h = float(x[i]), float(x[i + 1] - x[i])
-            y0, y1, d0, d1 = float(y[i]), float(y[i + 1]), float(dy[i]), float(dy[i + 1])
+            x0, h = x.item(i), x.item(i + 1) - x.item(i)
+            y0, y1, d0, d1 = y.item(i), y.item(i + 1), dy.item(i), dy.item(i + 1)
         else:
             t = np.asarray(t, dtype=float)
             i = np.clip(np.searchsorted(x, t, side='right') - 1, 0, len(x) - 2)
