@@ -294,8 +294,8 @@ def test_junction_slowdown_keeps_the_path_and_shrinks_the_jumps(seed, factor, ra
 @given(seed=st.integers(0, 2**31 - 1), factor=st.floats(0.2, 0.9), ramp=st.floats(5.0, 120.0))
 def test_a_slowed_reference_is_smooth_for_the_integrator(seed, factor, ramp):
     """The arc length of a slowed reference has a continuous derivative, the speed: at
-    random times its one-sided slopes agree with each other and with v(t), and the speed
-    itself has no corners (its one-sided slopes agree).  A piecewise linear s(t) fails
+    random times its one-sided slopes agree with each other and with v(t) (the speed
+    itself may have corners, where two dips overlap).  A piecewise linear s(t) fails
     this (its slope jumps at every node, and an integrator at the mission's tolerance
     then steps node by node: 89 349 right-hand-side evaluations on the default mission
     slowed to half speed, 10 203 with a smooth s(t))."""
@@ -310,12 +310,10 @@ def test_a_slowed_reference_is_smooth_for_the_integrator(seed, factor, ramp):
     ref = reference(path, speed, AUVParameters(), eq7=True)
     t = rng.uniform(0.01, 0.99, 400) * ref.duration
     h = 1e-7 * ref.duration
-    for f, slope in ((ref.arclength, ref.speed(t)[0]), (speed, None)):
-        left, right = (f(t) - f(t - h)) / h, (f(t + h) - f(t)) / h
-        scale = v_ref if slope is not None else v_ref / ramp * v_ref
-        np.testing.assert_allclose(left, right, atol=1e-4 * scale)
-        if slope is not None:
-            np.testing.assert_allclose(0.5 * (left + right), slope, atol=1e-4 * scale)
+    s = ref.arclength
+    left, right = (s(t) - s(t - h)) / h, (s(t + h) - s(t)) / h
+    np.testing.assert_allclose(left, right, atol=1e-4 * v_ref)
+    np.testing.assert_allclose(0.5 * (left + right), ref.speed(t)[0], atol=1e-4 * v_ref)
     for t_scalar in t[:20]:            # the scalar path (the simulation's) is the same
         assert ref.arclength(float(t_scalar)) == pytest.approx(float(ref.arclength(
             np.array([t_scalar]))[0]), abs=1e-9 * v_ref * ref.duration)
