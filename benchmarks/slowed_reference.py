@@ -82,7 +82,6 @@ def main():
                         input_fraction=ds.input_fraction, alpha=ds.alpha, Q=ds.Q, R=ds.R)
     ctrl = sized.design.controller
     ramp = JUNCTION_RAMP * params.m22 / params.d22 * v_ref
-    rows = []
     for factor in args.factors:
         smooth = reference(path, junction_slowdown(path, v_ref, factor, ramp), params,
                            eq7=True)
@@ -91,25 +90,21 @@ def main():
         linear_speed.s_of_t = Linear(speed.s_of_t)
         linear = dataclasses.replace(smooth, v_ref=linear_speed,
                                      _s_of_t=Linear(smooth._s_of_t))
-        times = {'smooth': [], 'linear': []}
+        times, flown = {'smooth': [], 'linear': []}, {}
         for _ in range(args.repeat):
             for name, ref in (('smooth', smooth), ('linear', linear)):
                 nfev, seconds, errors = fly(ref, ctrl, ds)
                 times[name].append(seconds)
-                if name == 'smooth':
-                    n_smooth, e_smooth = nfev, errors
-                else:
-                    n_linear, e_linear = nfev, errors
+                flown[name] = (nfev, errors)
         med = {k: statistics.median(v) for k, v in times.items()}
-        rows.append({'factor': factor,
-                     'evaluations (smooth, linear)': [n_smooth, n_linear],
-                     'median s (smooth, linear)': [round(med['smooth'], 2),
-                                                   round(med['linear'], 2)],
-                     'speed-up': round(med['linear'] / med['smooth'], 2),
-                     'largest error difference': float(np.max(np.abs(e_smooth - e_linear))),
-                     'largest error': float(np.max(np.abs(e_smooth)))})
-        print(json.dumps(rows[-1]), flush=True)
-
+        (n_smooth, e_smooth), (n_linear, e_linear) = flown['smooth'], flown['linear']
+        print(json.dumps({'factor': factor,
+                          'evaluations (smooth, linear)': [n_smooth, n_linear],
+                          'median s (smooth, linear)': [round(med['smooth'], 2),
+                                                        round(med['linear'], 2)],
+                          'speed-up': round(med['linear'] / med['smooth'], 2),
+                          'largest error difference': float(np.max(np.abs(e_smooth - e_linear))),
+                          'largest error': float(np.max(np.abs(e_smooth)))}), flush=True)
 
 if __name__ == '__main__':
     main()
