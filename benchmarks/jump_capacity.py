@@ -67,13 +67,10 @@ def capacity(ts, jump, C, D, room, steps: int) -> tuple:
     return lo, hi
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--config', default=None)
-    parser.add_argument('--steps', type=int, default=5)
-    args = parser.parse_args()
-    warnings.simplefilter('ignore')
-    cfg = load_config(args.config)
+def sized_mission(cfg: dict) -> tuple:
+    """``(params, ref, settings, sized)``: a configuration's vehicle, reference at constant
+    speed, design settings and the design sized to its error box
+    (``auv_example.sizing.size_design``)."""
     params = vehicle_parameters(cfg)
     m = cfg['mission']
     wp = np.asarray(m['waypoints'], dtype=float)
@@ -83,6 +80,16 @@ def main():
     ds = _design_settings(cfg, params)
     sized = size_design(ref, params, ds.e0, ds.fixed, input_fraction=ds.input_fraction,
                         alpha=ds.alpha, Q=ds.Q, R=ds.R)
+    return params, ref, ds, sized
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--config', default=None)
+    parser.add_argument('--steps', type=int, default=5)
+    args = parser.parse_args()
+    warnings.simplefilter('ignore')
+    params, ref, _, sized = sized_mission(load_config(args.config))
     box = sized.error_box
     jumps, peaks = junction_jumps(ref), feedforward_peaks(ref)
     limits = np.array([params.Fu_max, params.Fr_max])

@@ -23,6 +23,7 @@ from auv_example.tracking import (
     tracking_error,
 )
 from auv_example.vehicle import AUVParameters, auv_dynamics
+from tsfuzzy.relaxations import vertex_key
 
 NOMINAL = AUVParameters()
 SCALES = ((0.8, 1.2), (0.8, 1.2))
@@ -117,6 +118,9 @@ def test_robust_auv_design_holds_for_every_vehicle_in_the_ranges(designs):
     vehicle (heavy in sway, light in surge, low damping) where the robust one holds."""
     (robust_ts, robust), (_, nominal) = designs
     assert robust.certificate.passed and robust.gains.shape == (32, 2, 6)
+    # solved by constraint generation, certified on every one of the 2048 rules
+    assert robust.solver_stats['generation'][-1]['violated'] == 0
+    assert sum(vertex_key(c.name) is not None for c in robust.certificate.checks) == 2048
     rng = np.random.default_rng(22)
     assert _worst_decay(robust, rng, 3000) < 0
     p = NOMINAL

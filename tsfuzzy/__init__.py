@@ -22,6 +22,8 @@ The pipeline, one module each:
 * :mod:`tsfuzzy.certificate` -- the numpy re-check of a design (no solver);
 * :mod:`tsfuzzy.coordinates` -- the state coordinates a design is solved in;
 * :mod:`tsfuzzy.pipeline` -- the solve strategy of one design (internal);
+* :mod:`tsfuzzy.generation` -- constraint generation over the vertices of unmeasured
+  premises;
 * :mod:`tsfuzzy.diagnostics` -- refusal messages and hints;
 * :mod:`tsfuzzy.synthesis` -- :func:`pdc`, :func:`is_feasible`, feasibility searches;
 * :mod:`tsfuzzy.stability` -- :func:`is_stable`, stability analysis in the P form;
@@ -47,6 +49,7 @@ from . import coordinates as _coordinates
 from . import criteria as _criteria
 from . import diagnostics as _diagnostics
 from . import exceptions as _exceptions
+from . import generation as _generation
 from . import infeasibility as _infeasibility
 from . import ipm as _ipm
 from . import laws as _laws
@@ -78,6 +81,7 @@ from .coordinates import *  # noqa: F401,F403
 from .criteria import *  # noqa: F401,F403
 from .diagnostics import *  # noqa: F401,F403
 from .exceptions import *  # noqa: F401,F403
+from .generation import *  # noqa: F401,F403
 from .infeasibility import *  # noqa: F401,F403
 from .ipm import *  # noqa: F401,F403
 from .laws import *  # noqa: F401,F403
@@ -103,6 +107,6 @@ __version__ = "0.1.0"
 _MODULES = (_premise, _sector, _tsmodel, _lmi, _conic, _infeasibility, _backend_clarabel,
             _backend_cvxpy, _ipm, _solvers, _search, _lyapunov, _laws, _criteria,
             _relaxations, _shapes, _conditions, _certificate, _coordinates, _diagnostics,
-            _pipeline, _controller, _synthesis, _stability, _rates, _maps, _observer, _simulation,
-            _analysis, _plotting, _exceptions)
+            _pipeline, _generation, _controller, _synthesis, _stability, _rates, _maps,
+            _observer, _simulation, _analysis, _plotting, _exceptions)
 __all__ = [name for mod in _MODULES for name in mod.__all__]

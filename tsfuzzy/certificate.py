@@ -21,7 +21,7 @@ from .criteria import SynthesisVariables
 from .laws import ControlLaw, pdc_law
 from .lyapunov import LyapunovFamily, quadratic
 
-__all__ = ['certify', 'Certificate', 'LMICheck', 'check_lmi']
+__all__ = ['certify', 'Certificate', 'LMICheck', 'check_lmi', 'check_lmis']
 
 
 @dataclass(frozen=True)
@@ -183,8 +183,7 @@ def certify(ts, criteria=None, relax: Callable | None = None, P: np.ndarray | No
         _check_extra(criteria, values, extra)
         values = dict(extra)
     v = SynthesisVariables(X, law.variables_at(gains, X), values, law=law)
-    checks += [check_lmi(name, M, sense)
-               for name, M, sense in design_constraints(ts, criteria, relax, v, fold, lyapunov)]
+    checks += check_lmis(design_constraints(ts, criteria, relax, v, fold, lyapunov))
     worst = min(checks, key=lambda c: c.margin)
     return Certificate(tuple(checks), all(c.passed for c in checks), worst.margin, worst.name)
 
@@ -209,22 +208,56 @@ def check_lmi(name: str, M: np.ndarray, sense: str) -> LMICheck:
     >>> check_lmi("M < 0", -np.eye(2), '<0').passed, check_lmi("M >= 0", -np.eye(2), '>=0').passed
     (True, False)
     """
-    M = symmetric_part(np.asarray(M, dtype=float))
-    if not np.all(np.isfinite(M)):
-        return LMICheck(name, M.shape[0], sense, np.nan, np.nan, -np.inf, False)
-    d = np.sqrt(np.abs(np.diag(M)))
-    d = 1.0 / np.where(d > 0, d, 1.0)
-    w = np.linalg.eigvalsh(M * d[:, None] * d[None, :])     # congruence: same inertia
-    scale = max(float(np.max(np.abs(w))), np.finfo(float).tiny)
-    tol = 16 * M.shape[0] * np.finfo(float).eps
-    if sense in ('>=0', '>0'):
-        margin = float(w[0]) / scale
-        passed = margin >= -tol if sense == '>=0' else margin > tol
-    else:
-        margin = -float(w[-1]) / scale
-        passed = margin > tol if sense == '<0' else margin >= -tol
-    return LMICheck(name, M.shape[0], sense, float(w[0] if sense[0] == '>' else w[-1]), scale,
-                    margin, bool(passed))
+    return check_lmis([(name, M, sense)])[0]
+
+
+def check_lmis(items) -> list[LMICheck]:
+    """:func:`check_lmi` of many matrix inequalities: the matrices of each size stacked,
+    their eigenvalues by one :func:`numpy.linalg.eigvalsh` call (the same LAPACK routine on
+    each matrix, so the same checks, much faster for thousands of small blocks).
+
+    Parameters
+    ----------
+    items : iterable of (name, M, sense)
+
+    Returns
+    -------
+    list of LMICheck
+        In the order of `items`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [c.passed for c in check_lmis([("a", -np.eye(2), '<0'), ("b", np.eye(3), '<0')])]
+    [True, False]
+    """
+    items = [(name, symmetric_part(np.asarray(M, dtype=float)), sense)
+             for name, M, sense in items]
+    out: list = [None] * len(items)
+    by_size: dict = {}
+    for i, (name, M, sense) in enumerate(items):
+        if np.all(np.isfinite(M)):
+            by_size.setdefault(M.shape, []).append(i)
+        else:
+            out[i] = LMICheck(name, M.shape[0], sense, np.nan, np.nan, -np.inf, False)
+    for (p, _), idx in by_size.items():
+        S = np.stack([items[i][1] for i in idx])
+        d = np.sqrt(np.abs(np.diagonal(S, axis1=1, axis2=2)))
+        d = 1.0 / np.where(d > 0, d, 1.0)
+        W = np.linalg.eigvalsh(S * d[:, :, None] * d[:, None, :])    # congruence: same inertia
+        tol = 16 * p * np.finfo(float).eps
+        for i, w in zip(idx, W, strict=True):
+            name, _, sense = items[i]
+            scale = max(float(np.max(np.abs(w))), np.finfo(float).tiny)
+            if sense in ('>=0', '>0'):
+                margin = float(w[0]) / scale
+                passed = margin >= -tol if sense == '>=0' else margin > tol
+            else:
+                margin = -float(w[-1]) / scale
+                passed = margin > tol if sense == '<0' else margin >= -tol
+            out[i] = LMICheck(name, p, sense, float(w[0] if sense[0] == '>' else w[-1]), scale,
+                              margin, bool(passed))
+    return out
 
 
 def _check_extra(criteria, needed: dict, extra: dict) -> None:

@@ -133,9 +133,10 @@ def bmat(rows: Sequence[Sequence]) -> Affine | np.ndarray:
     filled = [[b if _is_block(b) else np.zeros((h, w)) for b, w in zip(row, widths, strict=True)]
               for row, h in zip(rows, heights, strict=True)]
     if not any(isinstance(b, Affine) for row in filled for b in row):
-        return np.block([[np.asarray(b, dtype=float) for b in row] for row in filled])
+        return _blocks([[np.asarray(b, dtype=float) for b in row] for row in filled],
+                       heights, widths)
     lifted = [[_lift(b, b.shape) for b in row] for row in filled]
-    const = np.block([[b.const for b in row] for row in lifted])
+    const = _blocks([[b.const for b in row] for row in lifted], heights, widths)
     keys = {k for row in lifted for b in row for k in b.terms}
     terms = {}
     for k in keys:
@@ -369,7 +370,24 @@ class LMIProblem:
 
 
 def _is_block(b) -> bool:
-    return b is not None and not (np.isscalar(b) and b == 0)
+    return b is not None and not (isinstance(b, (int, float, np.number)) and b == 0)
+
+
+def _blocks(rows, heights, widths) -> np.ndarray:
+    """The block matrix of equally sized rows and columns of arrays (what
+    :func:`numpy.block` gives, by slice assignment: far faster for small blocks)."""
+    out = np.empty((sum(heights), sum(widths)))
+    top = 0
+    for row, h in zip(rows, heights, strict=True):
+        left = 0
+        for b, w in zip(row, widths, strict=True):
+            if b.shape != (h, w):
+                raise ValueError(f"bmat: a block of shape {b.shape} where its row and column "
+                                 f"need {(h, w)}")
+            out[top:top + h, left:left + w] = b
+            left += w
+        top += h
+    return out
 
 
 def _lift(x, shape) -> Affine:

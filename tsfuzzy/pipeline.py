@@ -59,19 +59,26 @@ def default_solver(ts, lyapunov: LyapunovFamily = quadratic) -> str:
 
 def decide(design: Design, settings: dict | None = None) -> bool | None:
     """Feasible (a certified point), infeasible (a verified certificate), or None."""
-    run = Run(design, 'clarabel', settings or {})
-    point, cert, _ = run.phase_one(design)
-    if point is not None and run.accept(point):
-        return True
-    if cert is not None and cert.valid:
-        return False
-    try:                    # last resort: the whole pipeline, in both coordinates
-        synthesise(design, 'clarabel', settings or {})
+    try:
+        feasible_point(design, settings)
         return True
     except InfeasibleError:
         return False
     except CertificateError:
         return None
+
+
+def feasible_point(design: Design, settings: dict | None = None) -> tuple:
+    """``(point,)``: a certified point of the design (phase I first, then the whole
+    pipeline in both coordinates), or raise InfeasibleError with a verified certificate,
+    CertificateError when neither is found."""
+    run = Run(design, 'clarabel', settings or {})
+    point, cert, used = run.phase_one(design)
+    if point is not None and run.accept(point):
+        return (point,)
+    if cert is not None and cert.valid:
+        raise run.infeasible(cert, used)
+    return synthesise(design, 'clarabel', settings or {})[:1]
 
 
 def synthesise(design: Design, solver: str, settings: dict, margin: float = 0.0,

@@ -49,7 +49,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import re
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -57,7 +59,7 @@ from ._doc import insert_at_examples
 
 __all__ = ['single', 'pairwise', 'tuan2001', 'polya', 'Polya', 'polya_multi', 'RELAXATIONS',
            'MODEL_RELAXATIONS', 'relax_rules', 'single_is_exact',
-           'resolve_relaxation']
+           'resolve_relaxation', 'VertexSelection', 'vertex_key', 'vertex_of']
 
 
 _SIGNATURE_DOC = """    Parameters
@@ -358,15 +360,110 @@ def relax_rules(relax: Callable, T: Callable, ts) -> list:
     """
     table = rule_table(ts)
     overlap = np.asarray(ts.overlap, bool)
+    selection = relax if isinstance(relax, VertexSelection) else None
+    if selection is not None:
+        relax = selection.relax
     if table.shape[1] == 1:
         return relax(lambda i, m: T(int(table[i, 0]), m), table.shape[0],
                      overlap[np.ix_(table[:, 0], table[:, 0])])
     measured = np.array([[overlap[np.ix_(a, b)].any() for b in table] for a in table])
     out = []
     for v in range(table.shape[1]):
-        out += [(f"vertex {v}: {name}", M, strict) for name, M, strict in
-                relax(lambda i, m, v=v: T(int(table[i, v]), m), table.shape[0], measured)]
+        if selection is not None and v not in selection.vertices:
+            continue
+        named = [(f"vertex {v}: {name}", M, strict) for name, M, strict in
+                 relax(lambda i, m, v=v: T(int(table[i, v]), m), table.shape[0], measured)]
+        out += named if selection is None else [c for c in named if selection.keeps(v, c[0])]
     return out
+
+
+@dataclass(frozen=True)
+class VertexSelection:
+    """Part of a relaxation's constraints at the vertices of the unmeasured premises.
+
+    :func:`relax_rules` applies ``relax`` at the vertices in `whole` and keeps all their
+    constraints, and at the other vertices keeps only the constraints named in `names`
+    (their names in :func:`relax_rules`, ``"vertex v: ..."``).  Not a relaxation: it
+    drops conditions, so a point of it is a design only once the dropped ones are checked
+    (:mod:`tsfuzzy.generation`), while a proof that it is infeasible holds for the whole.
+
+    Parameters
+    ----------
+    relax : callable
+        The relaxation.
+    whole : frozenset of int
+        Vertices kept whole.
+    names : frozenset of str
+        Further constraints kept, by name.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> ts = tsfuzzy.TSSystem.from_vertices(-np.ones((3, 1, 1)), np.ones((1, 1)), uncertain=3)
+    >>> part = VertexSelection(single, frozenset({0}), frozenset({'vertex 2: T[0,0]'}))
+    >>> [name for name, _, _ in relax_rules(part, lambda k, l: ts.A[k], ts)]
+    ['vertex 0: T[0,0]', 'vertex 2: T[0,0]']
+
+    """
+
+    relax: Callable
+    whole: frozenset
+    names: frozenset = frozenset()
+
+    @property
+    def vertices(self) -> frozenset:
+        """Every vertex with a kept constraint."""
+        return self.whole | {vertex_of(name) for name in self.names}
+
+    def keeps(self, v: int, name: str) -> bool:
+        """True if the constraint `name` of vertex `v` is kept."""
+        return v in self.whole or name in self.names
+
+
+_VERTEX_NAME = re.compile(r"vertex (\d+): .*$")
+
+
+def vertex_key(name: str) -> str | None:
+    """The part of a constraint's name that :class:`VertexSelection` keys it by.
+
+    Parameters
+    ----------
+    name : str
+        A constraint's name in a design (or its certificate).
+
+    Returns
+    -------
+    str or None
+        From ``"vertex v: "`` on (after any prefix a design adds), or None for a
+        constraint that is not at a vertex of the unmeasured premises.
+
+    Examples
+    --------
+    >>> vertex_key('input bound: vertex 3: T[1,1]'), vertex_key('P > 0')
+    ('vertex 3: T[1,1]', None)
+    """
+    match = _VERTEX_NAME.search(name)
+    return None if match is None else match.group(0)
+
+
+def vertex_of(key: str) -> int:
+    """The vertex of a :func:`vertex_key`.
+
+    Parameters
+    ----------
+    key : str
+        A :func:`vertex_key`.
+
+    Returns
+    -------
+    int
+
+    Examples
+    --------
+    >>> vertex_of('vertex 3: T[1,1]')
+    3
+    """
+    return int(_VERTEX_NAME.match(key).group(1))
 
 
 def rule_table(ts) -> np.ndarray:

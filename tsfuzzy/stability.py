@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .certificate import check_lmi
+from .certificate import check_lmis
 from .conic import PROVEN_INFEASIBLE, SOLVED, equilibrate, symmetric_part
 from .infeasibility import verify_infeasibility
 from .lmi import LMIProblem, value_of
@@ -159,8 +159,7 @@ def stability_analysis(ts, gains=None, lyapunov: str | LyapunovFamily = "quadrat
                    variables=None, checks=())
     if res.status in SOLVED and res.x is not None:
         values = _symmetric(value_of(var, lmi.unpack(shifted.user_x(res.x))))
-        checks = tuple(check_lmi(label, M, sense) for label, M, sense in
-                       family.analysis_constraints(ts, values, gains, relax))
+        checks = tuple(check_lmis(family.analysis_constraints(ts, values, gains, relax)))
         outcome['checks'] = checks
         if all(c.passed for c in checks):
             return StabilityAnalysis(**dict(outcome, stable=True, variables=values))

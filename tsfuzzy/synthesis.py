@@ -27,8 +27,9 @@ from .controller import PDCController
 from .criteria import Criterion, GuaranteedCost, LevelCost, RegionContains, Stability
 from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
+from .generation import generate, generation_applies
 from .lyapunov import LyapunovFamily, resolve_lyapunov
-from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, synthesise
+from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, feasible_point, synthesise
 from .relaxations import RELAXATIONS, polya, resolve_relaxation
 from .search import bisect, first_certified
 from .shapes import MembershipDependent
@@ -50,7 +51,7 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         solver: str | None = None, verify: bool = True, margin: float | None = None,
         formulation: str = "auto", solver_settings: dict | None = None,
         backoff: float = DEFAULT_BACKOFF, hints: bool = True,
-        lyapunov: str | LyapunovFamily = "quadratic") -> PDCController:
+        lyapunov: str | LyapunovFamily = "quadratic", vertices: str = "auto") -> PDCController:
     """Synthesise a PDC controller ``u = -sum_k w_k F_k x`` from LMI criteria.
 
     Parameters
@@ -116,6 +117,16 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
         along the closed loop: :func:`tsfuzzy.lyapunov_region` gives the
         sublevel set where that is proven.  ``"auto"`` relaxation means
         ``"pairwise"`` for it.
+    vertices : {"auto", "all", "generated"}
+        How the conditions at the vertices of unmeasured premises are solved:
+        ``"all"`` in one problem; ``"generated"`` by constraint generation
+        (:mod:`tsfuzzy.generation`: solved on a few vertices, every condition
+        re-checked at the point, the violated ones added, until the whole
+        certificate passes; a proof of infeasibility of a round's conditions is
+        one for the design); ``"auto"`` generates them for models of at least
+        1024 rules and 8 such vertices.  Same guarantee either way;
+        ``solver_stats['generation']`` lists the rounds (the last one
+        ``whole`` when generation handed over to the whole design).
 
     Returns
     -------
@@ -184,26 +195,41 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     if isinstance(relaxation, str) and relaxation == 'polya':
         return _pdc_polya(ts, criteria, dict(
             solver=solver, verify=verify, margin=margin, formulation=formulation,
-            solver_settings=solver_settings, backoff=backoff, lyapunov=family))
+            solver_settings=solver_settings, backoff=backoff, lyapunov=family,
+            vertices=vertices))
     if any(getattr(c, 'level', None) == 'auto' for c in criteria):
         return _pdc_auto_level(ts, criteria, dict(
             relaxation=relaxation, solver=solver, verify=verify, margin=margin,
             formulation=formulation, solver_settings=solver_settings, backoff=backoff,
-            lyapunov=family))
+            lyapunov=family, vertices=vertices))
     name, relax, formulation = _resolve(ts, criteria, relaxation, formulation, family)
     if margin is not None and not (np.isfinite(margin) and margin >= 0):
         raise ValueError(f"margin must be a finite non-negative number, got {margin}")
     if not (np.isfinite(backoff) and backoff > 0):
         raise ValueError(f"backoff must be a finite positive number, got {backoff}")
     t_start = time.perf_counter()
-    design = Design.build(ts, criteria, name, relax, formulation, lyapunov=family)
+    rounds = None
+
+    def attempt(design: Design) -> tuple:
+        return synthesise(design, solver, solver_settings or {}, margin or 0.0, backoff,
+                          verify)
     try:
-        point, status, run = synthesise(design, solver, solver_settings or {},
-                                        margin or 0.0, backoff, verify)
+        found = None
+        if generation_applies(ts, vertices):
+            found, design, rounds = generate(ts, criteria, name, relax, formulation, family,
+                                             attempt)
+        if found is None:
+            t_whole = time.perf_counter()
+            design = Design.build(ts, criteria, name, relax, formulation, lyapunov=family)
+            found = attempt(design)
+            if rounds is not None:
+                rounds.append(dict(constraints=len(design.prob.sizes), violated=0,
+                                   time=time.perf_counter() - t_whole, whole=True))
+        point, status, run = found
     except InfeasibleError as err:
         spent = time.perf_counter() - t_start
         if hints and spent <= HINT_BUDGET:
-            err.add_hints(_hints(design))
+            err.add_hints(_hints(ts, criteria, name, relax, family, vertices))
         elif hints:
             err.add_hints([f"(no hints searched: the refused design took {spent:.3g} s, each "
                            "hint takes a few more solves; use tsfuzzy.is_feasible to try "
@@ -217,11 +243,14 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
             "the optimising solve failed twice; a strictly feasible point of the LMIs (from "
             "the phase-I problem) is returned: the controller is certified, its cost bound "
             "is not optimal", stacklevel=2)
+    stats = run.stats(status)
+    if rounds is not None:
+        stats.update(generation=tuple(rounds), total_time=time.perf_counter() - t_start)
     ctrl = PDCController(
         ts=ts, gains=gains, P=P, X=X, eta=cost_bound(criteria, P, extra),
         alpha=decay_rate_of(criteria),
         relaxation=name, spectral_radius=_spectral_radius(ts, gains, X, design.law),
-        solver_stats=run.stats(status), certificate=point.certificate, criteria=criteria,
+        solver_stats=stats, certificate=point.certificate, criteria=criteria,
         variables=design.public_variables(extra), formulation=formulation,
         relaxation_function=relax, family=family, law=design.law,
         lyapunov_variables={name: val for (cid, name), val in extra.items()
@@ -244,14 +273,15 @@ def _resolve(ts, criteria, relaxation, formulation: str, family) -> tuple:
 
 def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
                 formulation: str = "auto", solver_settings: dict | None = None,
-                lyapunov: str | LyapunovFamily = "quadratic") -> bool | None:
+                lyapunov: str | LyapunovFamily = "quadratic",
+                vertices: str = "auto") -> bool | None:
     """Decide whether the LMIs of a design are feasible (one phase-I solve).
 
     Parameters
     ----------
     ts : TSSystem
     *criteria : Criterion
-    relaxation, formulation, solver_settings, lyapunov
+    relaxation, formulation, solver_settings, lyapunov, vertices
         As for :func:`pdc`.
 
     Returns
@@ -276,8 +306,23 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
                          "of pdc)")
     family = resolve_lyapunov(lyapunov)
     name, relax, formulation = _resolve(ts, criteria, relaxation, formulation, family)
+    return _decide(ts, criteria, name, relax, formulation, family, solver_settings, vertices)
+
+
+def _decide(ts, criteria, name: str, relax: Callable, formulation: str, family,
+            settings: dict | None, vertices: str) -> bool | None:
+    """:func:`~tsfuzzy.pipeline.decide` of a design, by constraint generation where
+    `vertices` asks for it."""
+    if generation_applies(ts, vertices):
+        try:
+            found, _, _ = generate(ts, criteria, name, relax, formulation, family,
+                                   lambda design: feasible_point(design, settings))
+        except InfeasibleError:
+            return False
+        if found is not None:
+            return True
     return decide(Design.build(ts, criteria, name, relax, formulation, lyapunov=family),
-                  solver_settings)
+                  settings)
 
 
 
@@ -382,23 +427,23 @@ def feasibility_envelope(build: Callable, criteria: Sequence, scales=(0.0, 1.0),
     return result
 
 
-def _hints(design: Design) -> list[str]:
+def _hints(ts, criteria, relaxation: str, relax: Callable, family, vertices: str
+           ) -> list[str]:
     """What would work, found with a few phase-I solves on the same model and relaxation,
     and which premise's interval drives the refusal (up to MAX_PREMISE_HINTS premises)."""
-    def feasible(crit: tuple, ts=design.user_ts) -> bool:
+    def feasible(crit: tuple, model=ts) -> bool:
         crit = tuple(crit) or (Stability(),)
-        relaxation = design.relaxation if design.relaxation in RELAXATIONS else design.relax
-        name, relax, formulation = _resolve(ts, crit, relaxation, 'auto', design.lyapunov)
-        return bool(decide(Design.build(ts, crit, name, relax, formulation,
-                                        lyapunov=design.lyapunov)))
+        name, rel, formulation = _resolve(model, crit, relaxation if relaxation in
+                                          RELAXATIONS else relax, 'auto', family)
+        return bool(_decide(model, crit, name, rel, formulation, family, None,
+                            vertices if model is ts else 'auto'))
 
-    out = design_hints(design.user_criteria, feasible)
-    ts = design.user_ts
-    kept = tuple(c for c in design.user_criteria if not c.preserves_feasibility
+    out = design_hints(criteria, feasible)
+    kept = tuple(c for c in criteria if not c.preserves_feasibility
                  and not isinstance(c, RegionContains))
     if ts.user_weights or not 0 < len(ts.premises) <= MAX_PREMISE_HINTS or \
-            isinstance(design.relax, MembershipDependent) or \
-            len(kept) < len([c for c in design.user_criteria if not c.preserves_feasibility]):
+            isinstance(relax, MembershipDependent) or \
+            len(kept) < len([c for c in criteria if not c.preserves_feasibility]):
         return out
     frozen = [i for i in range(len(ts.premises)) if feasible(kept, _frozen(ts, i))]
     out += [premise_hint(ts.premises[i]) for i in frozen]
