@@ -352,11 +352,12 @@ def robust_design(sized: MissionDesign, params: AUVParameters, e0, alpha: float,
     holding without it.  No cost: with it every solve of the 2048-rule model takes minutes
     (measured: a design with the cost's level search ran for more than 35 min), without it
     6-7 s by constraint generation (:mod:`tsfuzzy.generation`; 7-8 s on every vertex at
-    once), and a refused rate 1.5-2 s (10-12 s on every vertex; ``benchmarks/generation.py``).  The feed-forward's mismatch (the parts of the error dynamics that do not
-    vanish with the error) is not in the model: its bound over the box makes the design
-    infeasible (measured on the default mission at +-2 %: the yaw part alone reaches 1.1
-    rad/s^2, 40 % of ``mu``), and the verdict on a perturbed vehicle rests on its
-    simulation.
+    once), and a refused rate 1.5-2 s (10-12 s on every vertex;
+    ``benchmarks/generation.py``).  The feed-forward's mismatch (the parts of the error
+    dynamics that do not vanish with the error) is not in the model: its bound over the box
+    makes the design infeasible (measured on the default mission at +-2 %: the yaw part
+    alone reaches 1.1 rad/s^2, 40 % of ``mu``), and the verdict on a perturbed vehicle
+    rests on its simulation.
 
     Parameters
     ----------

@@ -37,7 +37,7 @@ __all__ = ['generation_applies', 'generate', 'GENERATION_MIN_RULES',
            'GENERATION_MIN_VERTICES', 'GENERATION_FULL_SHARE', 'VERTEX_MODES']
 
 #: ``vertices="auto"`` generates the conditions of models with at least this many rules...
-#: (``benchmarks/generation.py``: on the 2048-rule robust AUV model generation measured 1.1-1.3x
+#: (``benchmarks/generation.py``: on the 2048-rule robust AUV model generation measured 1.1-1.2x
 #: faster for designs that exist and 6-14x for refusals; on random polytopes of 256-1024
 #: rules with 4 states it measured 0.46-0.91x when the design exists: each round re-checks
 #: every condition, which costs about as much as solving small blocks)
