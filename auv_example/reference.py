@@ -45,6 +45,7 @@ paper's (which flies at constant speed), and keeps the planned path exactly.
 from __future__ import annotations
 
 import bisect
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -613,17 +614,27 @@ def _check_dynamic(path, v_ref, params: AUVParameters) -> None:
 def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
     """``beta(t)`` of the sway equation, one cubic Hermite table per segment (values and
     slopes from the equation itself, a step of a twentieth of its time constant), from
-    the steady drift at the start (module docstring)."""
-    p = params
-    gap = p.m22 - p.m11
-    beta = float(np.arctan(-p.m11 * float(segs[0].curvature(0.0)) * v / p.d22))
-    out = []
-    for j, seg in enumerate(segs):
-        t0, t1 = float(breakpoints[j]), float(breakpoints[j + 1])
+    the steady drift at the start (module docstring).  It depends on the path only by
+    its curvature profile and on the vehicle only by ``m11, m22, d22``: the tables are
+    kept for the last few of those (a robust pre-check builds the reference of 64 corner
+    vehicles, 8 distinct drifts)."""
+    profile = tuple((float(seg.kappa), float(seg.rate), float(t0), float(t1)) for seg, t0, t1
+                    in zip(segs, breakpoints[:-1], breakpoints[1:], strict=True))
+    return list(_drift_tables(profile, float(segs[0].curvature(0.0)), v, params.m11,
+                              params.m22, params.d22))
 
-        def slope(t, b, seg=seg, t0=t0):
-            k = seg.kappa + seg.rate * v * (t - t0)
-            return -(p.m11 * k * v + p.d22 * np.tan(b)) / gap
+
+@functools.lru_cache(maxsize=16)
+def _drift_tables(profile: tuple, kappa0: float, v: float, m11: float, m22: float,
+                  d22: float) -> tuple:
+    """:func:`_drift_angle` of a curvature profile ``((kappa, rate, t0, t1), ...)``."""
+    gap = m22 - m11
+    beta = float(np.arctan(-m11 * kappa0 * v / d22))
+    out = []
+    for kappa, rate, t0, t1 in profile:
+
+        def slope(t, b, kappa=kappa, rate=rate, t0=t0):
+            return -(m11 * (kappa + rate * v * (t - t0)) * v + d22 * np.tan(b)) / gap
 
         if t1 <= t0:
             out.append(_Hermite(np.array([t0, t0 + 1.0]), np.full(2, beta), np.zeros(2)))
@@ -633,9 +644,9 @@ def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
         with np.errstate(invalid='ignore'):
             sol = solve_ivp(lambda t, b, f=slope: [f(t, b[0])], (t0, t1), [beta],
                             method='DOP853', dense_output=True, rtol=1e-11, atol=1e-13,
-                            max_step=max(gap / p.d22, 1e-3 * (t1 - t0)))
-        grid = np.linspace(t0, t1, max(3, int(np.ceil(20 * (t1 - t0) * p.d22 / gap)) + 1))
+                            max_step=max(gap / d22, 1e-3 * (t1 - t0)))
+        grid = np.linspace(t0, t1, max(3, int(np.ceil(20 * (t1 - t0) * d22 / gap)) + 1))
         values = sol.sol(grid)[0]
         out.append(_Hermite(grid, values, slope(grid, values)))
         beta = float(values[-1])
-    return out
+    return tuple(out)
