@@ -131,6 +131,27 @@ def test_the_dynamic_reference_is_a_trajectory_of_the_vehicle(default_cc, preset
     assert np.abs(junction_jumps(dyn)).max() < 1e-9        # nothing jumps
 
 
+def test_vehicles_sharing_the_sway_parameters_each_get_their_own_reference(default_cc):
+    """The drift-angle tables are kept per (m11, m22, d22): a vehicle with the same sway
+    parameters and another yaw inertia and surge and yaw damping has the same kinematics,
+    thrusts of its own, and its reference is a trajectory of itself (Eq. 1); one with
+    another sway damping has kinematics of its own, a trajectory of itself too."""
+    path, _, _ = default_cc
+    first = AUVParameters()
+    other = first.scaled((1.0, 1.0, 1.2), (0.8, 1.0, 1.2))
+    a, b = reference(path, 5.0, first, sway='dynamic'), reference(path, 5.0, other,
+                                                                  sway='dynamic')
+    t = np.linspace(0.0, a.duration, 3001)
+    np.testing.assert_array_equal(a.states(t), b.states(t))
+    assert np.abs(a.thrusts(t) - b.thrusts(t)).max() > 1.0
+    long = [j for j in range(len(b.breakpoints) - 1)
+            if b.breakpoints[j + 1] - b.breakpoints[j] > 1.0]
+    assert max(np.abs(_vehicle_residual(b, j)).max() for j in long) < 1e-6
+    c = reference(path, 5.0, first.scaled((1.0, 1.0, 1.0), (1.0, 1.2, 1.0)), sway='dynamic')
+    assert np.abs(c.states(t) - a.states(t)).max() > 1e-3        # its own sway damping
+    assert max(np.abs(_vehicle_residual(c, j)).max() for j in long) < 1e-6
+
+
 def test_the_residual_is_what_the_vehicle_leaves_out(default_cc):
     """reference_residual against Eq. (1): its v row is the sway equation's residual; zero for
     the dynamic reference and the constant-speed Dubins one, not for a slowdown."""
