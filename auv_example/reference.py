@@ -620,16 +620,15 @@ def _drift_angle(segs, v: float, params: AUVParameters, breakpoints) -> list:
     vehicles, 8 distinct drifts)."""
     profile = tuple((float(seg.kappa), float(seg.rate), float(t0), float(t1)) for seg, t0, t1
                     in zip(segs, breakpoints[:-1], breakpoints[1:], strict=True))
-    return list(_drift_tables(profile, float(segs[0].curvature(0.0)), v, params.m11,
-                              params.m22, params.d22))
+    return list(_drift_tables(profile, v, params.m11, params.m22, params.d22))
 
 
 @functools.lru_cache(maxsize=16)
-def _drift_tables(profile: tuple, kappa0: float, v: float, m11: float, m22: float,
-                  d22: float) -> tuple:
-    """:func:`_drift_angle` of a curvature profile ``((kappa, rate, t0, t1), ...)``."""
+def _drift_tables(profile: tuple, v: float, m11: float, m22: float, d22: float) -> tuple:
+    """:func:`_drift_angle` of a curvature profile ``((kappa, rate, t0, t1), ...)``, from
+    the steady drift at the first segment's start curvature."""
     gap = m22 - m11
-    beta = float(np.arctan(-m11 * kappa0 * v / d22))
+    beta = float(np.arctan(-m11 * profile[0][0] * v / d22))
     out = []
     for kappa, rate, t0, t1 in profile:
 

@@ -33,7 +33,7 @@ from .exceptions import CertificateError, InfeasibleError
 from .pipeline import Design
 from .relaxations import VertexSelection, rule_table, vertex_key, vertex_of
 
-__all__ = ['generation_applies', 'generate', 'GENERATION_MIN_RULES',
+__all__ = ['generation_applies', 'generate', 'solve_vertices', 'GENERATION_MIN_RULES',
            'GENERATION_MIN_VERTICES', 'GENERATION_FULL_SHARE', 'VERTEX_MODES']
 
 #: ``vertices="auto"`` generates the conditions of models with at least this many rules...
@@ -165,7 +165,6 @@ def generate(ts, criteria, relaxation: str, relax: Callable, formulation: str, f
         P, gains, _, extra = result[0].user()
         whole = certify(ts, criteria, relax, P, gains, extra, design.fold, family,
                         design.law)
-        keys = [vertex_key(c.name) for c in whole.checks]
         violated = sorted((c for c in whole.checks if not c.passed), key=lambda c: c.margin)
         rounds.append(dict(constraints=len(design.prob.sizes), violated=len(violated),
                            time=time.perf_counter() - t0, whole=False))
@@ -177,10 +176,59 @@ def generate(ts, criteria, relaxation: str, relax: Callable, formulation: str, f
             return None, None, rounds
         selection = VertexSelection(relax, selection.whole,
                                     selection.names | set(new[:max(ts.ngains, 4)]))
-        total = [k for k in keys if k is not None]
+        total = [k for c in whole.checks if (k := vertex_key(c.name)) is not None]
         if sum(selection.keeps(vertex_of(k), k) for k in total) > \
                 GENERATION_FULL_SHARE * len(total):
             return None, None, rounds
+
+
+def solve_vertices(ts, criteria, relaxation: str, relax: Callable, formulation: str, family,
+                   attempt: Callable, vertices: str = 'auto') -> tuple:
+    """A design by constraint generation where `vertices` asks for it
+    (:func:`generation_applies`), else, or when generation hands over, the whole design.
+
+    Parameters
+    ----------
+    ts, criteria, relaxation, relax, formulation, family, attempt
+        As for :func:`generate`.
+    vertices : {"auto", "all", "generated"}
+
+    Returns
+    -------
+    (result, design, rounds)
+        `attempt`'s result and the design it solved; `rounds` as for :func:`generate`,
+        the solve of the whole design (if any) last with ``whole`` True, or None without
+        generation.
+
+    Raises
+    ------
+    InfeasibleError, CertificateError
+        As `attempt` (or a round of :func:`generate`) raises them.
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> from tsfuzzy.pipeline import synthesise
+    >>> ts = tsfuzzy.TSSystem.from_vertices(-np.ones((2, 1, 1)), np.ones((1, 1)), uncertain=2)
+    >>> result, design, rounds = solve_vertices(
+    ...     ts, (tsfuzzy.DecayRate(0.2),), 'single', tsfuzzy.single, 'general',
+    ...     tsfuzzy.quadratic, lambda d: synthesise(d, 'clarabel', {}))
+    >>> result[0].certificate.passed, rounds
+    (True, None)
+    """
+    rounds = None
+    if generation_applies(ts, vertices):
+        found, design, rounds = generate(ts, criteria, relaxation, relax, formulation, family,
+                                         attempt)
+        if found is not None:
+            return found, design, rounds
+    t0 = time.perf_counter()
+    design = Design.build(ts, criteria, relaxation, relax, formulation, lyapunov=family)
+    found = attempt(design)
+    if rounds is not None:
+        rounds.append(dict(constraints=len(design.prob.sizes), violated=0,
+                           time=time.perf_counter() - t0, whole=True))
+    return found, design, rounds
 
 
 def _count(design: Design) -> int:

@@ -7,7 +7,7 @@
 order the pipeline needs: the optimising solve (equilibrated), a back-off
 solve that gives the returned point a margin, a blend with the phase-I point
 on stiff problems, and on failure a phase-I problem that gives a feasible
-point or a dual proof of infeasibility.  :func:`synthesise` and :func:`decide`
+point or a dual proof of infeasibility.  :func:`synthesise` and :func:`feasible_point`
 are the two entry points used by :mod:`tsfuzzy.synthesis`.
 
 This module is internal: its names are used by :mod:`tsfuzzy.synthesis` and
@@ -55,17 +55,6 @@ def default_solver(ts, lyapunov: LyapunovFamily = quadratic) -> str:
     if lyapunov.name != 'quadratic':
         return 'clarabel'
     return 'ipm' if ts.nrules >= IPM_MIN_RULES else 'clarabel'
-
-
-def decide(design: Design, settings: dict | None = None) -> bool | None:
-    """Feasible (a certified point), infeasible (a verified certificate), or None."""
-    try:
-        feasible_point(design, settings)
-        return True
-    except InfeasibleError:
-        return False
-    except CertificateError:
-        return None
 
 
 def feasible_point(design: Design, settings: dict | None = None) -> tuple:

@@ -362,14 +362,14 @@ def relax_rules(relax: Callable, T: Callable, ts) -> list:
     overlap = np.asarray(ts.overlap, bool)
     selection = relax if isinstance(relax, VertexSelection) else None
     if selection is not None:
-        relax = selection.relax
+        relax, kept = selection.relax, selection.vertices
     if table.shape[1] == 1:
         return relax(lambda i, m: T(int(table[i, 0]), m), table.shape[0],
                      overlap[np.ix_(table[:, 0], table[:, 0])])
     measured = np.array([[overlap[np.ix_(a, b)].any() for b in table] for a in table])
     out = []
     for v in range(table.shape[1]):
-        if selection is not None and v not in selection.vertices:
+        if selection is not None and v not in kept:
             continue
         named = [(f"vertex {v}: {name}", M, strict) for name, M, strict in
                  relax(lambda i, m, v=v: T(int(table[i, v]), m), table.shape[0], measured)]

@@ -27,9 +27,9 @@ from .controller import PDCController
 from .criteria import Criterion, GuaranteedCost, LevelCost, RegionContains, Stability
 from .diagnostics import describe, design_hints, premise_hint
 from .exceptions import CertificateError, InfeasibleError
-from .generation import generate, generation_applies
+from .generation import solve_vertices
 from .lyapunov import LyapunovFamily, resolve_lyapunov
-from .pipeline import DEFAULT_BACKOFF, Design, decide, default_solver, feasible_point, synthesise
+from .pipeline import DEFAULT_BACKOFF, Design, default_solver, feasible_point, synthesise
 from .relaxations import RELAXATIONS, polya, resolve_relaxation
 from .search import bisect, first_certified
 from .shapes import MembershipDependent
@@ -208,24 +208,13 @@ def pdc(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
     if not (np.isfinite(backoff) and backoff > 0):
         raise ValueError(f"backoff must be a finite positive number, got {backoff}")
     t_start = time.perf_counter()
-    rounds = None
 
     def attempt(design: Design) -> tuple:
         return synthesise(design, solver, solver_settings or {}, margin or 0.0, backoff,
                           verify)
     try:
-        found = None
-        if generation_applies(ts, vertices):
-            found, design, rounds = generate(ts, criteria, name, relax, formulation, family,
-                                             attempt)
-        if found is None:
-            t_whole = time.perf_counter()
-            design = Design.build(ts, criteria, name, relax, formulation, lyapunov=family)
-            found = attempt(design)
-            if rounds is not None:
-                rounds.append(dict(constraints=len(design.prob.sizes), violated=0,
-                                   time=time.perf_counter() - t_whole, whole=True))
-        point, status, run = found
+        (point, status, run), design, rounds = solve_vertices(
+            ts, criteria, name, relax, formulation, family, attempt, vertices)
     except InfeasibleError as err:
         spent = time.perf_counter() - t_start
         if hints and spent <= HINT_BUDGET:
@@ -311,18 +300,17 @@ def is_feasible(ts, *criteria: Criterion, relaxation: str | Callable = "auto",
 
 def _decide(ts, criteria, name: str, relax: Callable, formulation: str, family,
             settings: dict | None, vertices: str) -> bool | None:
-    """:func:`~tsfuzzy.pipeline.decide` of a design, by constraint generation where
-    `vertices` asks for it."""
-    if generation_applies(ts, vertices):
-        try:
-            found, _, _ = generate(ts, criteria, name, relax, formulation, family,
-                                   lambda design: feasible_point(design, settings))
-        except InfeasibleError:
-            return False
-        if found is not None:
-            return True
-    return decide(Design.build(ts, criteria, name, relax, formulation, lyapunov=family),
-                  settings)
+    """Feasible (a certified point), infeasible (a verified certificate), or None
+    (:func:`~tsfuzzy.pipeline.feasible_point`), by constraint generation where `vertices`
+    asks for it."""
+    try:
+        solve_vertices(ts, criteria, name, relax, formulation, family,
+                       lambda design: feasible_point(design, settings), vertices)
+        return True
+    except InfeasibleError:
+        return False
+    except CertificateError:
+        return None
 
 
 
