@@ -57,7 +57,7 @@ from .evaluation import (
 from .executors import CONNECT_TIMEOUT, task_executor, worker_name
 from .guarantee import MissionGuarantee
 from .mission import run_mission
-from .reference import Reference
+from .reference import Reference, segment_index
 from .report import summary
 from .tracking import tracking_error
 from .vehicle import AUVParameters, OceanCurrent
@@ -74,7 +74,7 @@ class CampaignDesign:
     """What every run needs: the nominal mission's reference and certified design."""
 
     reference: Reference
-    controller: tsfuzzy.PDCController
+    controller: tsfuzzy.PDCController | list   # or one per reference segment (flown so)
     params: AUVParameters
     Q: np.ndarray
     R: np.ndarray
@@ -99,14 +99,18 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
     result = run_mission(cfg, log=log)
     nominal = summary(result)
     d = cfg['design']
+    scheduled = nominal['segments']['flown']
     return CampaignDesign(
-        reference=result.reference, controller=result.controller, params=result.params,
+        reference=result.reference,
+        controller=result.segments.controllers if scheduled else result.controller,
+        params=result.params,
         Q=weight_matrix(d['Q']), R=weight_matrix(d['R']), timepts=result.timepts,
         simulation=dict(cfg['simulation']), error_box=result.error_box,
         campaign=dict(cfg['campaign']),
         nominal={'verdict': nominal['verdict'], 'eta': nominal['lmi']['eta'],
                  'final_position_error_m': nominal['tracking']['final_position_error_m'],
-                 'design': 'robust' if d['robust'] else 'nominal',
+                 'design': 'robust' if d['robust'] else
+                 'one per reference segment' if scheduled else 'nominal',
                  'proof': nominal['sizing']['proof']})
 
 
@@ -155,7 +159,8 @@ def run_one(design: CampaignDesign, sample: dict, index: int = 0) -> dict:
     refd = ref.at(t)
     errors = tracking_error(resp.states[:6], refd)
     seen = errors if noise is None else tracking_error(resp.states[:6] + noise(t), refd)
-    commanded = commanded_thrust(design.controller, refd, seen, p)
+    commanded = commanded_thrust(design.controller, refd, seen, p,
+                                 segment_index(ref.breakpoints, t))
     applied = saturate(commanded, plant)
     saturated = saturated_seconds(commanded, plant, t)
     inside = in_box(errors, design.error_box)
@@ -220,7 +225,9 @@ def run_campaign(cfg: dict | None = None, runs: int = 20, seed: int = 0,
     made = design is None
     design = prepare(cfg, log=lambda *a: None) if made else design
     t1 = time.perf_counter()
-    log(f"design ({design.nominal.get('design', 'nominal')}): {design.controller}; nominal "
+    law = f"{len(design.controller)} PDC designs" if isinstance(design.controller, list) \
+        else design.controller
+    log(f"design ({design.nominal.get('design', 'nominal')}): {law}; nominal "
         f"verdict {design.nominal['verdict']}")
     samples = [sample_conditions(design.campaign, np.random.default_rng(s))
                for s in np.random.SeedSequence(seed).spawn(runs)]

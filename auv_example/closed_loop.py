@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 import tsfuzzy
@@ -26,7 +28,8 @@ def saturate(F: np.ndarray, params: AUVParameters) -> np.ndarray:
     return np.clip(F, -lim, lim)
 
 
-def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParameters, Q, R,
+def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController | Sequence[tsfuzzy.PDCController],
+                params: AUVParameters, Q, R,
                 plant: AUVParameters | None = None, current: OceanCurrent | None = None,
                 noise=None):
     """Right-hand side of vehicle + feed-forward + PDC feedback, and the cost.
@@ -36,7 +39,9 @@ def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParamete
     simulated vehicle may differ from the design's `params` (`plant`: other
     masses and damping), drift in a `current`, and the controller may see
     the state with measurement `noise` (a function ``noise(t) -> (6,)`` added
-    to the measured state).
+    to the measured state).  `ctrl` is one design, or one per reference segment
+    (:class:`~auv_example.segments.SegmentProof`'s ``controllers``: the gains switch at the
+    junctions).
     Returns ``updfcn(t, x, u, p)`` for :func:`tsfuzzy.simulate` with the
     state ``(x, y, psi, u, v, r, J)``; ``p['segment']`` selects the reference
     segment so that the integration never crosses a junction.
@@ -48,7 +53,8 @@ def closed_loop(ref: Reference, ctrl: tsfuzzy.PDCController, params: AUVParamete
         e = tracking_error(q[:6], rd)
         seen = e if noise is None else tracking_error(q[:6] + noise(t), rd)
         s = np.array([rd['u_d'], rd['v_d'], rd['r_d']])
-        uc = ctrl.control(seen, s)
+        law = ctrl[p['segment']] if isinstance(ctrl, Sequence) else ctrl
+        uc = law.control(seen, s)
         F = saturate(feedforward(seen, rd, uc, params), true)
         Jdot = e @ Q @ e + uc @ R @ uc
         return np.concatenate([auv_dynamics(t, q[:6], F, true, current), [Jdot]])

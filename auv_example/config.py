@@ -59,6 +59,7 @@ DEFAULT_CONFIG = {
         'contain_e0': False,                    # make the certified region contain e0
         'pole_radius': 0.0,                     # > 0: closed-loop eigenvalues in |s| < it
         'robust': False,                        # cover the [campaign] mass/damping ranges
+        'segments': True,                       # a design per segment if one proves nothing
     },
     # initial error e0 = (xe [m], ye [m], psie [deg], ue [m/s], ve [m/s], re [rad/s])
     'initial': {'error': [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]},
@@ -221,7 +222,7 @@ def _validate_design(d: dict, where: str) -> None:
             or not math.isfinite(d['pole_radius']) or d['pole_radius'] < 0:
         raise ValueError(f"{where}: design.pole_radius must be 0 (off) or a positive number, "
                          f"got {d['pole_radius']!r}")
-    for key in ('contain_e0', 'robust'):
+    for key in ('contain_e0', 'robust', 'segments'):
         if not isinstance(d[key], bool):
             raise ValueError(f"{where}: design.{key} must be true or false")
     if d['relaxation'] not in ('auto', 'single', 'pairwise', 'tuan2001'):

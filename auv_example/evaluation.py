@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .tracking import feedforward
@@ -49,10 +51,22 @@ def converged(errors: np.ndarray, e0) -> bool:
     return bool(np.hypot(errors[0, -1], errors[1, -1]) < 0.5 * np.hypot(e0[0], e0[1]))
 
 
-def commanded_thrust(ctrl, refd: dict, errors: np.ndarray, params: AUVParameters) -> np.ndarray:
-    """Thrusts commanded (before saturation) for the errors (6, N) the controller sees."""
+def commanded_thrust(ctrl, refd: dict, errors: np.ndarray, params: AUVParameters,
+                     segments=None) -> np.ndarray:
+    """Thrusts commanded (before saturation) for the errors (6, N) the controller sees.
+
+    `ctrl` is one design, or one per reference segment; then `segments` gives the segment
+    of every sample (:meth:`~auv_example.segments.SegmentProof.segment_of`).
+    """
     sched = np.array([refd['u_d'], refd['v_d'], refd['r_d']]).T
-    return feedforward(errors, refd, ctrl.control(errors.T, sched).T, params)
+    if isinstance(ctrl, Sequence):
+        uc = np.empty((errors.shape[1], 2))
+        for k in np.unique(segments):
+            sel = np.asarray(segments) == k
+            uc[sel] = ctrl[k].control(errors[:, sel].T, sched[sel])
+    else:
+        uc = ctrl.control(errors.T, sched)
+    return feedforward(errors, refd, uc.T, params)
 
 
 def outside_box(errors: np.ndarray, box: dict, fixed: dict) -> dict:

@@ -168,11 +168,21 @@ def mission_figures(result) -> dict[str, Figure]:
         'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp,
                                                 labels=premise_labels(r.ts)),
         'fig08_weights': tsfuzzy.plot_weights(r.timepts, r.weights),
-        'fig09_lyapunov': tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp,
-                                                label="V = e'Pe (tracking error)"),
+        'fig09_lyapunov': _lyapunov_figure(r, bp),
         'fig10_membership': tsfuzzy.plot_memberships(r.ts, labels=premise_labels(r.ts)),
     }
     return figs
+
+
+def _lyapunov_figure(r, bp) -> Figure:
+    """Figure 9: ``V`` of the single design, or ``V_k`` of the segment-scheduled designs with
+    the slowest segment's decay bound (a bound on every segment)."""
+    chain = r.segments
+    if chain is not None and chain.holds:
+        return tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, float(chain.rates.min()), bp,
+                                     label="V_k = e'P_k e (the design of each segment)")
+    return tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp,
+                                 label="V = e'Pe (tracking error)")
 
 
 def plot_campaign_tracks(result: dict, path: np.ndarray | None = None) -> Figure:

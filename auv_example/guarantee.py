@@ -49,7 +49,7 @@ from .reference import Reference, junction_jumps, reference_residual
 from .tracking import thrust_map
 from .vehicle import AUVParameters
 
-__all__ = ['MissionGuarantee', 'mission_guarantee', 'RESIDUAL_STEPS']
+__all__ = ['MissionGuarantee', 'mission_guarantee', 'thrust_bound', 'RESIDUAL_STEPS']
 
 #: Steps per segment of the integral of the reference's residual (midpoint rule).
 RESIDUAL_STEPS = 200
@@ -134,18 +134,9 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
     bounds = np.square(peaks)
     Pinv = np.linalg.inv(ctrl.P)
     final = float(rho * np.sqrt(np.linalg.eigvalsh(Pinv[:2, :2]).max()))
-    env = ref.envelope()
-    ff = feedforward_peaks(ref).max(axis=0)
+    thrust = thrust_bound(ctrl, ref.envelope(), feedforward_peaks(ref).max(axis=0), params,
+                          level, mu)
     p = params
-    products = np.array([p.m22 * _product_bound(ctrl.P, level, 4, 5),
-                         abs(p.m11 - p.m22) * _product_bound(ctrl.P, level, 4, 3)])
-    linear = [_linear_bound(Pinv, level, 4, 5, 'r_d', env),
-              _linear_bound(Pinv, level, 4, 3, 'u_d', env)]
-    apart = np.array([p.m11 * mu[0] + p.m22 * linear[0],
-                      p.m33 * mu[1] + abs(p.m11 - p.m22) * linear[1]])
-    C, D = thrust_map(p, env)
-    together = tsfuzzy.OutputBound(C, D, 1.0, e0, level).bound(ctrl)
-    thrust = ff + products + np.minimum(apart, together)
     limits = np.array([p.Fu_max, p.Fr_max])
     worst = int(np.argmax(bounds))
     if bounds[worst] > level:
@@ -164,6 +155,62 @@ def mission_guarantee(ctrl: tsfuzzy.PDCController, ref: Reference, e0,
                   f"limits; the position error ends within {final:.3g} m")
         holds = True
     return MissionGuarantee(level, bounds, thrust, holds, reason, final)
+
+
+def thrust_bound(ctrl: tsfuzzy.PDCController, envelope: dict, feedforward, params: AUVParameters,
+                 level: float, mu=None) -> np.ndarray:
+    """Bound on the commanded ``|Fu|`` [N], ``|Fr|`` [N m] of Eq. (10) while ``V <= level``.
+
+    The feed-forward's peak, the products of errors ``ve re``, ``ve ue``
+    (``level max|eig(P^-1/2 S P^-1/2)|``) and the part linear in the error, bounded
+    apart (``|Fu_bar|, |Fr_bar| <= mu`` plus the linear coupling at the vertices of the
+    `envelope`) or together (one output of every gain, ``OutputBound.bound``), the
+    smaller of the two.
+
+    Parameters
+    ----------
+    ctrl : tsfuzzy.PDCController
+        The design (``ctrl.P`` the Lyapunov matrix).
+    envelope : dict
+        Bounds of ``u_d``, ``v_d``, ``r_d``.
+    feedforward : array_like, shape (2,)
+        Peak ``|Fu_d|``, ``|Fr_d|`` of the reference.
+    params : AUVParameters
+    level : float
+        The Lyapunov level.
+    mu : array_like, shape (2,), optional
+        Bounds of the virtual inputs on that level (default: computed, the peak of every
+        gain's input on the level set).
+
+    Returns
+    -------
+    ndarray, shape (2,)
+
+    Examples
+    --------
+    >>> from auv_example.tracking import PAPER_ENVELOPE, error_tssystem
+    >>> ts = error_tssystem(error_box={'re': (-0.3, 0.3), 'ue': (-1.0, 1.0),
+    ...                                'psie': (-0.6, 0.6)})
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.05))
+    >>> peak = thrust_bound(ctrl, PAPER_ENVELOPE, [100.0, 10.0], AUVParameters(), 1e-4)
+    >>> peak.shape, bool(np.all(peak > [100.0, 10.0]))
+    ((2,), True)
+    """
+    p = params
+    n = ctrl.P.shape[0]
+    if mu is None:
+        mu = tsfuzzy.OutputBound(np.zeros((2, n)), np.eye(2), 1.0, np.zeros(n),
+                                 level).bound(ctrl)
+    Pinv = np.linalg.inv(ctrl.P)
+    products = np.array([p.m22 * _product_bound(ctrl.P, level, 4, 5),
+                         abs(p.m11 - p.m22) * _product_bound(ctrl.P, level, 4, 3)])
+    linear = [_linear_bound(Pinv, level, 4, 5, 'r_d', envelope),
+              _linear_bound(Pinv, level, 4, 3, 'u_d', envelope)]
+    apart = np.array([p.m11 * mu[0] + p.m22 * linear[0],
+                      p.m33 * mu[1] + abs(p.m11 - p.m22) * linear[1]])
+    C, D = thrust_map(p, envelope)
+    together = tsfuzzy.OutputBound(C, D, 1.0, np.zeros(n), level).bound(ctrl)
+    return np.asarray(feedforward, dtype=float) + products + np.minimum(apart, together)
 
 
 def _product_bound(P: np.ndarray, level: float, i: int, j: int) -> float:

@@ -61,8 +61,10 @@ from .evaluation import (
     saturated_seconds,
     weight_matrix,
 )
+from .guarantee import mission_guarantee
 from .reference import Reference, junction_slowdown, reference
 from .report import SUMMARY_KEYS, summary, write_outputs  # noqa: F401  (the old import path)
+from .segments import SegmentProof, prove_segments
 from .sizing import (
     ROBUST_ALPHA_SHARES,
     SHRINK,
@@ -118,6 +120,9 @@ class MissionResult:
     junction_speed: float = 1.0    # speed at the junctions as a share of v_ref
     junction_attempts: list | None = None   # (factor, outcome) of every speed tried
     regrowth: list | None = None   # the box search of the kept flight, round by round
+    # the segment-scheduled proof tried when the single design proves nothing a priori;
+    # where it holds, its controllers are flown (controller and design stay the search's)
+    segments: SegmentProof | None = None
 
 
 class MissionRefused(ValueError):
@@ -261,6 +266,7 @@ class DesignSettings:
     robust: tuple | None = None     # (mass_scale, damping_scale) of a robust design
     starts: np.ndarray | None = None    # initial errors the robust design's input bound covers
     current: float = 0.0            # the largest current the robust design covers [m/s]
+    segments: bool = True           # try a design per segment when one proves nothing
 
 
 @dataclass
@@ -278,6 +284,7 @@ class Flight:
     saturated_s: float
     converged: bool
     regrowth: list | None = None   # every round of the box search: box and outcome
+    segments: SegmentProof | None = None   # the segment-scheduled proof (flown if it holds)
 
     @property
     def held(self) -> bool:
@@ -388,7 +395,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     stays inside (otherwise the last design is kept); every round is recorded.
     With ``[design] robust = true`` that last round is the robust design instead, on the
     largest box of the search where it exists (:func:`_robust_round`), flown on the
-    nominal vehicle.
+    nominal vehicle.  Last, if the design kept proves nothing a priori
+    (:func:`~auv_example.guarantee.mission_guarantee`) and ``ds.segments`` is set, one design
+    per reference segment is looked for on its box (:func:`~auv_example.segments.prove_segments`);
+    where that chain proves the mission, its gains are flown (``Flight.segments``).
 
     Raises
     ------
@@ -464,11 +474,36 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         regrowth.append(record)
         if contained is not None:
             sized, (resp, errors, grown) = contained
-    commanded = commanded_thrust(sized.design.controller, refd, errors, ds.params)
+    chain = None
+    if ds.segments and ds.robust is None and not mission_guarantee(
+            sized.design.controller, ref, ds.e0, ds.params, sized.design.level,
+            sized.mu).holds:
+        chain = _segment_proof(sized, ref, ds, log)
+        stages.done('synthesis')
+        if chain.holds:
+            log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains ...")
+            resp, errors, grown = simulate(chain.controllers, sized.error_box)
+    if chain is not None and chain.holds:
+        commanded = commanded_thrust(chain.controllers, refd, errors, ds.params,
+                                     chain.segment_of(timepts))
+    else:
+        commanded = commanded_thrust(sized.design.controller, refd, errors, ds.params)
     return Flight(ref, sized, resp, timepts, refd, errors, commanded,
                   inside=in_box(errors, sized.error_box),
                   saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
-                  converged=converged(errors, ds.e0), regrowth=regrowth)
+                  converged=converged(errors, ds.e0), regrowth=regrowth, segments=chain)
+
+
+def _segment_proof(sized, ref: Reference, ds: DesignSettings, log) -> SegmentProof:
+    """The proof :func:`fly` tries when its design proves nothing a priori: one design per
+    reference segment on the same box (:func:`~auv_example.segments.prove_segments`)."""
+    log("      not proven a priori by one design: a design per reference segment, the "
+        "mission proven in a chain (auv_example.segments) ...")
+    chain = prove_segments(ref, ds.params, ds.e0, sized.error_box, relaxation=ds.relaxation,
+                           log=log)
+    log(f"      {'proven a priori' if chain.holds else 'no segment-scheduled proof'}: "
+        f"{chain.reason}")
+    return chain
 
 
 def _log_design(sized, log) -> None:
@@ -592,7 +627,7 @@ def _design_settings(cfg: dict, params: AUVParameters) -> DesignSettings:
         float(d['pole_radius']) or None, cfg['simulation'], float(cfg['mission']['dt']),
         (tuple(cfg['campaign']['mass_scale']), tuple(cfg['campaign']['damping_scale']))
         if d['robust'] else None, campaign_corners(cfg['campaign']) if d['robust'] else None,
-        float(cfg['campaign']['current_speed'][1]) if d['robust'] else 0.0)
+        float(cfg['campaign']['current_speed'][1]) if d['robust'] else 0.0, d['segments'])
 
 
 def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
@@ -667,7 +702,10 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
             refusal = design_refusal(slowed, params, e0, ds.fixed, ds.alpha, ds.input_fraction)
             if refusal:                 # two phase-I solves prove what a box search would find
                 raise tsfuzzy.InfeasibleError(refusal)
-            return fly(slowed, ds, stages, log)
+            # the chain of designs per segment is tried on the constant-speed flight only: a
+            # slowed reference is not a trajectory of the vehicle, and its residual (up to a
+            # few per second in the norm of a segment's V) leaves no proof
+            return fly(slowed, dataclasses.replace(ds, segments=False), stages, log)
         except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
             log(f"      no certified design at this speed ({type(err).__name__})")
             raise
@@ -695,11 +733,19 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
         f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
     stages.done('retries')
-    region = tsfuzzy.certified_region(ctrl)
-    log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
-        f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
-        + ("inside" if region.contains(e0) else "outside") + " (the whole-mission proof, "
-        "junctions included, is in summary.json: validity.a_priori_holds)")
+    chain = best.segments
+    scheduled = chain is not None and chain.holds
+    if scheduled:
+        log(f"      flown with a design per segment ({len(chain.controllers)} segments, decay "
+            f"rates {chain.rates.min():.3g} to {chain.rates.max():.3g}): V_k = e'P_k e "
+            f"stays within {chain.levels.max():.3g} of the box's level 1 (summary.json: "
+            "segments)")
+    else:
+        region = tsfuzzy.certified_region(ctrl)
+        log(f"      certified region x'Px <= {region.level:.4g} (binding: {region.binding}); "
+            f"V(e0) = {float(ctrl.lyapunov(e0)):.4g}: e0 is "
+            + ("inside" if region.contains(e0) else "outside") + " (the whole-mission "
+            "proof, junctions included, is in summary.json: validity.a_priori_holds)")
 
     states = resp.states[:6]
     ref_states = np.array([refd[k] for k in ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')])
@@ -713,9 +759,10 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         ref_thrusts=np.array([refd['Fu_d'], refd['Fr_d']]), errors=errors, thrusts=thrusts,
         commanded=commanded,
         premises=ts.premise_values(errors.T, sched), weights=ts.weights(errors.T, sched),
-        lyapunov=ctrl.lyapunov(errors.T), cost=resp.states[6], timings=stages.timings,
+        lyapunov=chain.lyapunov(errors.T, timepts) if scheduled else ctrl.lyapunov(errors.T),
+        cost=resp.states[6], timings=stages.timings,
         nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts,
-        regrowth=best.regrowth)
+        regrowth=best.regrowth, segments=chain)
 
 
 def _bound(eta) -> str:

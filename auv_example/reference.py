@@ -56,7 +56,7 @@ from scipy.integrate import solve_ivp
 from .vehicle import AUVParameters
 
 __all__ = ['Reference', 'reference', 'steady_reference', 'dynamic_reference',
-           'junction_slowdown', 'junction_jumps', 'reference_residual']
+           'junction_slowdown', 'junction_jumps', 'reference_residual', 'segment_index']
 
 REFERENCE_STATES = ('x_d', 'y_d', 'psi_d', 'u_d', 'v_d', 'r_d')
 
@@ -173,7 +173,7 @@ class Reference:
         # the segment is found from the junction times, so that a time on a breakpoint
         # belongs to the segment that starts there (arc length s = v t may round below)
         idx = np.full(t.shape, segment) if segment is not None else \
-            np.clip(np.searchsorted(self.breakpoints, t, side='right') - 1, 0, len(segs) - 1)
+            segment_index(self.breakpoints, t)
         pose = np.empty(t.shape + (3,))
         kappa, rate, beta = np.empty(t.shape), np.empty(t.shape), np.empty(t.shape)
         for j in np.unique(idx):
@@ -482,6 +482,20 @@ def reference(path, v_ref: float | Callable, params: AUVParameters | None = None
 
 #: Reference quantities whose jump is the error's jump, and their error index.
 _JUMPING = (('psi_d', 2), ('u_d', 3), ('v_d', 4), ('r_d', 5))
+
+
+def segment_index(breakpoints, t) -> np.ndarray:
+    """The segment of every time `t` given the segment times `breakpoints` (starts and the
+    end): a junction time belongs to the segment that starts there, as in
+    :meth:`Reference.at`.
+
+    Examples
+    --------
+    >>> segment_index([0.0, 10.0, 25.0], [0.0, 9.9, 10.0, 25.0]).tolist()
+    [0, 0, 1, 1]
+    """
+    t = np.asarray(t, dtype=float)
+    return np.clip(np.searchsorted(breakpoints, t, side='right') - 1, 0, len(breakpoints) - 2)
 
 
 def junction_jumps(ref: Reference) -> np.ndarray:

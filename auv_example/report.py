@@ -57,7 +57,11 @@ def summary(result) -> dict:
     saturated_s = saturated_seconds(r.commanded, r.params, r.timepts)
     proof = mission_guarantee(ctrl, r.reference, r.errors[:, 0], r.params, r.design.level,
                               r.sizing.mu)
-    verdict, reason = mission_verdict(proof, bool(inside), saturated_s)
+    chain = r.segments
+    scheduled = chain is not None and chain.holds
+    verdict, reason = mission_verdict(chain if scheduled else proof, bool(inside), saturated_s)
+    if chain is not None and not scheduled:
+        reason += f"; nor by a design per reference segment: {chain.reason}"
     return {
         'verdict': verdict, 'verdict_reason': reason,
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
@@ -95,6 +99,7 @@ def summary(result) -> dict:
                      'a_priori_final_position_bound_m': proof.final_position_bound,
                      'error_box': {k: list(v) for k, v in box.items()},
                      'envelope': r.reference.envelope()},
+        'segments': _segments(r, chain, scheduled),
         'cost': {'J': float(r.cost[-1]), 'eta': ctrl.eta,
                  'J_until_first_junction': J_first,
                  'bound_with_junction_jumps': float(ctrl.lyapunov(r.errors[:, 0])
@@ -115,6 +120,24 @@ def summary(result) -> dict:
         'simulation': {'nfev': r.nfev, 'method': r.config['simulation']['method']},
         'vehicle': r.params.as_dict(),
     }
+
+
+def _segments(r, chain, scheduled: bool) -> dict:
+    """``summary.json``'s ``segments``: the segment-scheduled proof, tried or not."""
+    if chain is None:
+        return {'tried': False, 'holds': False, 'flown': False,
+                'reason': "not tried: the single design proves the mission a priori, or the "
+                          "design is robust", 'decay_rates': [], 'levels': [], 'end_levels': [],
+                'thrust_bounds': [], 'simulated_peak_levels': []}
+    peaks = []
+    if scheduled:
+        k = chain.segment_of(r.timepts)
+        peaks = [float(np.max(r.lyapunov[k == j])) if np.any(k == j) else 0.0
+                 for j in range(len(chain.controllers))]
+    return {'tried': True, 'holds': chain.holds, 'flown': scheduled, 'reason': chain.reason,
+            'decay_rates': chain.rates.tolist(), 'levels': chain.levels.tolist(),
+            'end_levels': chain.ends.tolist(), 'thrust_bounds': chain.thrust_bounds.tolist(),
+            'simulated_peak_levels': peaks}
 
 
 #: Every key of ``summary.json`` (nested keys joined by dots), with its meaning and unit.
@@ -191,6 +214,21 @@ SUMMARY_KEYS = {
     'validity.envelope.u_d': "range of the reference surge velocity [m/s]",
     'validity.envelope.v_d': "range of the reference sway velocity [m/s]",
     'validity.envelope.r_d': "range of the reference yaw rate [rad/s]",
+    'segments.tried': "whether the segment-scheduled proof was tried (when the single design "
+                      "proves nothing a priori, on a nominal design: auv_example.segments)",
+    'segments.holds': "one design per reference segment proves the whole mission: the "
+                      "error stays in the validity box, the thrust within the limits",
+    'segments.flown': "the segment-scheduled gains were flown (then the verdict rests on "
+                      "them; lmi.*, validity.* but error_box_respected, and cost.* describe "
+                      "the single design of the search)",
+    'segments.reason': "why the chain holds, or the segment where it stops, in words",
+    'segments.decay_rates': "decay rate of every segment proven [1/s]",
+    'segments.levels': "bound on V_k = e'P_k e over every segment proven (<= 1: in the box)",
+    'segments.end_levels': "bound on V_k at the end of every segment proven",
+    'segments.thrust_bounds': "bound on the commanded |Fu| [N], |Fr| [N m] over every "
+                              "segment proven",
+    'segments.simulated_peak_levels': "largest V_k of the simulated error on every segment "
+                                      "(flown: at most segments.levels; empty otherwise)",
     'cost.J': "simulated cost int(e'Qe + u'Ru) dt",
     'cost.eta': "certified bound (= lmi.eta)",
     'cost.J_until_first_junction': "cost up to the first reference junction (the bound "

@@ -926,9 +926,9 @@ def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_reg
     sized to the slow reference's turn rate) and every grown one; the design whose
     certified region holds e0 on the first box is flown last, and the simulation bears
     its proof out: V(e0) within the level, V decaying at the certified rate until the
-    first junction, the error in the box all along.  The whole-mission proof is left out
-    (prove_mission returns the sized design): with the jump budgets of
-    sizing.proof_points this mission is proven a priori on its first box."""
+    first junction, the error in the box all along.  The whole-mission proofs are left out
+    (prove_mission returns the sized design, no designs per segment): with the jump budgets
+    of sizing.proof_points this mission is proven a priori on its first box."""
     import copy
 
     from auv_example import mission
@@ -941,8 +941,10 @@ def test_a_start_that_leaves_the_sized_box_is_flown_with_e0_in_the_certified_reg
     cfg['mission'].update(waypoints=[[0, 0, 0], [300, 120, 45]], radii=[30.0], v_ref=0.5,
                           dt=0.5)
     cfg['initial']['error'] = [-3.0, 3.0, 5.0, -0.5, 0.0, 0.0]
+    cfg['design']['segments'] = False      # the designs per segment prove it a priori
     r = run_mission(cfg, log=lambda *a: None)
     s = summary(r)
+    assert not s['segments']['tried']
     rounds = s['sizing']['regrowth']
     assert all(r['outcome'].startswith(('left the box', 'no certified design'))
                for r in rounds[:-1])

@@ -48,8 +48,8 @@ from .lmi import Affine, LMIProblem, bmat
 from .search import bisect
 
 __all__ = ['Criterion', 'Stability', 'DecayRate', 'GuaranteedCost', 'LevelCost', 'InputBound',
-           'OutputBound', 'RegionContains', 'HInfinity', 'BoundedDisturbance', 'PoleRegion',
-           'SynthesisVariables']
+           'OutputBound', 'RegionContains', 'EllipsoidContains', 'HInfinity',
+           'BoundedDisturbance', 'PoleRegion', 'SynthesisVariables']
 
 
 @dataclass
@@ -776,6 +776,126 @@ class RegionContains(Criterion):
     def __repr__(self) -> str:
         pts = f"{len(self.x0)} point{'s' if len(self.x0) > 1 else ''}"
         return f"RegionContains(x0: {pts}, level={_level_text(self.level)})"
+
+
+class EllipsoidContains(Criterion):
+    """Make a level set of ``V`` hold an ellipsoid, at the smallest level.
+
+    The ellipsoid ``E = {c + L u : |u| <= 1}`` (a set of initial states, or the
+    set a previous stage of a trajectory is known to lie in, shifted by a jump)
+    lies in ``{x : x'Px <= t}`` iff there is ``s >= 0`` with::
+
+        [[X,  c,     L  ],
+         [c', t - s, 0  ],
+         [L', 0,     s I]] >= 0
+
+    (the S-lemma, exact for one ellipsoid; Boyd et al., *Linear Matrix
+    Inequalities in System and Control Theory*, 1994, Sec. 3.7).  It is linear
+    in ``X``, ``t`` and ``s``; ``t <= level`` is imposed and ``t`` minimised,
+    so that, beside :class:`RegionContains` at level 1 (the set ``V <= 1`` in
+    the validity box), the design leaves the most room between ``E`` and the
+    box.  :meth:`peak` computes the exact level ``max_E x'Px`` of a given
+    ``P`` in numpy (the trust-region problem), independently of the solver.
+
+    Parameters
+    ----------
+    center : array_like, shape (n,)
+        ``c``.
+    shape : array_like, shape (n, k)
+        ``L`` (zero columns, or ``k = 0``: the point ``c``).
+    level : float
+        The largest level allowed for ``t`` (default 1).
+
+    Examples
+    --------
+    >>> import numpy as np, tsfuzzy
+    >>> z = tsfuzzy.Premise('x0', bounds=(-1, 1))
+    >>> A = np.array([[[0.0, 1], [-1, -1]], [[0.0, 1], [-2, -1]]])
+    >>> ts = tsfuzzy.TSSystem.from_vertices(A, np.array([[[0.0], [1]]] * 2), [z],
+    ...                                     domain={'x0': (-1, 1)})
+    >>> held = EllipsoidContains([0.3, 0.0], 0.1 * np.eye(2))
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.1), tsfuzzy.RegionContains([0.0, 0.0]), held)
+    >>> t = ctrl.variables[2]['level'].item()
+    >>> bool(held.peak(ctrl.P) <= t * (1 + 1e-6)), bool(t < 1)
+    (True, True)
+    """
+
+    def __init__(self, center, shape, level: float = 1.0) -> None:
+        self.center = _points(center, "EllipsoidContains: center")
+        if self.center.shape[0] != 1:
+            raise ValueError(f"EllipsoidContains: center must be one vector, got shape "
+                             f"{self.center.shape}")
+        self.center = self.center[0]
+        n = self.center.size
+        L = np.asarray(shape, dtype=float)
+        if L.size == 0:
+            L = np.zeros((n, 0))
+        elif L.ndim == 1 and L.size == n:
+            L = L[:, None]
+        if L.ndim != 2 or L.shape[0] != n or not np.all(np.isfinite(L)):
+            raise ValueError(f"EllipsoidContains: shape must be a finite ({n}, k) matrix, got "
+                             f"shape {np.shape(shape)}")
+        self.shape = L
+        level = _level(level, "EllipsoidContains")
+        if isinstance(level, str):
+            raise ValueError("EllipsoidContains: level must be a number")
+        self.level = level
+
+    def transformed(self, L):
+        return EllipsoidContains(np.linalg.solve(L, self.center), np.linalg.solve(L, self.shape)
+                                 if self.shape.shape[1] else self.shape, self.level)
+
+    def check(self, ts) -> None:
+        n = ts.A.shape[1]
+        if self.center.size != n:
+            raise ValueError(f"EllipsoidContains: center must have {n} entries (one per "
+                             f"state), got {self.center.size}")
+
+    def setup(self, lmi, ts, v):
+        v.extra[(id(self), 'level')] = lmi.scalar()
+        v.extra[(id(self), 's')] = lmi.scalar()
+
+    def constraints(self, ts, v):
+        t, s = self._var(v, 'level'), self._var(v, 's')
+        n, k = self.shape.shape
+        c = self.center[:, None]
+        rows = [[v.X, c], [c.T, t - s]]
+        if k:
+            rows = [rows[0] + [self.shape], rows[1] + [np.zeros((1, k))],
+                    [self.shape.T, np.zeros((k, 1)), _times_identity(s, k)]]
+        return [("[[X, c, L], [c', t - s, 0], [L', 0, s I]] >= 0 (ellipsoid held)",
+                 bmat(rows)),
+                ("s >= 0 (ellipsoid held)", s),
+                (f"t <= {self.level:g} (ellipsoid held)", self.level * np.ones((1, 1)) - t)]
+
+    def objective(self, v):
+        return self._var(v, 'level')
+
+    def peak(self, P) -> float:
+        """``max x'Px`` over the ellipsoid (numpy; the trust-region problem, exact)."""
+        P = np.asarray(P, dtype=float)
+        c, L = self.center, self.shape
+        base = float(c @ P @ c)
+        if not L.shape[1] or not np.any(L):
+            return base
+        w, V = np.linalg.eigh(symmetric_part(L.T @ P @ L))
+        g = V.T @ (L.T @ P @ c)
+        # max over |u| <= 1 of u'Hu + 2 g'u: on the sphere, u = (lam - H)^-1 g with
+        # lam >= max eig H, sum (g_i / (lam - w_i))^2 = 1 (decreasing in lam)
+        top = float(w[-1])
+        norm = lambda lam: float(np.sum((g / np.maximum(lam - w, 1e-300)) ** 2))  # noqa: E731
+        if norm(top * (1 + 1e-15) + 1e-300) <= 1.0:
+            return base + top + float(np.sum(g[w < top] ** 2 / (top - w[w < top])))
+        lo, hi = top, top + float(np.linalg.norm(g)) + 1e-300
+        for _ in range(200):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if norm(mid) > 1.0 else (lo, mid)
+        u = g / (hi - w)
+        return base + float(u @ (w * u) + 2 * g @ u)
+
+    def __repr__(self) -> str:
+        return (f"EllipsoidContains(n={self.center.size}, k={self.shape.shape[1]}, "
+                f"level={self.level:g})")
 
 
 class HInfinity(Criterion):
