@@ -99,7 +99,7 @@ def prepare(cfg: dict | None = None, log=print) -> CampaignDesign:
     result = run_mission(cfg, log=log)
     nominal = summary(result)
     d = cfg['design']
-    scheduled = nominal['segments']['flown']
+    scheduled = result.segments_flown
     return CampaignDesign(
         reference=result.reference,
         controller=result.segments.controllers if scheduled else result.controller,

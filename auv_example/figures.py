@@ -177,9 +177,8 @@ def mission_figures(result) -> dict[str, Figure]:
 def _lyapunov_figure(r, bp) -> Figure:
     """Figure 9: ``V`` of the single design, or ``V_k`` of the segment-scheduled designs with
     the slowest segment's decay bound (a bound on every segment)."""
-    chain = r.segments
-    if chain is not None and chain.holds:
-        return tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, float(chain.rates.min()), bp,
+    if r.segments_flown:
+        return tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, float(r.segments.rates.min()), bp,
                                      label="V_k = e'P_k e (the design of each segment)")
     return tsfuzzy.plot_lyapunov(r.timepts, r.lyapunov, r.controller.alpha, bp,
                                  label="V = e'Pe (tracking error)")

@@ -120,9 +120,11 @@ class MissionResult:
     junction_speed: float = 1.0    # speed at the junctions as a share of v_ref
     junction_attempts: list | None = None   # (factor, outcome) of every speed tried
     regrowth: list | None = None   # the box search of the kept flight, round by round
-    # the segment-scheduled proof tried when the single design proves nothing a priori;
-    # where it holds, its controllers are flown (controller and design stay the search's)
+    # the segment-scheduled proof tried (on the constant-speed flight) when the single design
+    # proves nothing a priori; where it holds, its controllers are flown (segments_flown;
+    # controller and design stay the search's)
     segments: SegmentProof | None = None
+    segments_flown: bool = False
 
 
 class MissionRefused(ValueError):
@@ -733,8 +735,9 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
     log(f"      {len(ts.premises)} premises, {ts.nrules} rules, exactness "
         f"{ts.check_exact(samples=500).A:.1e}; {resp.nfev} right-hand-side evaluations")
     stages.done('retries')
-    chain = best.segments
-    scheduled = chain is not None and chain.holds
+    # the chain is tried on the constant-speed flight: reported even where a slower one is kept
+    scheduled = best.segments is not None and best.segments.holds
+    chain = best.segments if best.segments is not None else first.segments
     if scheduled:
         log(f"      flown with a design per segment ({len(chain.controllers)} segments, decay "
             f"rates {chain.rates.min():.3g} to {chain.rates.max():.3g}): V_k = e'P_k e "
@@ -762,7 +765,7 @@ def run_mission(cfg: dict | None = None, log=print) -> MissionResult:
         lyapunov=chain.lyapunov(errors.T, timepts) if scheduled else ctrl.lyapunov(errors.T),
         cost=resp.states[6], timings=stages.timings,
         nfev=resp.nfev, junction_speed=factor, junction_attempts=attempts,
-        regrowth=best.regrowth, segments=chain)
+        regrowth=best.regrowth, segments=chain, segments_flown=scheduled)
 
 
 def _bound(eta) -> str:
@@ -820,7 +823,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"      peak Fu {act['peak_commanded_Fu_N']:.4g} commanded, {act['peak_Fu_N']:.4g} "
           f"applied / {act['Fu_max_N']:.4g} N; peak Fr {act['peak_commanded_Fr_Nm']:.4g} "
           f"commanded, {act['peak_Fr_Nm']:.4g} applied / {act['Fr_max_Nm']:.4g} N m; "
-          f"J = {cost['J']:.4g}, eta = {_bound(cost['eta'])}")
+          f"J = {cost['J']:.4g}, " + ("no cost bound (the designs per segment)"
+                                      if summ['segments']['flown'] else
+                                      f"eta = {_bound(cost['eta'])}"))
     print(f"done in {time.perf_counter() - t0:.2f} s")
     print(f"verdict: {summ['verdict']} ({summ['verdict_reason']})")
     return EXIT_CODES[summ['verdict']]

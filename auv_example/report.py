@@ -57,11 +57,11 @@ def summary(result) -> dict:
     saturated_s = saturated_seconds(r.commanded, r.params, r.timepts)
     proof = mission_guarantee(ctrl, r.reference, r.errors[:, 0], r.params, r.design.level,
                               r.sizing.mu)
-    chain = r.segments
-    scheduled = chain is not None and chain.holds
+    chain, scheduled = r.segments, r.segments_flown
     verdict, reason = mission_verdict(chain if scheduled else proof, bool(inside), saturated_s)
     if chain is not None and not scheduled:
-        reason += f"; nor by a design per reference segment: {chain.reason}"
+        reason += (f"; nor by a design per reference segment: {chain.reason}" if not chain.holds
+                   else "; the designs per segment, proven at constant speed, were not kept")
     return {
         'verdict': verdict, 'verdict_reason': reason,
         'lmi': {'status': ctrl.solver_stats['status'], 'certified': ctrl.certificate.passed,
@@ -126,9 +126,10 @@ def _segments(r, chain, scheduled: bool) -> dict:
     """``summary.json``'s ``segments``: the segment-scheduled proof, tried or not."""
     if chain is None:
         return {'tried': False, 'holds': False, 'flown': False,
-                'reason': "not tried: the single design proves the mission a priori, or the "
-                          "design is robust", 'decay_rates': [], 'levels': [], 'end_levels': [],
-                'thrust_bounds': [], 'simulated_peak_levels': []}
+                'reason': "not tried: the single design proves the mission a priori, the "
+                          "design is robust, or design.segments is false",
+                'decay_rates': [], 'levels': [], 'end_levels': [], 'thrust_bounds': [],
+                'simulated_peak_levels': []}
     peaks = []
     if scheduled:
         k = chain.segment_of(r.timepts)
@@ -214,8 +215,9 @@ SUMMARY_KEYS = {
     'validity.envelope.u_d': "range of the reference surge velocity [m/s]",
     'validity.envelope.v_d': "range of the reference sway velocity [m/s]",
     'validity.envelope.r_d': "range of the reference yaw rate [rad/s]",
-    'segments.tried': "whether the segment-scheduled proof was tried (when the single design "
-                      "proves nothing a priori, on a nominal design: auv_example.segments)",
+    'segments.tried': "whether the segment-scheduled proof was tried (on the constant-speed "
+                      "flight, when its single design proves nothing a priori, for a nominal "
+                      "design: auv_example.segments)",
     'segments.holds': "one design per reference segment proves the whole mission: the "
                       "error stays in the validity box, the thrust within the limits",
     'segments.flown': "the segment-scheduled gains were flown (then the verdict rests on "

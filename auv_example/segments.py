@@ -27,8 +27,10 @@ commanded thrust on ``{V_k <= peak_k}`` is bounded by
 bound within the limits, the error never leaves the validity box and no thruster
 saturates on the whole mission, before any simulation.
 
-Each segment scans the decay rates of :data:`SEGMENT_RATES` from the smallest and keeps
-the one whose end level is smallest: a greedy chain, leaving the next segment the
+If ``e0`` or a junction jump alone leaves the box, the chain is refused in numpy before any
+solve (every entry set holds that point).  Each segment scans the decay rates of
+:data:`SEGMENT_RATES` from the smallest and keeps the one whose end level is smallest: a
+greedy chain, leaving the next segment the
 smallest set to hold.  The scan stops at the first rate without a design (the decay
 condition only tightens with the rate, so no faster one has a design either; if the
 slowest has none, the segment is refused after one solve) or once the end level grows
@@ -275,6 +277,10 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
                              f"{box.get(name)!r}")
     durations = np.diff(ref.breakpoints)
     jumps = junction_jumps(ref)
+    far = _outside(e0, jumps, box)
+    if far:      # every set the chain must hold contains that point: no solve can help
+        return SegmentProof([], np.empty(0), np.empty(0), np.empty(0), np.empty((0, 2)),
+                            False, far, np.asarray(ref.breakpoints, dtype=float))
     ff = feedforward_peaks(ref)
     limits = np.array([params.Fu_max, params.Fr_max])
     center, shape = e0, np.zeros((6, 0))
@@ -285,17 +291,19 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
         env = segment_envelope(ref, k, pad=0.0)
         mid = ref.breakpoints[k] + T / RESIDUAL_STEPS * (np.arange(RESIDUAL_STEPS) + 0.5)
         residual = reference_residual(ref, mid, k)
-        C, D = thrust_map(params, env)
-        C = np.unique(C, axis=0)        # one vertex where the reference is constant
         room = limits - ff[k]
         if np.any(room <= 0):
             reason = f"segment {k}: the feed-forward alone leaves no thrust to the feedback"
             break
+        C, D = thrust_map(params, env)
+        # Fu's row depends on (v_d, r_d), Fr's on (u_d, v_d): each row bounded over its own
+        # distinct vertices (one where the reference is constant)
+        outputs = [tsfuzzy.OutputBound(np.unique(C[:, [i]], axis=0), D[[i]],
+                                       (1.0 - PRODUCT_SHARE) * room[i], np.zeros(6), 1.0)
+                   for i in range(2)]
         best, refusals = None, []
         for a in sorted(rates):
-            step = _segment_step(ts, a, center, shape, box, residual, T, relaxation,
-                                 tsfuzzy.OutputBound(C, D, (1.0 - PRODUCT_SHARE) * room,
-                                                     np.zeros(6), 1.0))
+            step = _segment_step(ts, a, center, shape, box, residual, T, relaxation, outputs)
             if not isinstance(step, str):
                 ctrl, peak, end = step
                 thrust = thrust_bound(ctrl, env, ff[k], params, peak)
@@ -332,13 +340,29 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
                         np.asarray(ref.breakpoints, dtype=float))
 
 
+def _outside(e0: np.ndarray, jumps: np.ndarray, box: dict) -> str:
+    """Where ``e0`` or a junction jump alone leaves the validity box (numpy), or "".
+
+    The entry set of segment ``k + 1`` holds the jump itself (the end set of segment ``k``
+    is a level set of ``V_k``, so it holds the origin); a level set inside the box cannot
+    hold a point outside it."""
+    for j, x in enumerate([e0, *jumps]):
+        for name, i in (('psie', 2), ('ue', 3), ('re', 5)):
+            lo, hi = box[name]
+            if not lo < x[i] < hi:
+                what = "e0" if j == 0 else f"the jump at junction {j}"
+                return (f"{what} alone leaves the validity box (|{name}| {abs(x[i]):.3g} "
+                        f"against {min(-lo, hi):.3g}): no level set inside it holds it")
+    return ""
+
+
 def _segment_step(ts, a: float, center, shape, box: dict, residual, T: float,
-                  relaxation: str, thrust: tsfuzzy.OutputBound):
+                  relaxation: str, outputs: list):
     """One segment at decay rate `a`: ``(ctrl, peak, end)`` or the reason it fails."""
     held = tsfuzzy.EllipsoidContains(center, shape)
     try:
         ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(a), tsfuzzy.RegionContains(
-            np.zeros(6), 1.0, box), held, thrust, relaxation=relaxation, hints=False)
+            np.zeros(6), 1.0, box), held, *outputs, relaxation=relaxation, hints=False)
     except (tsfuzzy.InfeasibleError, tsfuzzy.CertificateError) as err:
         return "proven infeasible" if isinstance(err, tsfuzzy.InfeasibleError) else \
             "undecided"

@@ -9,7 +9,7 @@ proves nothing a priori, one design per reference segment and the chain of
 (or its largest level), and the time of each run.
 
 Missions: the default mission (5 m/s), the default route at 2 m/s, the two-leg 2 m/s
-mission of issue 25 (radii 40 and 30 m); with ``--grid`` also the twelve missions of
+mission of README's table (radii 40 and 30 m); with ``--grid`` also the twelve missions of
 ``benchmarks/missions_grid.py``.
 
 Usage: ``python benchmarks/segment_proof.py [--grid]``
@@ -36,8 +36,8 @@ def _missions(grid: bool) -> list:
     slow = copy.deepcopy(default)
     slow['mission']['v_ref'] = 2.0
     two = copy.deepcopy(slow)
-    two['mission'].update(waypoints=[[0.0, 0.0, 0.0], [200.0, 80.0, 30.0],
-                                     [380.0, -40.0, -45.0]], radii=[40.0, 30.0])
+    two['mission'].update(waypoints=[[0.0, 0.0, 0.0], [300.0, 100.0, 45.0],
+                                     [500.0, -50.0, -30.0]], radii=[40.0, 30.0])
     out = [("default (5 m/s)", default), ("default route at 2 m/s", slow),
            ("two legs, 2 m/s, radii 40 and 30 m", two)]
     if grid:

@@ -211,6 +211,21 @@ def test_a_start_no_segment_design_holds_is_refused_at_its_segment():
     assert proof.reason.startswith("segment 0 ")
 
 
+def test_a_jump_outside_the_box_is_refused_before_any_solve(monkeypatch):
+    ref = _mission(5.0)
+    jumps = junction_jumps(ref)
+    j = int(np.argmax(np.abs(jumps[:, 2])))
+    small = {**BOX, 'psie': (-0.9 * abs(jumps[j, 2]), 0.9 * abs(jumps[j, 2]))}
+
+    def no_solve(*args, **kw):
+        raise AssertionError("a solve was made")
+    monkeypatch.setattr(tsfuzzy, 'pdc', no_solve)
+    proof = prove_segments(ref, AUVParameters(), np.zeros(6), small)
+    assert not proof.holds
+    assert proof.reason.startswith(f"the jump at junction {j + 1} alone leaves the validity "
+                                   "box (|psie|")
+
+
 def test_segment_envelope_and_model_are_the_segments_own():
     ref = _mission()
     p = AUVParameters()
