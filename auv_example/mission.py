@@ -62,7 +62,7 @@ from .evaluation import (
     weight_matrix,
 )
 from .guarantee import mission_guarantee
-from .reference import Reference, junction_slowdown, reference
+from .reference import Reference, junction_slowdown, reference, segment_index
 from .report import SUMMARY_KEYS, summary, write_outputs  # noqa: F401  (the old import path)
 from .segments import SegmentProof, prove_segments
 from .sizing import (
@@ -485,11 +485,9 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         if chain.holds:
             log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains ...")
             resp, errors, grown = simulate(chain.controllers, sized.error_box)
-    if chain is not None and chain.holds:
-        commanded = commanded_thrust(chain.controllers, refd, errors, ds.params,
-                                     chain.segment_of(timepts))
-    else:
-        commanded = commanded_thrust(sized.design.controller, refd, errors, ds.params)
+    law = chain.controllers if chain is not None and chain.holds else sized.design.controller
+    commanded = commanded_thrust(law, refd, errors, ds.params,
+                                 segment_index(ref.breakpoints, timepts))
     return Flight(ref, sized, resp, timepts, refd, errors, commanded,
                   inside=in_box(errors, sized.error_box),
                   saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),

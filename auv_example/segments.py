@@ -53,6 +53,7 @@ import numpy as np
 import tsfuzzy
 
 from .actuators import feedforward_peaks
+from .evaluation import ERROR_INDEX
 from .guarantee import RESIDUAL_STEPS, thrust_bound
 from .reference import Reference, junction_jumps, reference_residual, segment_index
 from .tracking import (
@@ -271,7 +272,7 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
     if e0.shape != (6,):
         raise ValueError(f"e0 must have the 6 entries (xe, ye, psie, ue, ve, re), got shape "
                          f"{e0.shape}")
-    for name in ('re', 'ue', 'psie'):
+    for name in ERROR_INDEX:
         if name not in box or not box[name][0] < 0 < box[name][1]:
             raise ValueError(f"box must bound {name} on both sides of 0, got "
                              f"{box.get(name)!r}")
@@ -347,7 +348,7 @@ def _outside(e0: np.ndarray, jumps: np.ndarray, box: dict) -> str:
     is a level set of ``V_k``, so it holds the origin); a level set inside the box cannot
     hold a point outside it."""
     for j, x in enumerate([e0, *jumps]):
-        for name, i in (('psie', 2), ('ue', 3), ('re', 5)):
+        for name, i in ERROR_INDEX.items():
             lo, hi = box[name]
             if not lo < x[i] < hi:
                 what = "e0" if j == 0 else f"the jump at junction {j}"
