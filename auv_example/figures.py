@@ -15,7 +15,8 @@ from matplotlib.figure import Figure
 import tsfuzzy
 
 __all__ = ['plot_reference_states', 'plot_reference_thrusts', 'plot_track', 'plot_controls',
-           'plot_tracking_error', 'mission_figures', 'FIGURE_NAMES', 'plot_campaign_tracks',
+           'plot_tracking_error', 'plot_segment_eigenvalues', 'mission_figures', 'FIGURE_NAMES',
+           'plot_campaign_tracks',
            'plot_campaign_ecdf', 'plot_error_vs_current', 'campaign_figures', 'premise_labels',
            'UNITS']
 
@@ -152,6 +153,58 @@ def plot_tracking_error(timepts, e, box, breakpoints=()) -> Figure:
                        breakpoints, [box.get(k) for k in names])
 
 
+def plot_segment_eigenvalues(controllers, rates) -> Figure:
+    """Fig. 5 of a segment-scheduled mission: the closed-loop eigenvalues of every segment's
+    vertices ``A_k - B_k F_k`` against its decay rate, and the eigenvalues of its ``P_k``.
+
+    Parameters
+    ----------
+    controllers : sequence of tsfuzzy.PDCController
+        One design per segment (:class:`~auv_example.segments.SegmentProof`).
+    rates : array_like
+        The decay rate of each segment.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from auv_example.tracking import error_tssystem
+    >>> ts = error_tssystem(error_box={'re': (-0.3, 0.3), 'ue': (-1.0, 1.0),
+    ...                                'psie': (-0.6, 0.6)})
+    >>> ctrl = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.05))
+    >>> len(plot_segment_eigenvalues([ctrl, ctrl], [0.05, 0.05]).axes)
+    2
+    """
+    if len(controllers) != len(rates) or not len(controllers):
+        raise ValueError(f"one decay rate per segment design: {len(controllers)} designs, "
+                         f"{len(rates)} rates")
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colours = plt.get_cmap('viridis')(np.linspace(0, 1, len(controllers)))
+    evs = [np.linalg.eigvals(c.vertex_closed_loops()) for c in controllers]
+    for k, (ctrl, ev, a, colour) in enumerate(zip(controllers, evs, rates, colours,
+                                                  strict=True)):
+        ax1.scatter(ev.real.ravel(), ev.imag.ravel(), s=8, color=colour,
+                    label=f"segment {k}, decay {a:g}" if len(controllers) <= 8 else None)
+        ax2.semilogy(np.arange(1, ctrl.P.shape[0] + 1), np.linalg.eigvalsh(ctrl.P), 'o-',
+                     color=colour, lw=0.8, ms=3)
+    ax1.axvline(-float(np.min(rates)), color='r', ls='--', lw=0.8,
+                label=f"-(slowest decay rate) = {-float(np.min(rates)):g}")
+    ax1.set_xlabel("Re")
+    ax1.set_ylabel("Im")
+    ax1.set_title(f"vertex eigenvalues of {len(controllers)} segment designs "
+                  f"(rightmost {max(float(ev.real.max()) for ev in evs):.3g})")
+    ax1.grid(alpha=0.3)
+    ax1.legend(fontsize=7)
+    ax2.set_xlabel("eigenvalue number (ascending)")
+    ax2.set_ylabel("eigenvalue of P_k")
+    ax2.set_title("Lyapunov matrix of every segment (colour: segment)")
+    ax2.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
 def mission_figures(result) -> dict[str, Figure]:
     """All ten figures of a :class:`~auv_example.mission.MissionResult`."""
     r = result
@@ -163,7 +216,9 @@ def mission_figures(result) -> dict[str, Figure]:
         'fig04_controls': plot_controls(r.timepts, r.thrusts, r.ref_thrusts,
                                         [r.params.Fu_max, r.params.Fr_max], bp,
                                         commanded=r.commanded),
-        'fig05_eigenvalues': tsfuzzy.plot_eigenvalues(r.controller),
+        'fig05_eigenvalues': (plot_segment_eigenvalues(r.segments.controllers,
+                                                       r.segments.rates)
+                              if r.segments_flown else tsfuzzy.plot_eigenvalues(r.controller)),
         'fig06_tracking_error': plot_tracking_error(r.timepts, r.errors, r.error_box, bp),
         'fig07_premises': tsfuzzy.plot_premises(r.ts, r.timepts, r.premises, breakpoints=bp,
                                                 labels=premise_labels(r.ts)),

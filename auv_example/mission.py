@@ -397,10 +397,14 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
     stays inside (otherwise the last design is kept); every round is recorded.
     With ``[design] robust = true`` that last round is the robust design instead, on the
     largest box of the search where it exists (:func:`_robust_round`), flown on the
-    nominal vehicle.  Last, if the design kept proves nothing a priori
-    (:func:`~auv_example.guarantee.mission_guarantee`) and ``ds.segments`` is set, one design
-    per reference segment is looked for on its box (:func:`~auv_example.segments.prove_segments`);
-    where that chain proves the mission, its gains are flown (``Flight.segments``).
+    nominal vehicle.
+
+    With ``ds.segments`` set (nominal designs only), a design that proves nothing a priori
+    (:func:`~auv_example.guarantee.mission_guarantee`) is followed by one design per
+    reference segment on its box (:func:`~auv_example.segments.prove_segments`).  This is
+    tried on the first box before any flight: where that chain proves the mission, its gains
+    are flown (``Flight.segments``) and the search ends there.  Otherwise it is tried again
+    at the end if the search kept another box and its design proves nothing a priori.
 
     Raises
     ------
@@ -424,6 +428,23 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         errors = tracking_error(resp.states[:6], refd)
         return resp, errors, outside_box(errors, box, ds.fixed)
 
+    def unproven(design) -> bool:
+        """The chain is wanted: one nominal design that proves nothing a priori."""
+        return ds.segments and ds.robust is None and not mission_guarantee(
+            design.design.controller, ref, ds.e0, ds.params, design.design.level,
+            design.mu).holds
+
+    def flight(sized, resp, errors, chain) -> Flight:
+        law = chain.controllers if chain is not None and chain.holds else \
+            sized.design.controller
+        commanded = commanded_thrust(law, refd, errors, ds.params,
+                                     segment_index(ref.breakpoints, timepts))
+        return Flight(ref, sized, resp, timepts, refd, errors, commanded,
+                      inside=in_box(errors, sized.error_box),
+                      saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
+                      converged=converged(errors, ds.e0), regrowth=regrowth, segments=chain)
+
+    chain = None
     for rounds in range(1 + REGROW):
         alpha, refusals = ds.alpha, []
         try:
@@ -452,6 +473,17 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         certified.append(sized)
         _log_design(sized, log)
         stages.done('synthesis')
+        if rounds == 0 and unproven(sized):       # a proof first: no flight to search
+            chain = _segment_proof(sized, ref, ds, log)
+            stages.done('synthesis')
+            if chain.holds:
+                log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains "
+                    "...")
+                resp, errors, grown = simulate(chain.controllers, sized.error_box)
+                regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
+                                 'decay_rate': alpha, 'outcome': 'proven a priori by a '
+                                 'design per segment, ' + _box_outcome(grown)})
+                return flight(sized, resp, errors, chain)
         log("[5/6] simulating the nonlinear vehicle, segment by segment ...")
         resp, errors, grown = simulate(sized.design.controller, sized.error_box)
         regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
@@ -476,22 +508,13 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         regrowth.append(record)
         if contained is not None:
             sized, (resp, errors, grown) = contained
-    chain = None
-    if ds.segments and ds.robust is None and not mission_guarantee(
-            sized.design.controller, ref, ds.e0, ds.params, sized.design.level,
-            sized.mu).holds:
-        chain = _segment_proof(sized, ref, ds, log)
+    if unproven(sized) and (chain is None or sized.error_box != certified[0].error_box):
+        chain = _segment_proof(sized, ref, ds, log)    # on the box the search ended with
         stages.done('synthesis')
         if chain.holds:
             log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains ...")
             resp, errors, grown = simulate(chain.controllers, sized.error_box)
-    law = chain.controllers if chain is not None and chain.holds else sized.design.controller
-    commanded = commanded_thrust(law, refd, errors, ds.params,
-                                 segment_index(ref.breakpoints, timepts))
-    return Flight(ref, sized, resp, timepts, refd, errors, commanded,
-                  inside=in_box(errors, sized.error_box),
-                  saturated_s=sum(saturated_seconds(commanded, ds.params, timepts)),
-                  converged=converged(errors, ds.e0), regrowth=regrowth, segments=chain)
+    return flight(sized, resp, errors, chain)
 
 
 def _segment_proof(sized, ref: Reference, ds: DesignSettings, log) -> SegmentProof:

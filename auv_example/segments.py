@@ -28,14 +28,15 @@ bound within the limits, the error never leaves the validity box and no thruster
 saturates on the whole mission, before any simulation.
 
 If ``e0`` or a junction jump alone leaves the box, the chain is refused in numpy before any
-solve (every entry set holds that point).  Each segment scans the decay rates of
-:data:`SEGMENT_RATES` from the smallest and keeps the one whose end level is smallest: a
-greedy chain, leaving the next segment the
-smallest set to hold.  The scan stops at the first rate without a design (the decay
-condition only tightens with the rate, so no faster one has a design either; if the
-slowest has none, the segment is refused after one solve) or once the end level grows
-again (a faster decay holds the entry set at a higher level, and gains less from the
-decay than it loses).  The thrust bound is part of the design: the coupling linear in
+solve (every entry set holds that point).  Each segment looks for the decay rate of
+:data:`SEGMENT_RATES` whose end level is smallest: a greedy chain, leaving the next segment
+the smallest set to hold.  The rates with a design are the smallest ones (the decay
+condition only tightens with the rate), so the search starts at the previous segment's
+rate, goes down past rates without a design until one has one (the segment is refused if
+the slowest has none), then walks up while the end level shrinks, or else down while it
+does (a faster decay holds the entry set at a higher level, and may gain less from the
+decay than it loses); on the last segment the first rate with a design is kept, its end
+level being of no use.  The thrust bound is part of the design: the coupling linear in
 the error and the feedback together on ``{V_k <= 1}`` (:class:`tsfuzzy.OutputBound`,
 the headroom the segment's feed-forward leaves, less :data:`PRODUCT_SHARE` of it), the
 products of errors checked after.
@@ -285,6 +286,7 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
     ff = feedforward_peaks(ref)
     limits = np.array([params.Fu_max, params.Fr_max])
     center, shape = e0, np.zeros((6, 0))
+    grid, start = sorted(float(a) for a in rates), 0
     found: list = []
     reason = ""
     for k, T in enumerate(durations):
@@ -302,26 +304,17 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
         outputs = [tsfuzzy.OutputBound(np.unique(C[:, [i]], axis=0), D[[i]],
                                        (1.0 - PRODUCT_SHARE) * room[i], np.zeros(6), 1.0)
                    for i in range(2)]
-        best, refusals = None, []
-        for a in sorted(rates):
-            step = _segment_step(ts, a, center, shape, box, residual, T, relaxation, outputs)
-            if not isinstance(step, str):
-                ctrl, peak, end = step
-                thrust = thrust_bound(ctrl, env, ff[k], params, peak)
-                if np.any(thrust > limits):
-                    step = f"thrust up to {thrust[0]:.4g} N, {thrust[1]:.4g} N m"
-            if isinstance(step, str):
-                refusals.append(f"{a:g}: {step}")
-                break       # the LMIs only tighten with the rate (and the gains grow)
-            if best is not None and end >= best[3]:
-                break       # the end level grew again: faster rates hold the entry set
-            best = (a, ctrl, peak, end, thrust)   # higher and gain less from the decay
+
+        attempt = functools.partial(_rate_attempt, (ts, center, shape, box, residual, T,
+                                                    relaxation, outputs), env, ff[k], params)
+        best, refusals = _rate_search(attempt, grid, start, last=k == len(durations) - 1)
         if best is None:
             reason = (f"segment {k} ({ref.breakpoints[k]:.4g} to {ref.breakpoints[k + 1]:.4g}"
                       f" s) has no design holding the error it may enter with (decay rates "
                       + "; ".join(refusals) + ")")
             break
         found.append(best)
+        start = grid.index(best[0])
         if log is not None:
             log(f"      segment {k}: decay rate {best[0]:g}, V_k up to {best[2]:.3g}, "
                 f"{best[3]:.3g} at its end")
@@ -339,6 +332,58 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
                         np.array([f[2] for f in found]), np.array([f[3] for f in found]),
                         np.array([f[4] for f in found]).reshape(-1, 2), holds, reason,
                         np.asarray(ref.breakpoints, dtype=float))
+
+
+def _rate_attempt(step: tuple, env: dict, feedforward, params: AUVParameters, a: float):
+    """Segment design at decay rate `a` (`step` the other arguments of :func:`_segment_step`),
+    its thrust bounded: ``(a, ctrl, peak, end, thrust)`` or the reason it fails."""
+    ts, *rest = step
+    out = _segment_step(ts, a, *rest)
+    if isinstance(out, str):
+        return out
+    ctrl, peak, end = out
+    thrust = thrust_bound(ctrl, env, feedforward, params, peak)
+    if np.any(thrust > [params.Fu_max, params.Fr_max]):
+        return f"thrust up to {thrust[0]:.4g} N, {thrust[1]:.4g} N m"
+    return a, ctrl, peak, end, thrust
+
+
+def _rate_search(attempt, grid: list, start: int, last: bool) -> tuple:
+    """The greedy choice of one segment's decay rate: ``(best, refusals)``.
+
+    `attempt(a)` returns ``(a, ctrl, peak, end, thrust)`` or the reason rate ``a`` fails.
+    The feasible rates are a prefix of the ascending `grid` (the decay condition only
+    tightens with the rate), so the search starts at `grid[start]` (the previous segment's
+    rate) and walks towards the smaller end level: up while it shrinks, else down while it
+    shrinks, down past rates that fail until one does not.  On the `last` segment the end
+    level is of no use: the first rate that holds is taken.
+    """
+    refusals: list = []
+
+    def tried(i: int):
+        out = attempt(grid[i])
+        if isinstance(out, str):
+            refusals.append(f"{grid[i]:g}: {out}")
+            return None
+        return out
+
+    i = start
+    best = tried(i)
+    while best is None and i > 0:        # the rates above a failure fail too
+        i -= 1
+        best = tried(i)
+    if best is None or last:
+        return best, refusals
+    for step in (-1,) if i < start else (1, -1):
+        j, moved = i + step, False
+        while 0 <= j < len(grid):
+            out = tried(j)
+            if out is None or out[3] >= best[3]:
+                break
+            best, moved, j = out, True, j + step
+        if moved:
+            break
+    return best, refusals
 
 
 def _outside(e0: np.ndarray, jumps: np.ndarray, box: dict) -> str:

@@ -34,6 +34,28 @@ def test_eigenvalue_figure_has_a_rule_colour_bar_and_labelled_axes(designed):
                                    np.sort_complex(want), atol=1e-9)
 
 
+def test_segment_eigenvalue_figure_draws_every_segments_vertices_and_p(designed):
+    from auv_example.figures import plot_segment_eigenvalues
+    ts, fast = designed
+    slow = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.1))
+    fig = plot_segment_eigenvalues([slow, fast], [0.1, 0.5])
+    ax_eig, ax_p = fig.axes
+    assert ax_eig.get_xlabel() == "Re" and ax_p.get_ylabel() == "eigenvalue of P_k"
+    texts = [t.get_text() for t in ax_eig.get_legend().get_texts()]
+    assert texts[:2] == ["segment 0, decay 0.1", "segment 1, decay 0.5"]
+    assert ax_eig.lines[0].get_xdata()[0] == pytest.approx(-0.1)     # the slowest rate
+    for k, (ctrl, points, line) in enumerate(zip([slow, fast], ax_eig.collections,
+                                                 ax_p.lines, strict=True)):
+        want = np.concatenate([np.linalg.eigvals(ts.A[i] - ts.B[i] @ ctrl.gains[i])
+                               for i in range(ts.nrules)])
+        xy = points.get_offsets()
+        np.testing.assert_allclose(np.sort_complex(xy[:, 0] + 1j * xy[:, 1]),
+                                   np.sort_complex(want), atol=1e-9, err_msg=f"segment {k}")
+        np.testing.assert_allclose(line.get_ydata(), np.linalg.eigvalsh(ctrl.P), rtol=1e-12)
+    with pytest.raises(ValueError, match="one decay rate per segment design: 2 designs, 1"):
+        plot_segment_eigenvalues([slow, fast], [0.1])
+
+
 def test_discrete_eigenvalues_are_drawn_against_the_unit_circle():
     ts = tsfuzzy.TSSystem.from_vertices(np.array([[[1.1, 0.1], [0.0, 0.9]]]),
                                         np.array([[0.0], [1.0]]), [], dt=0.1)

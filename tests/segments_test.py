@@ -259,3 +259,82 @@ def test_prove_segments_bad_input():
     with pytest.raises(ValueError, match="box must bound ue"):
         prove_segments(_mission(), AUVParameters(), np.zeros(6), {'re': (-1, 1),
                                                                   'psie': (-1, 1)})
+
+
+@settings(max_examples=200, deadline=None)
+@given(feasible=st.integers(0, 6), start=st.integers(0, 5),
+       ends=st.lists(st.floats(0.0, 1.0), min_size=6, max_size=6), last=st.booleans())
+def test_rate_search_finds_a_local_minimum_of_the_end_level(feasible, start, ends, last):
+    """The rate search against brute force on a synthetic segment: the rates with a design
+    a prefix of the grid (as the decay condition makes them), arbitrary end levels."""
+    from auv_example.segments import _rate_search
+    grid = [0.005, 0.01, 0.02, 0.05, 0.1, 0.3]
+    calls = []
+
+    def attempt(a):
+        i = grid.index(a)
+        calls.append(i)
+        return (a, None, 0.5, ends[i], None) if i < feasible else "proven infeasible"
+
+    best, refusals = _rate_search(attempt, grid, start, last)
+    assert len(calls) == len(set(calls))                 # no rate solved twice
+    assert len(refusals) == sum(i >= feasible for i in calls)
+    if feasible == 0:
+        assert best is None
+        return
+    i = grid.index(best[0])
+    assert i < feasible
+    if last:             # the first rate with a design, at or below the start
+        assert i == min(start, feasible - 1)
+        return
+    # a local minimum: no rate with a design next to it has a smaller end level
+    for j in (i - 1, i + 1):
+        if 0 <= j < feasible:
+            assert ends[j] >= ends[i]
+    # on unimodal end levels it is the global minimum over the rates with a design
+    e = ends[:feasible]
+    m = int(np.argmin(e))
+    if all(e[j] > e[j + 1] for j in range(m)) and all(e[j] < e[j + 1]
+                                                       for j in range(m, feasible - 1)):
+        assert i == m
+
+
+@pytest.mark.slow
+def test_a_mission_the_chain_proves_on_its_first_box_is_flown_without_a_search(monkeypatch):
+    """Where the first design proves nothing a priori (its proof search is left out here) and
+    the designs per segment prove the mission on the first box, the scheduled gains are
+    flown at once: one simulation, no box search; the flight bears the proof out."""
+    import copy
+
+    from auv_example import mission
+
+    def unproven(sized, *args, **kw):
+        sized.proof = "not sought (test)"
+        return sized
+    monkeypatch.setattr(mission, 'prove_mission', unproven)
+    flights = []
+    simulate = tsfuzzy.simulate
+
+    def counted(*args, **kw):
+        flights.append(1)
+        return simulate(*args, **kw)
+    monkeypatch.setattr(tsfuzzy, 'simulate', counted)
+    cfg = copy.deepcopy(load_config())
+    cfg['mission'].update(waypoints=[[0, 0, 0], [60, 60, 90]], radii=[60.0], v_ref=2.0,
+                          dt=0.5)
+    cfg['initial']['error'] = [-1.0, 1.0, 3.0, -0.2, 0.0, 0.0]
+    r = mission.run_mission(cfg, log=lambda *a: None)
+    s = mission.summary(r)
+    assert s['verdict'] == 'certified a priori' and s['segments']['flown']
+    assert len(flights) == 1
+    assert s['sizing']['regrowth'] == [{
+        'round': 0, 'box': {k: v[1] for k, v in r.error_box.items()},
+        'decay_rate': r.controller.alpha,
+        'outcome': 'proven a priori by a design per segment, stayed inside'}]
+    chain = r.segments
+    k = chain.segment_of(r.timepts)
+    V = chain.lyapunov(r.errors.T, r.timepts)
+    assert np.all(V <= chain.levels[k] * (1 + 1e-6))
+    for name, i in (('psie', 2), ('ue', 3), ('re', 5)):
+        assert np.all(np.abs(r.errors[i]) < r.error_box[name][1])
+    assert np.all(np.abs(r.commanded) <= chain.thrust_bounds[k].T * (1 + 1e-6))

@@ -192,6 +192,23 @@ class PDCController:
                 return crit.gain_bound(values)
         return None
 
+    def vertex_closed_loops(self) -> np.ndarray:
+        """``A_k - B_k F_k`` of every rule ``k``, shape (rules, n, n): each rule with its own
+        gain (with unmeasured premises, the gain of the measured rule it belongs to,
+        :attr:`TSSystem.gain_rules`; a non-PDC law's vertex gains).
+
+        Examples
+        --------
+        >>> import numpy as np, tsfuzzy
+        >>> ts = tsfuzzy.TSSystem.from_vertices(np.array([[[1.0]], [[2.0]]]), np.ones((1, 1)),
+        ...                                     [tsfuzzy.Premise('x0', bounds=(-1, 1))])
+        >>> closed = tsfuzzy.pdc(ts, tsfuzzy.DecayRate(0.5)).vertex_closed_loops()
+        >>> closed.shape, bool(np.all(closed[:, 0, 0] < -0.5))
+        ((2, 1, 1), True)
+        """
+        K = self.law.vertex_gains(self.gains, self.X)[self.ts.gain_rules]
+        return self.ts.A - self.ts.B @ K
+
     def lyapunov(self, x, s=None) -> np.ndarray:
         """``V(x)`` at one point or N points (rows): ``x' P x``, or ``x' X(w)^-1 x`` for a
         fuzzy Lyapunov design (the certificate's family)."""

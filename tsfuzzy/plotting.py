@@ -212,8 +212,7 @@ def plot_eigenvalues(ctrl) -> Figure:
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
     cmap = plt.get_cmap('viridis')
     norm = plt.Normalize(0, max(ts.nrules - 1, 1))
-    K = ctrl.law.vertex_gains(ctrl.gains, ctrl.X)[ts.gain_rules]   # the gain of each rule
-    ev = np.linalg.eigvals(ts.A - ts.B @ K)            # (rules, n): one scatter for all
+    ev = np.linalg.eigvals(ctrl.vertex_closed_loops())   # (rules, n): one scatter for all
     ax1.scatter(ev.real.ravel(), ev.imag.ravel(), s=12, cmap=cmap, norm=norm,
                 c=np.repeat(np.arange(ts.nrules), ev.shape[1]))
     if getattr(ts, 'dt', 0):
