@@ -237,16 +237,22 @@ def robust_precheck(ref: Reference, params: AUVParameters, scales: tuple) -> Non
 
 
 def _radius_scale(waypoints, radii, v_ref, fits, plan=plan) -> float | None:
-    """Smallest factor on all radii whose plan fits at v_ref (None if none up to 64)."""
+    """Smallest factor on all radii whose plan fits at v_ref (None if none up to 64): the
+    bracket found by doubling from 1, then bisected in log to 1 % (the plans of large
+    factors are long, and their references slow to build on a continuous-curvature path:
+    3.5 s at 64 times the radii of the grid's 8 m/s, 50 m mission against 0.15 s at 2)."""
     def ok(k):
         try:
             return fits(plan(waypoints, [k * r for r in radii]), v_ref)
         except ValueError:
             return False
-    if not ok(64.0):
-        return None
-    return float(np.exp(tsfuzzy.bisect(lambda t: ok(np.exp(t)), 0.0, np.log(64.0),
-                                       np.log(1.01), largest=False)))
+    lo = 1.0
+    for k in 2.0 ** np.arange(1, 7):
+        if ok(k):
+            return float(np.exp(tsfuzzy.bisect(lambda t: ok(np.exp(t)), np.log(lo), np.log(k),
+                                               np.log(1.01), largest=False)))
+        lo = k
+    return None
 
 
 @dataclass
@@ -434,6 +440,10 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
             design.design.controller, ref, ds.e0, ds.params, design.design.level,
             design.mu).holds
 
+    def simulate_chain(chain, box):
+        log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains ...")
+        return simulate(chain.controllers, box)
+
     def flight(sized, resp, errors, chain) -> Flight:
         law = chain.controllers if chain is not None and chain.holds else \
             sized.design.controller
@@ -477,9 +487,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
             chain = _segment_proof(sized, ref, ds, log)
             stages.done('synthesis')
             if chain.holds:
-                log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains "
-                    "...")
-                resp, errors, grown = simulate(chain.controllers, sized.error_box)
+                resp, errors, grown = simulate_chain(chain, sized.error_box)
                 regrowth.append({'round': rounds, 'box': _half_widths(sized.error_box),
                                  'decay_rate': alpha, 'outcome': 'proven a priori by a '
                                  'design per segment, ' + _box_outcome(grown)})
@@ -512,8 +520,7 @@ def fly(ref: Reference, ds: DesignSettings, stages: StageTimes, log=print) -> Fl
         chain = _segment_proof(sized, ref, ds, log)    # on the box the search ended with
         stages.done('synthesis')
         if chain.holds:
-            log("[5/6] simulating the nonlinear vehicle with the segment-scheduled gains ...")
-            resp, errors, grown = simulate(chain.controllers, sized.error_box)
+            resp, errors, grown = simulate_chain(chain, sized.error_box)
     return flight(sized, resp, errors, chain)
 
 

@@ -306,7 +306,8 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
                    for i in range(2)]
 
         attempt = functools.partial(_rate_attempt, (ts, center, shape, box, residual, T,
-                                                    relaxation, outputs), env, ff[k], params)
+                                                    relaxation, outputs), env, ff[k], params,
+                                    limits)
         best, refusals = _rate_search(attempt, grid, start, last=k == len(durations) - 1)
         if best is None:
             reason = (f"segment {k} ({ref.breakpoints[k]:.4g} to {ref.breakpoints[k + 1]:.4g}"
@@ -334,16 +335,18 @@ def prove_segments(ref: Reference, params: AUVParameters, e0, box: dict,
                         np.asarray(ref.breakpoints, dtype=float))
 
 
-def _rate_attempt(step: tuple, env: dict, feedforward, params: AUVParameters, a: float):
+def _rate_attempt(step: tuple, env: dict, feedforward, params: AUVParameters, limits,
+                  a: float):
     """Segment design at decay rate `a` (`step` the other arguments of :func:`_segment_step`),
-    its thrust bounded: ``(a, ctrl, peak, end, thrust)`` or the reason it fails."""
+    its thrust bounded within `limits` (``Fu_max``, ``Fr_max``): ``(a, ctrl, peak, end,
+    thrust)`` or the reason it fails."""
     ts, *rest = step
     out = _segment_step(ts, a, *rest)
     if isinstance(out, str):
         return out
     ctrl, peak, end = out
     thrust = thrust_bound(ctrl, env, feedforward, params, peak)
-    if np.any(thrust > [params.Fu_max, params.Fr_max]):
+    if np.any(thrust > limits):
         return f"thrust up to {thrust[0]:.4g} N, {thrust[1]:.4g} N m"
     return a, ctrl, peak, end, thrust
 
@@ -354,9 +357,10 @@ def _rate_search(attempt, grid: list, start: int, last: bool) -> tuple:
     `attempt(a)` returns ``(a, ctrl, peak, end, thrust)`` or the reason rate ``a`` fails.
     The feasible rates are a prefix of the ascending `grid` (the decay condition only
     tightens with the rate), so the search starts at `grid[start]` (the previous segment's
-    rate) and walks towards the smaller end level: up while it shrinks, else down while it
-    shrinks, down past rates that fail until one does not.  On the `last` segment the end
-    level is of no use: the first rate that holds is taken.
+    rate), goes down past rates that fail until one does not, then walks towards the
+    smaller end level: up while it shrinks, else down while it shrinks (only down if it
+    came down past failures).  On the `last` segment the end level is of no use: the first
+    rate that holds is taken.
     """
     refusals: list = []
 

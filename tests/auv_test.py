@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from scipy.optimize import least_squares
 
@@ -612,12 +612,14 @@ error = [-1.0, 1.5, 3.0, -0.2, 0.0, 0.0]
        kind=st.sampled_from(['dubins', 'dubins slowed', 'clothoids steady',
                              'clothoids dynamic', 'clothoids slowed']),
        factor=st.floats(0.3, 0.9))
+@example(gx=150.0, gy=-1e-161, gth=0.0, r1=20.0, r2=20.0, v=1.0, kind='dubins', factor=0.5)
 def test_reference_scalar_and_vector_paths_agree(gx, gy, gth, r1, r2, v, kind, factor):
     """The simulation's scalar fast path of Reference.at against the vectorised one, on
     every kind of reference: constant or slowed speed, arcs and lines or clothoids, steady
     or dynamic sway (the scalar path once took a clothoid's start curvature for the whole
     clothoid), at times inside the segments, at the junctions from both sides, and past
-    the ends."""
+    the ends.  A goal on the start's line (``gy`` of 1e-161) gives an arc of zero length:
+    at its junction the reference is the next segment's."""
     from auv_example.dubins import cc_plan
     from auv_example.reference import junction_slowdown
     wp = np.array([[0.0, 0.0, 0.0], [gx, gy, gth], [gx + 250.0, gy - 120.0, -gth]])
@@ -641,7 +643,10 @@ def test_reference_scalar_and_vector_paths_agree(gx, gy, gth, r1, r2, v, kind, f
         for i, tb in enumerate(ends):
             agree(ref.at(float(tb), segment=j), side, i)
     for j, tb in enumerate(ref.breakpoints[1:-1], start=1):   # a junction's own time: new segment
-        assert ref.at(float(tb))['kappa'] == pytest.approx(float(path.segments[j].curvature(0.0)))
+        k = j              # the last segment starting there: one of zero length is never flown
+        while k + 1 < len(ref.breakpoints) - 1 and ref.breakpoints[k + 1] == tb:
+            k += 1
+        assert ref.at(float(tb))['kappa'] == pytest.approx(float(path.segments[k].curvature(0.0)))
 
 
 def test_shipped_mission_file_documents_the_defaults():

@@ -334,6 +334,7 @@ def test_adding_a_cost_never_turns_a_proof_into_a_certificate_error(monkeypatch)
 class _Undecided:
     status = 'solver_error'
     z = None
+    rays = ()
 
 
 def test_a_refusal_names_the_premise_whose_interval_drives_it():

@@ -262,7 +262,8 @@ def test_a_failed_ipm_solve_ends_with_clarabels_answer():
 def test_infeasible_lyapunov_lmis_are_left_early_as_diverging(seed):
     """A X + X A' < 0, X >= I with an unstable A (an eigenvalue with positive real part,
     checked with numpy) has no solution: the IPM stops early ('diverging', never
-    optimal) and leaves the decision to phase I; a stable A is solved."""
+    optimal), and both its dual points (the grown X at DIVERGED and at RAY_LIMIT) are
+    proofs that numpy's check accepts; a stable A is solved."""
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(3, 3))
     unstable = np.linalg.eigvals(A).real.max() > 1e-3
@@ -276,6 +277,9 @@ def test_infeasible_lyapunov_lmis_are_left_early_as_diverging(seed):
     if unstable:
         assert res.status == 'solver_error' and res.stats['stop'] == 'diverging'
         assert res.stats['iterations'] < 40
+        assert len(res.rays) == 1
+        from tsfuzzy.infeasibility import verify_infeasibility
+        assert all(verify_infeasibility(lmi.conic(), z).valid for z in (res.z, *res.rays))
     elif stable:
         assert res.status.startswith('optimal')
 
@@ -314,3 +318,119 @@ def test_stacked_svec_and_smat_are_the_per_matrix_maps_and_groups_cover_every_ro
         for i, row in zip(blocks, r, strict=True):
             block = prob.block_rows(i)
             assert row.tolist() == list(range(block.start, block.stop))
+
+
+def _uncontrollable_mode_design(seed):
+    """A random 3-state, 8-rule model whose third state is a mode at ``lam < 0`` that u
+    cannot move (``x3' = lam x3`` in every rule), a RegionContains of a random point."""
+    rng = np.random.default_rng(seed)
+    r, lam = 8, -rng.uniform(0.2, 2.0)
+    A = np.zeros((r, 3, 3))
+    A[:, :2, :2] = np.array([[0.0, 1.0], [1.0, 0.0]]) + 0.2 * rng.normal(size=(r, 2, 2))
+    A[:, :2, 2] = 0.3 * rng.normal(size=(r, 2))
+    A[:, 2, 2] = lam
+    B = np.zeros((r, 3, 1))
+    B[:, :2, 0] = np.array([0.0, 1.0]) + 0.1 * rng.normal(size=(r, 2))
+    prem = [tsfuzzy.Premise(f"x{i}", bounds=(-1, 1)) for i in range(3)]
+    box = {f"x{i}": (-1.0, 1.0) for i in range(3)}
+    return (TSSystem.from_vertices(A, B, prem), lam,
+            tsfuzzy.RegionContains(rng.uniform(-0.3, 0.3, size=3), box=box))
+
+
+def _recorded_solves(monkeypatch) -> list:
+    """Every solve of the pipeline from now on: ``(solver, status, stop)``."""
+    import tsfuzzy.pipeline as pipeline
+    seen, solve = [], pipeline.solve
+
+    def recorded(prob, name, settings):
+        res = solve(prob, name, settings)
+        seen.append((name, res.status, res.stats.get('stop')))
+        return res
+    monkeypatch.setattr(pipeline, 'solve', recorded)
+    return seen
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), factor=st.floats(0.5, 1.5))
+def test_a_diverging_ipm_run_proves_only_what_clarabel_cannot_solve(seed, factor):
+    """The diverging IPM run's X is checked as a proof (a design with fixed constants).
+    Theory: beyond the uncontrollable mode's rate ``-lam`` no design exists, so the default
+    pipeline must prove it.  Below it, wherever the default raises InfeasibleError,
+    Clarabel (through the whole pipeline, phase I included) must not certify a design."""
+    ts, lam, region = _uncontrollable_mode_design(seed)
+    decay = DecayRate(-factor * lam)
+    if factor > 1.0:
+        with pytest.raises(InfeasibleError) as err:
+            pdc(ts, decay, region, hints=False)
+        assert err.value.certificate.valid and err.value.certificate.gap < 0
+        return
+    try:
+        ctrl = pdc(ts, decay, region, hints=False)
+    except InfeasibleError:
+        with pytest.raises((InfeasibleError, tsfuzzy.CertificateError)):
+            pdc(ts, decay, region, solver='clarabel', hints=False)
+    else:
+        assert ctrl.certificate.passed
+
+
+def test_a_diverging_ipm_run_alone_is_the_proof(monkeypatch):
+    """Beyond the uncontrollable mode's rate the IPM's diverging run is the only solve: its
+    X, projected, is the certificate (no Clarabel run, no phase I)."""
+    ts, lam, region = _uncontrollable_mode_design(11)
+    solves = _recorded_solves(monkeypatch)
+    with pytest.raises(InfeasibleError) as err:
+        pdc(ts, DecayRate(-1.1 * lam), region, hints=False)
+    assert solves == [('ipm', 'solver_error', 'diverging')]
+    assert err.value.certificate.valid
+
+
+def test_a_stalled_ipm_run_is_backed_off_without_clarabel(monkeypatch):
+    """The AUV's first segment design of an 8 m/s continuous-curvature mission: the IPM's
+    gap stops closing near 2e-4 while its point stays strictly feasible.  It ends there
+    'stall' (optimal_inaccurate): the point's slack blocks are positive definite (numpy),
+    its objective within STALL_GAP * stop_gap of Clarabel's tight optimum, and the design
+    is certified from an IPM back-off, with no Clarabel run."""
+    import tsfuzzy.pipeline as pipeline
+    from auv_example.dubins import cc_plan
+    from auv_example.reference import reference
+    from auv_example.segments import prove_segments
+    from auv_example.vehicle import AUVParameters
+    from tsfuzzy.conic import smat
+    from tsfuzzy.ipm import STALL_GAP
+
+    params = AUVParameters()
+    wp = np.array([[0.0, 0, 0], [600, 240, 45], [1200, -160, -30]])
+    wp[:, 2] = np.deg2rad(wp[:, 2])
+    ref = reference(cc_plan(wp, [150.0, 150.0], 0.5), 8.0, params, sway='dynamic')
+    box = {'re': (-0.4, 0.4), 'ue': (-2.4, 2.4), 'psie': (-np.pi / 4, np.pi / 4)}
+    design = []
+
+    class _First(Exception):
+        pass
+
+    def first(*args, **kwargs):
+        design.append((args, kwargs))
+        raise _First
+    with monkeypatch.context() as m:
+        m.setattr(tsfuzzy, 'pdc', first)
+        with pytest.raises(_First):
+            prove_segments(ref, params, [-3, 3, np.deg2rad(5), -0.5, 0, 0], box, rates=(0.005,))
+    runs, solve = [], pipeline.solve
+
+    def recorded(prob, name, settings):
+        res = solve(prob, name, settings)
+        runs.append((prob, name, settings, res))
+        return res
+    monkeypatch.setattr(pipeline, 'solve', recorded)
+    args, kwargs = design[0]
+    ctrl = pdc(*args, **kwargs)
+    assert ctrl.certificate.passed
+    assert [name for _, name, _, _ in runs] == ['ipm', 'ipm']
+    prob, _, settings, res = runs[0]
+    assert res.status == 'optimal_inaccurate' and res.stats['stop'] == 'stall'
+    slack = prob.b - prob.A @ res.x
+    for i, p in enumerate(prob.sizes):
+        assert np.linalg.eigvalsh(smat(slack[prob.block_rows(i)], p))[0] > 0
+    opt = solve_clarabel(prob, {'tol_gap_rel': 1e-10, 'tol_gap_abs': 1e-10}).objective
+    gap = STALL_GAP * settings['stop_gap']
+    assert opt - 1e-6 * abs(opt) <= res.objective <= opt + gap * abs(opt)

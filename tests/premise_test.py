@@ -32,6 +32,27 @@ def test_singularity_with_other_symbols():
     np.testing.assert_allclose(f(1e-7, uu, vv), -vv, atol=1e-6)
 
 
+@settings(max_examples=25, deadline=None)
+@given(c=st.floats(-3, 3).filter(lambda c: abs(c) > 1e-3), w=st.floats(0.1, 2.0))
+def test_a_kept_function_is_the_expressions_own(c, w):
+    """numeric_function keeps the compiled function per expression: the same expression
+    built again is taken from the cache (one more hit) and gives the same values; another
+    constant is another expression, evaluated with its own value (checked against sympy's
+    own evaluation, the singular point against the limit by hand)."""
+    from tsfuzzy.premise import _compiled
+    pts = np.array([0.0, 0.37, -1.2])
+    first = numeric_function(sp.sin(w * a) / a * sp.Float(c), [a])(pts)
+    hits = _compiled.cache_info().hits
+    again = numeric_function(sp.sin(w * a) / a * sp.Float(c), [a])(pts)
+    assert _compiled.cache_info().hits == hits + 1
+    np.testing.assert_array_equal(first, again)
+    other = numeric_function(sp.sin(w * a) / a * sp.Float(c + 1.0), [a])(pts)
+    for f, k in ((first, c), (other, c + 1.0)):
+        assert f[0] == pytest.approx(k * w, rel=1e-12)
+        for t, val in zip(pts[1:], f[1:], strict=True):
+            assert val == pytest.approx(float((sp.sin(w * a) / a * k).subs(a, t)), rel=1e-12)
+
+
 def _brute_range(expr, syms, box, k=161):
     grids = np.meshgrid(*[np.linspace(*box[s], k) for s in syms], indexing='ij')
     vals = numeric_function(expr, syms)(*grids)

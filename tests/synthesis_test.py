@@ -375,6 +375,7 @@ def test_phase_one_point_is_returned_when_the_optimisation_fails(monkeypatch):
 class _Failed:
     status = 'solver_error'
     z = None
+    rays = ()
 
 
 @pytest.fixture(scope="module")

@@ -230,7 +230,9 @@ class ConicProblem:
 
 @dataclass
 class ConicResult:
-    """One solve of a :class:`ConicProblem`: status, primal and dual points, statistics.
+    """One solve of a :class:`ConicProblem`: status, primal and dual points, statistics;
+    ``rays``: further dual points worth checking as proofs of infeasibility (a diverging
+    interior-point run's dual blocks at several sizes).
 
     Examples
     --------
@@ -243,6 +245,7 @@ class ConicResult:
     z: np.ndarray | None
     objective: float | None
     stats: dict = field(default_factory=dict)
+    rays: tuple = ()
 
 
 def equilibrate(prob: ConicProblem, columns: bool = True, iterations: int = 12

@@ -32,14 +32,19 @@ feasible) and interior.  The blocks the optimum binds have a slack of only
 ``mu / eig(X)`` there, so the method then moves to the LMIs shifted by
 ``delta I`` (``delta tr(X)`` a quarter of the allowance), continues from
 the same iterate and stops at half the gap on them: a point with a margin
-without a second solve (``stats['stop'] == 'gap'``).  The iterations run on one
+without a second solve (``stats['stop'] == 'gap'``).  A strictly feasible
+run whose gap stops closing short of that, within ``STALL_GAP`` times
+``stop_gap``, ends ``optimal_inaccurate`` at its point (``'stall'``), for the
+caller to back off from.  The iterations run on one
 BLAS thread by default (``threads``): the blocks are of order ten, and
 threads fighting over the cores of a busy machine cost more than they give
 on products that small.
 Infeasibility is not detected by an embedding: a run that diverges ends
-``solver_error`` (``iteration_limit`` at ``max_iter``), and tsfuzzy decides
-feasibility with its phase-I problem and a numerically verified certificate
-(see :func:`tsfuzzy.pdc`).
+``solver_error`` (``iteration_limit`` at ``max_iter``).  Its ``z`` is the
+grown ``X``, which on an infeasible problem points along a Farkas ray: tsfuzzy
+checks it as a proof (:func:`tsfuzzy.infeasibility.verify_infeasibility`) and,
+where that fails, decides feasibility with its phase-I problem and a
+numerically verified certificate (see :func:`tsfuzzy.pdc`).
 
 """
 
@@ -116,21 +121,27 @@ def solve_ipm(prob: ConicProblem, settings: dict | None = None) -> ConicResult:
     t1 = time.perf_counter()
     # a diverging run ends SOLVER_ERROR, never a warning
     with np.errstate(all='ignore'), threadpool_limits(limits=opts['threads'], user_api='blas'):
-        state, status, iterations, schur_time, stop = _iterate(data, prob.q, opts)
+        rays: list = []
+        state, status, iterations, schur_time, stop = _iterate(data, prob.q, opts, rays)
     t2 = time.perf_counter()
     x = state.y
-    z = np.concatenate([svec(Xi) for g, Xs in zip(data.groups, state.X, strict=True)
-                        for Xi in Xs]) if data.groups else np.zeros(0)
-    z = z[data.row_order]
+    z = _dual_rows(data, state.X)
     stats = dict(solver='IPM', backend='ipm', setup_time=t1 - t0, solve_time=t2 - t1,
                  iterations=iterations, raw_status=status, n_variables=prob.nvar - prob.n_extra,
                  n_rows=prob.A.shape[0], n_lmis=len(prob.sizes), schur_time=schur_time,
                  time_per_iteration=(t2 - t1) / max(iterations, 1), stop=stop,
                  threads=opts['threads'])
     ok = status in SOLVED
+    finite = [r for r in (_dual_rows(data, X) for X in rays) if np.all(np.isfinite(r))]
     return ConicResult(status, x if np.all(np.isfinite(x)) else None,
                        z if np.all(np.isfinite(z)) else None,
-                       float(prob.q @ x) if ok else None, stats)
+                       float(prob.q @ x) if ok else None, stats, tuple(finite))
+
+
+def _dual_rows(data: _Structure, X: list) -> np.ndarray:
+    """The dual blocks as one vector in the problem's rows (``svec`` of each block)."""
+    z = np.concatenate([svec(Xi) for Xs in X for Xi in Xs]) if data.groups else np.zeros(0)
+    return z[data.row_order]
 
 
 #
@@ -203,10 +214,11 @@ class _State:
 # The iteration
 #
 
-def _iterate(data: _Structure, q: np.ndarray, opts: dict):
+def _iterate(data: _Structure, q: np.ndarray, opts: dict, rays: list):
     """Mehrotra predictor-corrector HKM iterations; returns the state, the status,
     the iterations, the Schur complement time and why it stopped ('tol', 'gap'
-    (``stop_gap``), 'stall', 'error', 'diverging' or 'limit')."""
+    (``stop_gap``), 'stall', 'error', 'diverging' or 'limit').  The dual blocks of a
+    diverging run at :data:`DIVERGED` are appended to `rays`."""
     b = -q                                                  # standard-form right-hand side
     state = _initial_point(data, b)
     nu = sum(g.A.shape[0] * g.p for g in data.groups)       # barrier parameter's degree
@@ -215,7 +227,7 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
     C = [g.C for g in data.groups]
     schur_time = 0.0
     status, best, history, stop = SOLVER_ERROR, None, [], 'error'
-    stop_gap, early = opts['stop_gap'], None
+    stop_gap, early, exact_gaps = opts['stop_gap'], None, []
     for it in range(1, opts['max_iter'] + 1):
         Rp = b - _adjoint(data, state.X)
         Rd = [Cg - _apply(g, state.y) - S for g, Cg, S in zip(data.groups, C, state.S,
@@ -245,6 +257,15 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
             stop_gap, best, history = 0.5 * stop_gap, None, []
             state = _State(state.y, state.X, state.S)       # not feasible for the shifted
             continue
+        if stop_gap is not None and early is None and state.exact and pres <= 1e-3:
+            exact_gaps.append((pobj - dobj) / max(abs(dobj), 1e-300))
+        else:
+            exact_gaps = []
+        if (len(exact_gaps) > STALL_WINDOW and exact_gaps[-1] <= STALL_GAP * stop_gap
+                and min(exact_gaps[-STALL_WINDOW:]) > 0.5 * exact_gaps[-STALL_WINDOW - 1]):
+            # strictly feasible, near the optimum, and the gap no longer closing (X's
+            # residual grows as its blocks lose rank): the point, for the caller to back off
+            return state, 'optimal_inaccurate', it - 1, schur_time, 'stall'
         if best is None or err < best[0]:
             best = (err, state)
         history.append(err)
@@ -285,9 +306,12 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
         if not np.all(np.isfinite(state.y)) or max(ap, ad) < 1e-10:
             status = SOLVER_ERROR
             break
-        if max(float(np.abs(Xg).max(initial=0.0)) for Xg in state.X) > DIVERGED:
-            status, stop = SOLVER_ERROR, 'diverging'    # an infeasible problem's X grows
-            break                                       # without bound: phase I decides
+        size = max(float(np.abs(Xg).max(initial=0.0)) for Xg in state.X)
+        if size > DIVERGED and not rays:     # an infeasible problem's X grows without
+            rays.append([Xg.copy() for Xg in state.X])      # bound: a proof's candidate
+        if size > RAY_LIMIT:                 # and a second one further out
+            status, stop = SOLVER_ERROR, 'diverging'
+            break
     else:
         status, stop = ITERATION_LIMIT, 'limit'
     if early is not None:        # the shifted problem did not settle: the first stop
@@ -297,11 +321,23 @@ def _iterate(data: _Structure, q: np.ndarray, opts: dict):
     return state, status, it, schur_time, stop
 
 
+#: With ``stop_gap``: a run whose LMI point stays strictly feasible while its relative gap
+#: ``(pobj - dobj) / |dobj|`` fails to halve over this many iterations, at most
+#: ``STALL_GAP`` times ``stop_gap``, ends there ``optimal_inaccurate`` (``stop`` 'stall').
+#: Measured on the AUV's 32-rule segment designs: the gap stuck near 2e-4 for 16
+#: iterations, the run then ended ``solver_error`` and Clarabel solved it again.
+STALL_WINDOW = 4
+STALL_GAP = 10.0
+
 #: Largest entry of the dual blocks X (equilibrated coordinates) before a run is taken
 #: for diverging: on an infeasible AUV design X passes it at iteration 29 of the 94 the
 #: run took to fail; on solvable AUV and random 16- and 32-rule pairwise designs the
-#: iterates stay below 1e6.
+#: iterates stay below 1e6.  Its X there is kept (``ConicResult.rays``), and the run goes
+#: on to ``RAY_LIMIT``, whose X is the result's ``z``: two candidate proofs.  Measured on
+#: the 11 infeasible 32-rule AUV designs of an 8 m/s mission: 6 of the rays at 1e9 pass
+#: :func:`~tsfuzzy.infeasibility.verify_infeasibility`, 5 at 1e11, 9 one of the two.
 DIVERGED = 1e9
+RAY_LIMIT = 1e11
 
 
 def _initial_point(data: _Structure, b: np.ndarray) -> _State:

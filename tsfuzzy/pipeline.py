@@ -326,15 +326,21 @@ class Run:
         d = self.design
         scaled = _normalised(d.prob)
         # a failed IPM solve: Clarabel, the robust one, on the same problem next (one
-        # solve, where phase I and the retry from its point take two)
+        # solve, where phase I and the retry from its point take two).  Beside a solver's
+        # own word, the dual point of any failed run of a design with fixed constants is
+        # checked as a proof (a diverging IPM run's X grows along a Farkas ray); not on a
+        # homogeneous design, whose solutions may lie at any scale: the AUV's Stability
+        # design near its edge has them only from norm 6e9 (margin 1, equilibrated), where
+        # the IPM's ray reaches radius 1.2e8
         for solver in (None, 'clarabel') if self.solver == 'ipm' else (None,):
             point, res, main = self.optimise(scaled, solver)
             if point is not None:
                 return point, 'certified'
-            if res.status in PROVEN_INFEASIBLE:
-                cert = verify_infeasibility(main, res.z, main.b if d.homogeneous else scaled.b)
-                if cert is not None and cert.valid:
-                    raise self.infeasible(cert, d)
+            if res.status in PROVEN_INFEASIBLE or not (d.homogeneous or res.status in SOLVED):
+                for z in (res.z, *res.rays):
+                    cert = verify_infeasibility(main, z, main.b if d.homogeneous else scaled.b)
+                    if cert is not None and cert.valid:
+                        raise self.infeasible(cert, d)
         start, cert, used = self.phase_one(d)
         if start is None and not (cert is not None and cert.valid):
             start, cert, used = self.without_cost(d, cert, used)

@@ -15,6 +15,7 @@ automatically.
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Callable, Iterable, Mapping, Sequence
 
@@ -444,9 +445,7 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
     [0.0, 0.6366197723675814]
 
     """
-    regular = _regularize(_elementary(as_expression(expr, "expression")))
-    raw = sp.lambdify(list(symbols), regular, modules='numpy')
-    scalar = sp.lambdify(list(symbols), regular, modules='math')
+    raw, scalar = _compiled(as_expression(expr, "expression"), tuple(symbols))
 
     def vectorised(*args):
         arrays = [np.asarray(a, dtype=float) for a in args]
@@ -475,6 +474,16 @@ def numeric_function(expr: sp.Expr, symbols: Sequence[sp.Symbol]) -> Callable:
 #
 # Private helpers
 #
+
+@functools.lru_cache(maxsize=4096)
+def _compiled(expr: sp.Expr, symbols: tuple) -> tuple[Callable, Callable]:
+    """The numpy and math functions of `expr`, its removable singularities replaced by
+    their limits; kept per expression (the limits are sympy's, the slow part of building a
+    model, and a mission's models share most of their premises and entries)."""
+    regular = _regularize(_elementary(expr))
+    return (sp.lambdify(list(symbols), regular, modules='numpy'),
+            sp.lambdify(list(symbols), regular, modules='math'))
+
 
 def _check_bounds(bounds, what: str) -> tuple[float, float]:
     try:
@@ -579,14 +588,15 @@ def _regularize(expr: sp.Expr, depth: int = 0) -> sp.Expr:
     return result
 
 
-def _poles(expr: sp.Expr) -> list[sp.Expr]:
-    """Denominator factors whose zeros are not removable."""
+@functools.lru_cache(maxsize=1024)
+def _poles(expr: sp.Expr) -> tuple[sp.Expr, ...]:
+    """Denominator factors whose zeros are not removable (kept per expression)."""
     poles = []
     for factor in _singular_factors(expr):
         found = _linear_root(factor)
         if found is None or _finite_limit(expr, *found) is None:
             poles.append(factor)
-    return poles
+    return tuple(poles)
 
 
 def _check_poles(expr, syms, box, name) -> None:
